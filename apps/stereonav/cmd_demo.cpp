@@ -1,0 +1,109 @@
+// stereonav demo: the one command to see it work with no file from outside the repository. Renders
+// a textured room with boxes from a Bumblebee-like rig (640x480, 12 cm baseline), matches it,
+// reprojects it, and measures every product against the renderer's ground truth.
+#include <opencv2/imgproc.hpp>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "stereo_pipeline.hpp"
+#include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/colormap.hpp"
+#include "stereonav/io/image_io.hpp"
+#include "stereonav/io/pfm.hpp"
+#include "stereonav/sim/synthetic_stereo.hpp"
+#include "stereonav/stereo/evaluation.hpp"
+#include "stereonav/stereo/opencv_peer.hpp"
+
+namespace stereonav::app {
+namespace {
+
+struct DemoArgs {
+  std::string out = "stereonav-demo";
+  std::uint64_t seed = 1;
+  stereo::SadMatcherOptions matcher;
+};
+
+/// Depth error of the valid pixels against the true depth: median |z - z_true| / z_true.
+double medianRelativeDepthError(const DepthImage& depth, const DepthImage& truth, const ImageU8& occluded) {
+  std::vector<double> errors;
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    const float z = depth.data()[i], t = truth.data()[i];
+    if (std::isfinite(z) && std::isfinite(t) && occluded.data()[i] == 0) errors.push_back(std::abs(z - t) / t);
+  }
+  if (errors.empty()) return std::nan("");
+  std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
+  return errors[errors.size() / 2];
+}
+
+void runDemo(const DemoArgs& a) {
+  const int w = 640, h = 480;
+  a.matcher.validateFor(w, h);
+  fmt::print("rendering the demo room ({}x{}, 12 cm baseline, seed {}) ...\n", w, h, a.seed);
+  const sim::SyntheticStereo scene = sim::renderDemoScene(w, h, a.seed);
+  StereoProducts products = runStereo(scene.left, scene.right, scene.left_colour, a.matcher, scene.geometry);
+
+  ImageU8 visible(w, h);  // evaluate where the truth is known and seen by both cameras
+  for (std::size_t i = 0; i < visible.size(); ++i) visible.data()[i] = scene.occluded.data()[i] ? 0 : 255;
+  const auto ours = stereo::evaluateDisparity(products.disparity, scene.disparity, &visible);
+  std::optional<stereo::DisparityMetrics> bm;
+  if (a.matcher.num_disparities % 16 == 0 && a.matcher.block_size >= 5 && a.matcher.min_disparity_px == 0) {
+    bm = stereo::evaluateDisparity(
+        stereo::opencvStereoBM(scene.left, scene.right,
+                               {.num_disparities = a.matcher.num_disparities, .block_size = a.matcher.block_size}),
+        scene.disparity, &visible);
+  }
+
+  const std::filesystem::path dir(a.out);
+  io::ensureDirectory(dir);
+  io::writePng(dir / "left.png", scene.left);
+  io::writePng(dir / "right.png", scene.right);
+  io::writePfm(dir / "disparity_gt.pfm", scene.disparity);
+  auto files = writeStereoProducts(dir, products, a.matcher.min_disparity_px + a.matcher.num_disparities);
+  // One picture for a person: left image | computed disparity | true disparity.
+  const io::ColourScale scale{0.0f, static_cast<float>(a.matcher.min_disparity_px + a.matcher.num_disparities),
+                              "disparity px"};
+  cv::Mat left_bgr, panel;
+  cv::cvtColor(io::toMat(scene.left), left_bgr, cv::COLOR_GRAY2BGR);
+  cv::Mat computed = io::colourise(products.disparity, scale), truth = io::colourise(scene.disparity, scale);
+  cv::copyMakeBorder(left_bgr, left_bgr, 0, 0, 0, computed.cols - left_bgr.cols, cv::BORDER_CONSTANT,
+                     cv::Scalar(40, 40, 40));
+  cv::hconcat(std::vector<cv::Mat>{left_bgr, computed, truth}, panel);
+  const auto caption = [&](const std::string& text, int x) {
+    cv::putText(panel, text, cv::Point(x + 8, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2,
+                cv::LINE_AA);
+  };
+  caption("left image", 0);
+  caption("stereonav SAD disparity", computed.cols);
+  caption("ground truth", 2 * computed.cols);
+  io::writePng(dir / "overview.png", panel);
+  files.insert(files.begin(), {"overview.png", "left.png", "right.png", "disparity_gt.pfm"});
+
+  fmt::print("\nstages (one frame, {} thread{}):\n", a.matcher.threads, a.matcher.threads == 1 ? "" : "s");
+  printTimings(products.timings);
+  fmt::print("\naccuracy against the renderer's ground truth ({} pixels seen by both cameras):\n",
+             ours.evaluated_pixels);
+  fmt::print("  {:<12} {:>8} {:>8} {:>8} {:>8}\n", "", "bad>1px", "bad>2px", "density", "MAE px");
+  fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", "stereonav", 100 * ours.badAt(1.0),
+             100 * ours.badAt(2.0), 100 * ours.density, ours.mean_abs_error_px);
+  if (bm) {
+    fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", "cv::StereoBM", 100 * bm->badAt(1.0),
+               100 * bm->badAt(2.0), 100 * bm->density, bm->mean_abs_error_px);
+  }
+  fmt::print("  median depth error of matched pixels: {:.2f}% of the distance\n",
+             100 * medianRelativeDepthError(*products.depth, scene.depth, scene.occluded));
+  fmt::print("\nwrote {}/{{{}}}\n", a.out, fmt::join(files, ","));
+}
+
+}  // namespace
+
+void registerDemo(CLI::App& app) {
+  auto args = std::make_shared<DemoArgs>();
+  CLI::App* cmd = app.add_subcommand("demo", "render a stereo pair of a small room, match it and check it (no files needed)");
+  cmd->add_option("--out", args->out, "output directory")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "texture and noise seed")->capture_default_str();
+  addMatcherFlags(*cmd, args->matcher);
+  cmd->callback([args] { runDemo(*args); });
+}
+
+}  // namespace stereonav::app

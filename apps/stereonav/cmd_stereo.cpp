@@ -1,0 +1,85 @@
+// stereonav stereo LEFT RIGHT --out DIR [--calib FILE] [matcher flags]
+#include <chrono>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "stereo_pipeline.hpp"
+#include "stereonav/core/error.hpp"
+#include "stereonav/io/calibration_io.hpp"
+#include "stereonav/io/image_io.hpp"
+#include "stereonav/stereo/rectification.hpp"
+
+namespace stereonav::app {
+namespace {
+
+struct StereoArgs {
+  std::string left, right, out, calib;
+  double baseline_m = 0, focal_px = 0;
+  stereo::SadMatcherOptions matcher;
+};
+
+void runStereoCommand(const StereoArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ImageU8 left = io::readGreyImage(a.left), right = io::readGreyImage(a.right);
+  ImageRgb8 colour = io::readColourImage(a.left);
+  if (!sameSize(left, right)) {
+    throw Error(fmt::format("'{}' is {}x{} but '{}' is {}x{}: a stereo pair must have one size", a.left, left.width(),
+                            left.height(), a.right, right.width(), right.height()));
+  }
+  std::vector<StageTime> timings{
+      {"read images", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()}};
+
+  std::optional<RectifiedGeometry> geometry;
+  if (!a.calib.empty()) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const StereoCalibration calib = io::readStereoCalibration(a.calib);
+    const stereo::Rectifier rectifier(calib, left.width(), left.height());
+    std::tie(left, right) = rectifier.rectify(left, right);
+    colour = rectifier.rectifyLeft(colour);
+    geometry = rectifier.geometry();
+    timings.push_back({"rectify", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count()});
+  } else if (a.baseline_m > 0 || a.focal_px > 0) {
+    if (!(a.baseline_m > 0) || !(a.focal_px > 0)) {
+      throw Error("--baseline-m and --focal-px go together (a rectified pair's geometry), or use --calib FILE");
+    }
+    geometry = RectifiedGeometry{left.width(), left.height(), a.focal_px, 0.5 * (left.width() - 1),
+                                 0.5 * (left.height() - 1), a.baseline_m, 0.0};
+  }
+  a.matcher.validateFor(left.width(), left.height());
+
+  StereoProducts products = runStereo(left, right, colour, a.matcher, geometry);
+  products.timings.insert(products.timings.begin(), timings.begin(), timings.end());
+  const auto t2 = std::chrono::steady_clock::now();
+  const auto files = writeStereoProducts(a.out, products, a.matcher.min_disparity_px + a.matcher.num_disparities);
+  products.timings.push_back(
+      {"write outputs", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count()});
+
+  long long valid = 0;
+  for (float d : products.disparity.pixels()) valid += std::isfinite(d);
+  fmt::print("stereo: {}x{}, disparities [{}, {}), block {}: {:.1f}% of pixels matched\n", left.width(),
+             left.height(), a.matcher.min_disparity_px, a.matcher.min_disparity_px + a.matcher.num_disparities,
+             a.matcher.block_size, 100.0 * static_cast<double>(valid) / static_cast<double>(products.disparity.size()));
+  printTimings(products.timings);
+  fmt::print("wrote {}/{{{}}}\n", a.out, fmt::join(files, ","));
+  if (!geometry) fmt::print("(no --calib: depth.pfm and points.ply need the camera geometry)\n");
+}
+
+}  // namespace
+
+void registerStereo(CLI::App& app) {
+  auto args = std::make_shared<StereoArgs>();
+  CLI::App* cmd = app.add_subcommand("stereo", "disparity, depth and a point cloud from a stereo pair (§III.A)");
+  cmd->add_option("LEFT", args->left, "left (reference) image: PNG, PPM/PGM or JPEG")->required();
+  cmd->add_option("RIGHT", args->right, "right image")->required();
+  cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--calib", args->calib,
+                  "OpenCV stereo calibration (YAML/XML: M1 D1 M2 D2 R T [R1 R2 P1 P2 Q]); the raw pair is rectified");
+  cmd->add_option("--baseline-m", args->baseline_m, "baseline of an already rectified pair [m] (with --focal-px)");
+  cmd->add_option("--focal-px", args->focal_px, "focal length of an already rectified pair [px]");
+  addMatcherFlags(*cmd, args->matcher);
+  cmd->callback([args] { runStereoCommand(*args); });
+}
+
+}  // namespace stereonav::app

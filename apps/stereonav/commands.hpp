@@ -1,0 +1,13 @@
+#pragma once
+// The stereonav CLI: each subcommand registers itself; main() turns every input error into one line.
+#include <CLI/CLI.hpp>
+
+namespace stereonav::app {
+
+void registerDemo(CLI::App& app);
+void registerStereo(CLI::App& app);
+void registerStereoEval(CLI::App& app);
+void registerStereoMiddlebury(CLI::App& app);
+void registerCalibrate(CLI::App& app);
+
+}  // namespace stereonav::app

@@ -1,0 +1,30 @@
+# Every external dependency, found in one place, each with its purpose.
+# All come from Debian 12 packages (scripts/install-deps.sh installs them).
+include(FeatureSummary)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+set_package_properties(Eigen3 PROPERTIES TYPE REQUIRED PURPOSE "Matrices and poses (core, calibration types)")
+
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+set_package_properties(OpenCV PROPERTIES TYPE REQUIRED
+  PURPOSE "Image I/O, calibration, rectification, speckle filter, and cv::StereoBM as the peer to beat")
+
+find_package(yaml-cpp REQUIRED)
+set_package_properties(yaml-cpp PROPERTIES TYPE REQUIRED PURPOSE "Config files")
+
+find_package(fmt REQUIRED)
+set_package_properties(fmt PROPERTIES TYPE REQUIRED PURPOSE "Message and report formatting")
+
+find_package(CLI11 REQUIRED)
+set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "Command-line parsing of the stereonav tool")
+
+find_package(Threads REQUIRED)
+
+if(STEREONAV_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  set_package_properties(GTest PROPERTIES TYPE OPTIONAL PURPOSE "Unit and integration tests (CTest)")
+endif()
+if(STEREONAV_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  set_package_properties(benchmark PROPERTIES TYPE OPTIONAL PURPOSE "Speed benchmarks (bench/)")
+endif()

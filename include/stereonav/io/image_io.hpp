@@ -1,0 +1,28 @@
+#pragma once
+// Image files through OpenCV's imgcodecs: PNG, PPM/PGM, JPEG (8-bit grey or colour) in;
+// PNG out (atomically). Conversion between stereonav::Image and cv::Mat lives here only.
+#include <filesystem>
+
+#include <opencv2/core/mat.hpp>
+
+#include "stereonav/core/image.hpp"
+
+namespace stereonav::io {
+
+/// Reads an 8-bit grey or colour image and converts it to grey. Throws Error naming the file.
+ImageU8 readGreyImage(const std::filesystem::path& path);
+/// Reads an 8-bit image as RGB (grey is replicated). Throws Error naming the file.
+ImageRgb8 readColourImage(const std::filesystem::path& path);
+
+void writePng(const std::filesystem::path& path, const ImageU8& image);
+void writePng(const std::filesystem::path& path, const ImageRgb8& image);
+/// Writes any cv::Mat that PNG supports (8-bit 1/3 channel BGR), atomically.
+void writePng(const std::filesystem::path& path, const cv::Mat& image);
+
+/// Views and copies between stereonav images and cv::Mat (no ownership tricks: copies).
+cv::Mat toMat(const ImageU8& image);
+cv::Mat toMatBgr(const ImageRgb8& image);
+ImageU8 fromMatU8(const cv::Mat& grey);
+ImageRgb8 fromMatBgr(const cv::Mat& bgr);
+
+}  // namespace stereonav::io

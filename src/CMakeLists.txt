@@ -1,0 +1,39 @@
+# One library per module; the allowed links between them are the architecture (DESIGN.md).
+stereonav_add_module(core
+  SOURCES
+    core/error.cpp
+    core/stereo_geometry.cpp
+  PUBLIC_DEPS Eigen3::Eigen fmt::fmt)
+
+stereonav_add_module(io
+  SOURCES
+    io/atomic_file.cpp
+    io/calibration_io.cpp
+    io/colormap.cpp
+    io/disparity_io.cpp
+    io/image_io.cpp
+    io/pfm.cpp
+    io/ply.cpp
+  PUBLIC_DEPS stereonav::core opencv_core
+  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
+
+# The matcher itself needs only core; OpenCV serves rectification, calibration and cv::filterSpeckles.
+stereonav_add_module(stereo
+  SOURCES
+    stereo/calibration.cpp
+    stereo/evaluation.cpp
+    stereo/opencv_peer.cpp
+    stereo/rectification.cpp
+    stereo/reference_sad.cpp
+    stereo/reprojection.cpp
+    stereo/sad_matcher.cpp
+  PUBLIC_DEPS stereonav::core opencv_core Threads::Threads
+  PRIVATE_DEPS opencv_calib3d opencv_imgproc)
+# The hot loops rely on auto-vectorisation.
+set_source_files_properties(stereo/sad_matcher.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+stereonav_add_module(sim
+  SOURCES
+    sim/synthetic_stereo.cpp
+    sim/texture.cpp
+  PUBLIC_DEPS stereonav::core)

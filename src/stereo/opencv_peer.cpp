@@ -1,0 +1,38 @@
+#include "stereonav/stereo/opencv_peer.hpp"
+
+#include <limits>
+
+#include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+
+#include "stereonav/core/error.hpp"
+
+namespace stereonav::stereo {
+
+DisparityImage opencvStereoBM(const ImageU8& left, const ImageU8& right, const OpenCvBmSettings& s) {
+  if (s.num_disparities <= 0 || s.num_disparities % 16 != 0) {
+    throw Error(fmt::format("cv::StereoBM needs num_disparities a positive multiple of 16, not {}", s.num_disparities));
+  }
+  if (s.block_size < 5 || s.block_size % 2 == 0) {
+    throw Error(fmt::format("cv::StereoBM needs an odd block size >= 5, not {}", s.block_size));
+  }
+  auto bm = cv::StereoBM::create(s.num_disparities, s.block_size);
+  bm->setSpeckleWindowSize(s.speckle_window_px);
+  bm->setSpeckleRange(s.speckle_range_px * 16);  // StereoBM's range is in its 1/16 px units
+  bm->setDisp12MaxDiff(s.lr_max_diff_px);
+  const cv::Mat l(left.height(), left.width(), CV_8UC1, const_cast<std::uint8_t*>(left.data()));
+  const cv::Mat r(right.height(), right.width(), CV_8UC1, const_cast<std::uint8_t*>(right.data()));
+  cv::Mat disp16;
+  bm->compute(l, r, disp16);
+  DisparityImage out(left.width(), left.height());
+  for (int v = 0; v < disp16.rows; ++v) {
+    const auto* src = disp16.ptr<std::int16_t>(v);
+    float* dst = out.row(v);
+    for (int u = 0; u < disp16.cols; ++u) {
+      dst[u] = src[u] < 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(src[u]) / 16.0f;
+    }
+  }
+  return out;
+}
+
+}  // namespace stereonav::stereo

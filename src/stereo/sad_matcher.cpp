@@ -1,0 +1,521 @@
+// §III.A, eq. 9: SAD block matching. The cost volume is computed one image row at a time, one
+// disparity at a time, in a [disparity][column] layout so that every inner loop runs over contiguous
+// columns and the compiler vectorises it (no intrinsics: the same code serves x86 and ARM robots):
+//   column sums  C_d(u)   = sum over the m rows of the window of |L(u) - R(u - d)|, updated incrementally
+//                           from row to row (add the entering row, subtract the leaving one);
+//   window sums  S_d(u)   = sum over m consecutive C_d, by doubling (log2 m passes);
+//   winners      left view: argmin_d S_d(u); right view: argmin_d S_d(u_r + d), from the same volume.
+// Rows are split into bands, one per thread.
+#include "stereonav/stereo/sad_matcher.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::stereo {
+
+std::string_view toString(Prefilter p) { return p == Prefilter::kXSobel ? "xsobel" : "none"; }
+
+std::optional<Prefilter> prefilterFromString(std::string_view s) {
+  if (s == "xsobel") return Prefilter::kXSobel;
+  if (s == "none") return Prefilter::kNone;
+  return std::nullopt;
+}
+
+void SadMatcherOptions::validate() const {
+  requireThat(min_disparity_px >= 0, "min_disparity_px", min_disparity_px, ">= 0 (disparity d >= 0, left reference)");
+  requireThat(num_disparities > 0, "num_disparities", num_disparities, "> 0");
+  requireThat(num_disparities <= 1024, "num_disparities", num_disparities, "<= 1024");
+  requireThat(block_size >= 3 && block_size % 2 == 1, "block_size", block_size, "odd and >= 3");
+  requireThat(block_size <= 255, "block_size", block_size, "<= 255");
+  requireInRange("prefilter_cap", prefilter_cap, 1, 63);
+  requireThat(texture_threshold >= 0, "texture_threshold", texture_threshold, ">= 0 (0 = off)");
+  requireInRange("uniqueness_ratio_pct", uniqueness_ratio_pct, 0, 100);
+  requireThat(speckle_window_px >= 0, "speckle_window_px", speckle_window_px, ">= 0 (0 = off)");
+  requireThat(speckle_range_px >= 0, "speckle_range_px", speckle_range_px, ">= 0");
+  requireInRange("threads", threads, 0, 256);
+}
+
+void SadMatcherOptions::validateFor(int width_px, int height_px) const {
+  validate();
+  requireThat(block_size <= std::min(width_px, height_px), "block_size", block_size,
+              fmt::format("no larger than the image ({}x{})", width_px, height_px));
+  requireThat(min_disparity_px + num_disparities <= width_px, "min_disparity_px + num_disparities",
+              min_disparity_px + num_disparities, fmt::format("<= the image width {}", width_px));
+}
+
+void prefilterXSobel(const ImageU8& image, int cap, ImageU8& out) {
+  const int w = image.width(), h = image.height();
+  if (!sameSize(out, image)) out = ImageU8(w, h);
+  const auto clampCap = [cap](int v) { return static_cast<std::uint8_t>(std::clamp(v, -cap, cap) + cap); };
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* __restrict r0 = image.row(std::max(v - 1, 0));
+    const std::uint8_t* __restrict r1 = image.row(v);
+    const std::uint8_t* __restrict r2 = image.row(std::min(v + 1, h - 1));
+    std::uint8_t* __restrict dst = out.row(v);
+    const auto at = [&](int u) {
+      const int ul = std::max(u - 1, 0), ur = std::min(u + 1, w - 1);
+      return (r0[ur] - r0[ul]) + 2 * (r1[ur] - r1[ul]) + (r2[ur] - r2[ul]);
+    };
+    dst[0] = clampCap(at(0));
+    for (int u = 1; u < w - 1; ++u) {
+      const int g = (r0[u + 1] - r0[u - 1]) + 2 * (r1[u + 1] - r1[u - 1]) + (r2[u + 1] - r2[u - 1]);
+      dst[u] = static_cast<std::uint8_t>(std::min(std::max(g, -cap), cap) + cap);
+    }
+    if (w > 1) dst[w - 1] = clampCap(at(w - 1));
+  }
+}
+
+namespace detail {
+namespace {
+
+constexpr std::int16_t kInvalid = -1;
+
+/// A copy of an image with replicated borders, so that windows never need bounds checks.
+struct PaddedImage {
+  int pad_left = 0, pad_top = 0, stride = 0;
+  std::vector<std::uint8_t> data;
+  /// Pointer to column 0 of image row v (v may reach into the padding).
+  const std::uint8_t* row(int v) const {
+    return data.data() + static_cast<std::size_t>(v + pad_top) * static_cast<std::size_t>(stride) + pad_left;
+  }
+};
+
+void padInto(const ImageU8& image, int left, int right, int top, int bottom, PaddedImage& p) {
+  p.pad_left = left;
+  p.pad_top = top;
+  p.stride = image.width() + left + right;
+  p.data.resize(static_cast<std::size_t>(p.stride) * static_cast<std::size_t>(image.height() + top + bottom));
+  for (int v = -top; v < image.height() + bottom; ++v) {
+    const std::uint8_t* src = image.row(std::clamp(v, 0, image.height() - 1));
+    std::uint8_t* dst = p.data.data() + static_cast<std::size_t>(v + top) * static_cast<std::size_t>(p.stride);
+    std::fill_n(dst, left, src[0]);
+    std::copy_n(src, image.width(), dst + left);
+    std::fill_n(dst + left + image.width(), right, src[image.width() - 1]);
+  }
+}
+
+struct BandParams {
+  int width = 0, height = 0, radius = 0, block = 0;
+  int min_disp = 0, num_disp = 0;
+  int uniqueness_pct = 0, lr_max_diff = -1, texture_threshold = 0;
+  bool subpixel = false;
+};
+
+/// Lanes per register block of the winner sweeps: one 512-bit register of costs.
+template <typename Cost>
+constexpr int kLanes = 64 / static_cast<int>(sizeof(Cost));
+
+/// Per-band scratch, kept from call to call.
+template <typename Cost>
+struct BandBuffers {
+  std::vector<Cost> colsum, cost, partial, best, second;
+  std::vector<std::vector<Cost>> levels;
+  std::vector<std::int16_t> best_k, best_right_k;
+  std::vector<std::int32_t> tex_colsum, tex_sum;
+  std::vector<std::vector<std::int32_t>> tex_levels;
+
+  std::size_t cost_stride = 0;  ///< cost row length: w, then kMax up to the right sweep's reach
+
+  void resize(int w, int wc, int nd, int max_disp) {
+    const auto W = static_cast<std::size_t>(w), WC = static_cast<std::size_t>(wc), ND = static_cast<std::size_t>(nd);
+    constexpr auto L = static_cast<std::size_t>(kLanes<Cost>);
+    const std::size_t W_blocks = (W + L - 1) / L * L;  // whole register blocks
+    const std::size_t stride = W_blocks + static_cast<std::size_t>(max_disp) + L;
+    colsum.resize(ND * WC);
+    if (stride != cost_stride || cost.size() != ND * stride) {
+      cost_stride = stride;
+      cost.assign(ND * stride, std::numeric_limits<Cost>::max());
+    }
+    levels.resize(8);
+    for (auto& l : levels) l.resize(WC);
+    tex_levels.resize(8);
+    for (auto& l : tex_levels) l.resize(WC);
+    partial.resize(WC);
+    best.resize(W_blocks);
+    second.resize(W_blocks);
+    best_k.resize(W_blocks);
+    best_right_k.resize(W_blocks);
+    tex_colsum.resize(WC);
+    tex_sum.resize(W);
+  }
+};
+
+/// Sliding sums of `block` consecutive values, by doubling: out[u] = sum_{i<block} in[u + i].
+template <typename Cost>
+void windowSums(const Cost* __restrict in, int out_len, int block, std::vector<std::vector<Cost>>& levels,
+                Cost* __restrict out) {
+  // levels[b][u] = sum of 2^b values starting at u, for the lengths the decomposition needs.
+  int top_bit = 0;
+  while ((2 << top_bit) <= block) ++top_bit;
+  const Cost* level_ptr[16];
+  level_ptr[0] = in;
+  for (int b = 1; b <= top_bit; ++b) {
+    const int len = out_len + block - (1 << b);
+    const Cost* __restrict prev = level_ptr[b - 1];
+    Cost* __restrict cur = levels[static_cast<std::size_t>(b)].data();
+    const int half = 1 << (b - 1);
+    for (int u = 0; u < len; ++u) cur[u] = static_cast<Cost>(prev[u] + prev[u + half]);
+    level_ptr[b] = cur;
+  }
+  // out = the top level at offset 0, plus the lower set bits of block at increasing offsets.
+  const Cost* __restrict first = level_ptr[top_bit];
+  for (int u = 0; u < out_len; ++u) out[u] = first[u];
+  int offset = 1 << top_bit;
+  for (int b = top_bit - 1; b >= 0; --b) {
+    if (!(block & (1 << b))) continue;
+    const Cost* __restrict part = level_ptr[b] + offset;
+    for (int u = 0; u < out_len; ++u) out[u] = static_cast<Cost>(out[u] + part[u]);
+    offset += 1 << b;
+  }
+}
+
+/// |a - b| in 8 bits, so the vectoriser keeps 8-bit lanes (max - min never wraps).
+inline std::uint8_t absDiff(std::uint8_t a, std::uint8_t b) {
+  return static_cast<std::uint8_t>(std::max(a, b) - std::min(a, b));
+}
+
+/// Column sums of one disparity: colsum[i] += |L_in - R_in| - |L_out - R_out| for one row entering
+/// and one leaving the window (l_out null while the window is first filled).
+template <typename Cost>
+void slideColumnSums(const std::uint8_t* __restrict l_in, const std::uint8_t* __restrict r_in,
+                     const std::uint8_t* __restrict l_out, const std::uint8_t* __restrict r_out, int len,
+                     Cost* __restrict colsum) {
+  if (l_out == nullptr) {
+    for (int i = 0; i < len; ++i) colsum[i] = static_cast<Cost>(colsum[i] + absDiff(l_in[i], r_in[i]));
+    return;
+  }
+  // Modular arithmetic: exact, because the true column sum never leaves Cost's range.
+  for (int i = 0; i < len; ++i) {
+    colsum[i] = static_cast<Cost>(colsum[i] + static_cast<Cost>(absDiff(l_in[i], r_in[i])) -
+                                  static_cast<Cost>(absDiff(l_out[i], r_out[i])));
+  }
+}
+
+/// Window sums of one disparity of one row (S_d(u), eq. 9) from its column sums, into c[0, w).
+/// kA x kB (+ kRem) splits the m-wide window into two passes of few loads each; kA == 0 means
+/// "any m" (by doubling). Columns whose match would leave the right image (u < d) get the
+/// largest cost, so they never win.
+template <typename Cost, int kA, int kB, int kRem>
+void windowCosts(const Cost* __restrict colsum, Cost* __restrict partial, int w, int block, int d,
+                 std::vector<std::vector<Cost>>& levels, Cost* __restrict c) {
+  if constexpr (kA == 0) {
+    windowSums<Cost>(colsum, w, block, levels, c);
+  } else {
+    if constexpr (kA > 1) {
+      const int len = w + (kB - 1) * kA;
+      for (int u = 0; u < len; ++u) {
+        Cost s = colsum[u];
+        for (int i = 1; i < kA; ++i) s = static_cast<Cost>(s + colsum[u + i]);
+        partial[u] = s;
+      }
+    }
+    const Cost* __restrict pa = kA > 1 ? partial : colsum;
+    for (int u = 0; u < w; ++u) {
+      Cost x = pa[u];
+      for (int j = 1; j < kB; ++j) x = static_cast<Cost>(x + pa[u + j * kA]);
+      for (int i = 0; i < kRem; ++i) x = static_cast<Cost>(x + colsum[u + kA * kB + i]);
+      c[u] = x;
+    }
+  }
+  std::fill_n(c, std::min(d, w), std::numeric_limits<Cost>::max());
+}
+
+template <typename Cost>
+using WindowKernel = void (*)(const Cost*, Cost*, int, int, int, std::vector<std::vector<Cost>>&, Cost*);
+
+/// The window kernel unrolled for common block sizes, or the generic one.
+template <typename Cost>
+WindowKernel<Cost> selectWindowKernel(int block) {
+  switch (block) {
+    case 3: return &windowCosts<Cost, 1, 3, 0>;
+    case 5: return &windowCosts<Cost, 2, 2, 1>;
+    case 7: return &windowCosts<Cost, 2, 3, 1>;
+    case 9: return &windowCosts<Cost, 3, 3, 0>;
+    case 11: return &windowCosts<Cost, 3, 3, 2>;
+    case 13: return &windowCosts<Cost, 3, 4, 1>;
+    case 15: return &windowCosts<Cost, 3, 5, 0>;
+    default: return &windowCosts<Cost, 0, 0, 0>;
+  }
+}
+
+/// A register of kLanes costs (GCC/Clang vector extensions: portable SIMD, lowered to AVX-512,
+/// AVX2, SSE or NEON by the compiler). Lane-wise +, <, and ?: on masks.
+template <typename Cost>
+struct Lanes {
+  using V [[gnu::vector_size(64)]] = Cost;
+  static V load(const Cost* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static void store(Cost* p, V v) { std::memcpy(p, &v, sizeof v); }
+  static V splat(Cost x) { return V{} + x; }
+  static V min(V a, V b) { return a < b ? a : b; }
+};
+
+/// Left-view winner, and (kUniqueness) the lowest cost at a disparity not adjacent to it, for the
+/// columns [b, b + kLanes): a sweep over the disparities with the running state in registers.
+/// `cost` rows hold kMax beyond column w, so no tail handling is needed.
+template <typename Cost, bool kUniqueness>
+void leftWinners(const Cost* __restrict cost, std::size_t stride, int nd, int b, Cost* __restrict best_out,
+                 std::int16_t* __restrict best_k_out, Cost* __restrict second_out) {
+  using S = Lanes<Cost>;
+  using V = typename S::V;
+  const V kMax = S::splat(std::numeric_limits<Cost>::max());
+  V best = kMax, second = kMax, far_min = kMax;  // far_min: lowest cost at indices <= k - 2
+  V best_k = S::splat(0);
+  for (int k = 0; k < nd; ++k) {
+    const V x = S::load(cost + static_cast<std::size_t>(k) * stride + b);
+    const auto better = x < best;
+    if constexpr (kUniqueness) {
+      if (k >= 2) {
+        // When the winner moves to k, the non-adjacent minimum is the minimum over k' <= k - 2;
+        // otherwise x counts when it lies beyond best_k + 1.
+        far_min = S::min(far_min, S::load(cost + static_cast<std::size_t>(k - 2) * stride + b));
+        const V sec = best_k < S::splat(static_cast<Cost>(k - 1)) ? S::min(second, x) : second;
+        second = better ? far_min : sec;
+      }
+    }
+    best = better ? x : best;
+    best_k = better ? S::splat(static_cast<Cost>(k)) : best_k;
+  }
+  S::store(best_out + b, best);
+  if constexpr (kUniqueness) S::store(second_out + b, second);
+  for (int i = 0; i < kLanes<Cost>; ++i) best_k_out[b + i] = static_cast<std::int16_t>(best_k[i]);
+}
+
+/// Right-view winner for the right columns [b, b + kLanes), from the same cost volume:
+/// the right pixel ur matches the left pixel ur + d.
+template <typename Cost>
+void rightWinners(const Cost* __restrict cost, std::size_t stride, int nd, int min_disp, int b,
+                  std::int16_t* __restrict best_k_out) {
+  using S = Lanes<Cost>;
+  using V = typename S::V;
+  V best = S::splat(std::numeric_limits<Cost>::max());
+  V best_k = S::splat(0);
+  for (int k = 0; k < nd; ++k) {
+    const V x = S::load(cost + static_cast<std::size_t>(k) * stride + b + min_disp + k);
+    const auto better = x < best;
+    best = better ? x : best;
+    best_k = better ? S::splat(static_cast<Cost>(k)) : best_k;
+  }
+  for (int i = 0; i < kLanes<Cost>; ++i) best_k_out[b + i] = static_cast<std::int16_t>(best_k[i]);
+}
+
+template <typename Cost>
+void matchBand(const PaddedImage& left, const PaddedImage& right, const PaddedImage* texture, const BandParams& p,
+               int v_begin, int v_end, BandBuffers<Cost>& buf, std::int16_t* disp_int, float* disp_sub) {
+  constexpr Cost kMax = std::numeric_limits<Cost>::max();
+  const int w = p.width, r = p.radius, nd = p.num_disp;
+  const int wc = w + 2 * r;  // column-sum length: columns [-r, w + r)
+  buf.resize(w, wc, nd, p.min_disp + nd - 1);
+  std::fill(buf.colsum.begin(), buf.colsum.end(), Cost{0});
+  std::fill(buf.tex_colsum.begin(), buf.tex_colsum.end(), 0);
+  const std::size_t stride = buf.cost_stride;
+  const WindowKernel<Cost> window_kernel = selectWindowKernel<Cost>(p.block);
+
+  // Slides the window down: row v_in enters, row v_out leaves (none while first filling).
+  const auto slide = [&](int v_in, int v_out) {
+    const bool leaving = v_out >= v_begin - r;
+    const std::uint8_t* l_in = left.row(v_in) - r;
+    const std::uint8_t* l_out = leaving ? left.row(v_out) - r : nullptr;
+    for (int k = 0; k < nd; ++k) {
+      const int d = p.min_disp + k;
+      slideColumnSums<Cost>(l_in, right.row(v_in) - r - d, l_out, leaving ? right.row(v_out) - r - d : nullptr, wc,
+                            buf.colsum.data() + static_cast<std::size_t>(k) * wc);
+    }
+    if (texture) {
+      const std::uint8_t* t_in = texture->row(v_in) - r;
+      const std::uint8_t* t_out = leaving ? texture->row(v_out) - r : nullptr;
+      for (int i = 0; i < wc; ++i) buf.tex_colsum[static_cast<std::size_t>(i)] += t_in[i] - (t_out ? t_out[i] : 0);
+    }
+  };
+  for (int v = v_begin - r; v <= v_begin + r; ++v) slide(v, v_begin - 2 * r - 2);
+
+  for (int v = v_begin; v < v_end; ++v) {
+    if (v > v_begin) slide(v + r, v - r - 1);
+    // Phase 1: the cost volume of this row, one disparity at a time.
+    for (int k = 0; k < nd; ++k) {
+      window_kernel(buf.colsum.data() + static_cast<std::size_t>(k) * wc, buf.partial.data(), w, p.block,
+                    p.min_disp + k, buf.levels, buf.cost.data() + static_cast<std::size_t>(k) * stride);
+    }
+    // Phase 2: winners, a block of columns at a time, the running minima held in registers.
+    constexpr int L = kLanes<Cost>;
+    for (int b = 0; b < w; b += L) {
+      if (p.uniqueness_pct > 0) {
+        leftWinners<Cost, true>(buf.cost.data(), stride, nd, b, buf.best.data(), buf.best_k.data(), buf.second.data());
+      } else {
+        leftWinners<Cost, false>(buf.cost.data(), stride, nd, b, buf.best.data(), buf.best_k.data(), nullptr);
+      }
+      if (p.lr_max_diff >= 0) rightWinners<Cost>(buf.cost.data(), stride, nd, p.min_disp, b, buf.best_right_k.data());
+    }
+    if (texture) windowSums<std::int32_t>(buf.tex_colsum.data(), w, p.block, buf.tex_levels, buf.tex_sum.data());
+
+    std::int16_t* out_int = disp_int + static_cast<std::size_t>(v) * w;
+    float* out_sub = disp_sub + static_cast<std::size_t>(v) * w;
+    for (int u = 0; u < w; ++u) {
+      const auto U = static_cast<std::size_t>(u);
+      const Cost c0 = buf.best[U];
+      const int k = buf.best_k[U];
+      const int d = p.min_disp + k;
+      bool valid = c0 != kMax;
+      if (valid && texture) valid = buf.tex_sum[U] >= p.texture_threshold;
+      if (valid && p.uniqueness_pct > 0) {
+        valid = 100ull * buf.second[U] >
+                static_cast<unsigned long long>(c0) * static_cast<unsigned long long>(100 + p.uniqueness_pct);
+      }
+      if (valid && p.lr_max_diff >= 0) {
+        const int d_right = p.min_disp + buf.best_right_k[static_cast<std::size_t>(u - d)];
+        valid = std::abs(d_right - d) <= p.lr_max_diff;
+      }
+      if (!valid) {
+        out_int[u] = kInvalid;
+        out_sub[u] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      float refined = static_cast<float>(d);
+      if (p.subpixel && k > 0 && k < nd - 1) {
+        const Cost cm = buf.cost[static_cast<std::size_t>(k - 1) * stride + U];
+        const Cost cp = buf.cost[static_cast<std::size_t>(k + 1) * stride + U];
+        if (cm != kMax && cp != kMax) {
+          // Equiangular fit: two lines of equal and opposite slope through the three costs.
+          const float denom = 2.0f * static_cast<float>(std::max(cm, cp) - c0);
+          if (denom > 0.0f) refined += (static_cast<float>(cm) - static_cast<float>(cp)) / denom;
+        }
+      }
+      out_int[u] = static_cast<std::int16_t>(d);
+      out_sub[u] = refined;
+    }
+  }
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct MatcherWorkspace {
+  ImageU8 left_filtered, right_filtered, gradient;
+  PaddedImage left, right, texture;
+  std::vector<std::int16_t> disp_int;
+  cv::Mat speckle_buffer;  // cv::filterSpeckles' scratch, kept to avoid an allocation per frame
+  std::vector<BandBuffers<std::uint16_t>> narrow;
+  std::vector<BandBuffers<std::uint32_t>> wide;
+};
+
+}  // namespace detail
+
+SadMatcher::SadMatcher(SadMatcherOptions options)
+    : options_(options), workspace_(std::make_unique<detail::MatcherWorkspace>()) {
+  options_.validate();
+}
+SadMatcher::~SadMatcher() = default;
+SadMatcher::SadMatcher(SadMatcher&&) noexcept = default;
+SadMatcher& SadMatcher::operator=(SadMatcher&&) noexcept = default;
+
+DisparityImage SadMatcher::compute(const ImageU8& left, const ImageU8& right, MatchTimings* timings) {
+  DisparityImage disparity;
+  compute(left, right, disparity, timings);
+  return disparity;
+}
+
+void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityImage& disparity,
+                         MatchTimings* timings) {
+  using namespace detail;
+  if (left.empty() || right.empty()) throw Error("stereo pair: an image is empty");
+  if (!sameSize(left, right)) {
+    throw Error(fmt::format("stereo pair: left is {}x{} but right is {}x{}: both images must have the same size",
+                            left.width(), left.height(), right.width(), right.height()));
+  }
+  const SadMatcherOptions& o = options_;
+  o.validateFor(left.width(), left.height());
+  MatcherWorkspace& ws = *workspace_;
+  const int w = left.width(), h = left.height();
+
+  auto t0 = std::chrono::steady_clock::now();
+  const bool sobel = o.prefilter == Prefilter::kXSobel;
+  const bool use_texture = o.texture_threshold > 0;
+  const int r = o.block_size / 2;
+  const int max_disp = o.min_disparity_px + o.num_disparities - 1;
+  if (sobel) {
+    prefilterXSobel(left, o.prefilter_cap, ws.left_filtered);
+    prefilterXSobel(right, o.prefilter_cap, ws.right_filtered);
+  }
+  padInto(sobel ? ws.left_filtered : left, r, r, r, r + 1, ws.left);
+  padInto(sobel ? ws.right_filtered : right, r + max_disp, r, r, r + 1, ws.right);
+  if (use_texture) {  // texture measure: |x-gradient|, capped
+    if (!sobel) prefilterXSobel(left, o.prefilter_cap, ws.left_filtered);
+    if (!sameSize(ws.gradient, left)) ws.gradient = ImageU8(w, h);
+    const std::uint8_t* src = ws.left_filtered.data();
+    std::uint8_t* dst = ws.gradient.data();
+    const int cap = o.prefilter_cap;
+    for (std::size_t i = 0; i < ws.gradient.size(); ++i) dst[i] = static_cast<std::uint8_t>(std::abs(src[i] - cap));
+    padInto(ws.gradient, r, r, r, r + 1, ws.texture);
+  }
+  if (timings) timings->prefilter_ms = msSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  BandParams p;
+  p.width = w;
+  p.height = h;
+  p.radius = r;
+  p.block = o.block_size;
+  p.min_disp = o.min_disparity_px;
+  p.num_disp = o.num_disparities;
+  p.uniqueness_pct = o.uniqueness_ratio_pct;
+  p.lr_max_diff = o.lr_max_diff_px;
+  p.texture_threshold = o.texture_threshold;
+  p.subpixel = o.subpixel;
+
+  ws.disp_int.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  if (!sameSize(disparity, left)) disparity = DisparityImage(w, h);
+  int threads = o.threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : o.threads;
+  threads = std::clamp(threads, 1, std::max(1, h / 8));
+  const long long max_cost = static_cast<long long>(o.block_size) * o.block_size * o.maxAbsDifference();
+  const bool narrow = max_cost < std::numeric_limits<std::uint16_t>::max();
+  if (narrow) ws.narrow.resize(static_cast<std::size_t>(threads));
+  else ws.wide.resize(static_cast<std::size_t>(threads));
+  const PaddedImage* texture = use_texture ? &ws.texture : nullptr;
+  const auto runBand = [&](int band) {
+    const int v0 = h * band / threads, v1 = h * (band + 1) / threads;
+    const auto b = static_cast<std::size_t>(band);
+    if (narrow) matchBand(ws.left, ws.right, texture, p, v0, v1, ws.narrow[b], ws.disp_int.data(), disparity.data());
+    else matchBand(ws.left, ws.right, texture, p, v0, v1, ws.wide[b], ws.disp_int.data(), disparity.data());
+  };
+  if (threads == 1) {
+    runBand(0);
+  } else {
+    std::vector<std::jthread> workers;
+    workers.reserve(static_cast<std::size_t>(threads - 1));
+    for (int i = 1; i < threads; ++i) workers.emplace_back(runBand, i);
+    runBand(0);
+  }
+  if (timings) timings->matching_ms = msSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  if (o.speckle_window_px > 0) {
+    cv::Mat ints(h, w, CV_16SC1, ws.disp_int.data());
+    cv::filterSpeckles(ints, kInvalid, o.speckle_window_px, o.speckle_range_px, ws.speckle_buffer);
+    float* out = disparity.data();
+    for (std::size_t i = 0; i < ws.disp_int.size(); ++i) {
+      if (ws.disp_int[i] == kInvalid) out[i] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  if (timings) timings->speckle_ms = msSince(t0);
+}
+
+}  // namespace stereonav::stereo

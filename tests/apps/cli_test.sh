@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# The stereonav command line as a user meets it: the happy paths produce their files, and bad input
+# gives one line on stderr naming the problem, a non-zero exit, and no output left behind.
+# usage: cli_test.sh path/to/stereonav shared_data_dir
+set -u
+bin=$1
+data=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect_error NAME PATTERN OUTDIR -- ARGS...: non-zero exit, exactly one stderr line matching PATTERN,
+# and OUTDIR (if not "-") does not exist afterwards.
+expect_error() {
+  local name=$1 pattern=$2 outdir=$3
+  shift 4
+  "$bin" "$@" >"$work/out.txt" 2>"$work/err.txt"
+  local rc=$? lines
+  lines=$(wc -l <"$work/err.txt")
+  if [ $rc -eq 0 ]; then bad "$name: exit 0"; return; fi
+  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr: $(cat "$work/err.txt")"; return; fi
+  if ! grep -qE -- "$pattern" "$work/err.txt"; then bad "$name: '$(cat "$work/err.txt")' lacks /$pattern/"; return; fi
+  if [ "$outdir" != "-" ] && [ -e "$outdir" ]; then bad "$name: left $outdir behind"; return; fi
+  ok
+}
+
+# Happy path: the demo (no input files), then stereo and stereo-eval on what it wrote.
+if "$bin" demo --out "$work/demo" >"$work/demo.txt" 2>&1 &&
+  [ -s "$work/demo/disparity.pfm" ] && [ -s "$work/demo/points.ply" ] && [ -s "$work/demo/overview.png" ]; then
+  ok
+else
+  bad "demo: $(tail -3 "$work/demo.txt")"
+fi
+if "$bin" stereo "$work/demo/left.png" "$work/demo/right.png" --out "$work/s" --baseline-m 0.12 --focal-px 492.8 \
+  --robust >"$work/s.txt" 2>&1 && [ -s "$work/s/depth.pfm" ] && [ -s "$work/s/disparity.png" ] &&
+  grep -q "SAD matching" "$work/s.txt"; then
+  ok
+else
+  bad "stereo: $(tail -3 "$work/s.txt")"
+fi
+if "$bin" stereo-eval "$work/s/disparity.pfm" "$work/demo/disparity_gt.pfm" >"$work/e.txt" 2>&1 &&
+  grep -q "all with GT" "$work/e.txt"; then
+  ok
+else
+  bad "stereo-eval: $(cat "$work/e.txt")"
+fi
+
+# Bad input.
+img="$work/demo/left.png"
+head -c 100 "$img" >"$work/truncated.png"
+{ printf 'P5\n200 100\n255\n'; head -c 20000 /dev/zero | tr '\0' '\200'; } >"$work/small.png"  # a 200x100 grey PGM
+expect_error "missing file" "cannot read image '.*nope.png'" "$work/o1" -- stereo "$work/nope.png" "$img" --out "$work/o1"
+expect_error "not an image" "truncated.png" "$work/o2" -- stereo "$work/truncated.png" "$img" --out "$work/o2"
+expect_error "even block" "block_size = 8" "$work/o3" -- stereo "$img" "$img" --out "$work/o3" --block 8
+expect_error "block > image" "block_size = 251: must be no larger than the image" "$work/o4" -- stereo "$work/small.png" "$work/small.png" --out "$work/o4" --block 251 --num-disp 16
+expect_error "num-disp 0" "num_disparities = 0" "$work/o5" -- stereo "$img" "$img" --out "$work/o5" --num-disp 0
+expect_error "num-disp too wide" "<= the image width 640" "$work/o6" -- stereo "$img" "$img" --out "$work/o6" --num-disp 700
+expect_error "bad prefilter" "prefilter" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --prefilter sharp
+expect_error "unknown flag" "see stereonav --help" "$work/o8" -- stereo "$img" "$img" --out "$work/o8" --frobnicate
+printf '%%YAML:1.0\n---\nimage_width: 640\n' >"$work/bad_calib.yml"
+expect_error "calib lacks field" "lacks field 'M1'" "$work/o9" -- stereo "$img" "$img" --out "$work/o9" --calib "$work/bad_calib.yml"
+expect_error "eval missing" "no such file" - -- stereo-eval "$work/none.pfm" "$work/demo/disparity_gt.pfm"
+expect_error "calibrate glob" "matches no file" "$work/c.yaml" -- calibrate --left "$work/zz*.jpg" --right "$work/zz*.jpg" --square-mm 25 --out "$work/c.yaml"
+expect_error "calibrate board" "--board '9by6'" "$work/c.yaml" -- calibrate --left "$img" --right "$img" --board 9by6 --square-mm 25 --out "$work/c.yaml"
+
+# Calibration on the real chessboards, then a raw pair rectified with it (skips without shared data).
+cb="$data/calib/opencv_stereo_chessboard"
+if [ -d "$cb" ]; then
+  if "$bin" calibrate --left "$cb/left*.jpg" --right "$cb/right*.jpg" --board 9x6 --square-mm 25 \
+    --out "$work/cal/calib.yaml" >"$work/c.txt" 2>&1 && [ -s "$work/cal/calib.yaml" ] &&
+    [ -s "$work/cal/calib_rectified.png" ] && grep -q "RMS reprojection error" "$work/c.txt"; then
+    ok
+  else
+    bad "calibrate: $(tail -3 "$work/c.txt")"
+  fi
+  if "$bin" stereo "$cb/left01.jpg" "$cb/right01.jpg" --calib "$work/cal/calib.yaml" --out "$work/raw" \
+    --num-disp 64 >"$work/r.txt" 2>&1 && [ -s "$work/raw/points.ply" ] && grep -q rectify "$work/r.txt"; then
+    ok
+  else
+    bad "stereo --calib: $(tail -3 "$work/r.txt")"
+  fi
+  expect_error "calib for another size" "calibration is for 640x480 images but the pair is" "$work/o10" -- \
+    stereo "$data/stereo/middlebury2001/tsukuba/left.png" "$data/stereo/middlebury2001/tsukuba/right.png" \
+    --calib "$work/cal/calib.yaml" --out "$work/o10"
+  mkdir -p "$work/noboard"
+  for i in 1 2 3; do
+    cp "$data/stereo/middlebury2001/tsukuba/left.png" "$work/noboard/l$i.png"
+    cp "$data/stereo/middlebury2001/tsukuba/right.png" "$work/noboard/r$i.png"
+  done
+  expect_error "board never found" "found in both views of only 0" "$work/c2.yaml" -- calibrate \
+    --left "$work/noboard/l*.png" --right "$work/noboard/r*.png" --square-mm 25 --out "$work/c2.yaml"
+else
+  echo "SKIP: shared data not found at $data (calibration checks)"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,2 @@
+stereonav_add_test(core image)
+stereonav_add_test(core rng)

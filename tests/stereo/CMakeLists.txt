@@ -1,0 +1,6 @@
+stereonav_add_test(stereo sad_matcher stereonav::stereo stereonav::sim)
+stereonav_add_test(stereo synthetic_accuracy stereonav::stereo stereonav::sim)
+stereonav_add_test(stereo reprojection stereonav::stereo)
+stereonav_add_test(stereo evaluation stereonav::stereo)
+stereonav_add_test(stereo middlebury stereonav::stereo stereonav::io opencv_calib3d)
+stereonav_add_test(stereo calibration stereonav::stereo stereonav::io opencv_calib3d opencv_imgproc)

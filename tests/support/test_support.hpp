@@ -1,0 +1,28 @@
+#pragma once
+// Shared helpers for the tests (never installed, never in include/).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/core/image.hpp"
+#include "stereonav/core/rng.hpp"
+
+namespace stereonav::test {
+
+/// ../shared/data, or empty when absent (tests that need it skip visibly).
+std::filesystem::path sharedDataDir();
+
+/// Skips the calling test, with the reason, when the shared data folder is missing.
+#define STEREONAV_REQUIRE_SHARED_DATA(sub)                                                            \
+  const std::filesystem::path data_dir = ::stereonav::test::sharedDataDir() / (sub);                 \
+  if (!std::filesystem::exists(data_dir)) GTEST_SKIP() << "shared data not found: " << data_dir.string()
+
+/// A uniformly random 8-bit image.
+ImageU8 randomImage(int width, int height, std::uint64_t seed);
+
+/// A fresh empty directory under the test's temporary folder.
+std::filesystem::path freshTempDir(const std::string& name);
+
+}  // namespace stereonav::test
