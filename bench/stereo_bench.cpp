@@ -1,4 +1,5 @@
-// Stereo matching speed: stereonav's SAD matcher against cv::StereoBM on the same textured pair
+// Stereo matching speed: stereonav's SAD matcher (the fastest kernel of this build, and the portable
+// one) against cv::StereoBM on the same textured pair
 // with identical settings (block 9, x-Sobel cap 31, texture 10, uniqueness 15; the *Robust variants
 // add the LR check 1 px and speckle removal 100 / 2 px to both), single thread unless the name
 // says otherwise.
@@ -33,8 +34,10 @@ const SyntheticStereo& texturedPair(int w, int h, int num_disp) {
   return it->second;
 }
 
-stereonav::stereo::SadMatcherOptions options(int num_disp, int threads, bool robust) {
+stereonav::stereo::SadMatcherOptions options(int num_disp, int threads, bool robust,
+                                             stereonav::stereo::MatcherKernel kernel) {
   stereonav::stereo::SadMatcherOptions o;
+  o.kernel = kernel;
   o.num_disparities = num_disp;
   o.block_size = 9;
   o.threads = threads;
@@ -42,11 +45,12 @@ stereonav::stereo::SadMatcherOptions options(int num_disp, int threads, bool rob
   return o;
 }
 
-void runSad(benchmark::State& state, int threads, bool robust) {
+void runSad(benchmark::State& state, int threads, bool robust,
+            stereonav::stereo::MatcherKernel kernel = stereonav::stereo::MatcherKernel::kAuto) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const int nd = static_cast<int>(state.range(2));
   const SyntheticStereo& pair = texturedPair(w, h, nd);
-  stereonav::stereo::SadMatcher matcher(options(nd, threads, robust));
+  stereonav::stereo::SadMatcher matcher(options(nd, threads, robust, kernel));
   stereonav::DisparityImage disparity;
   for (auto _ : state) {
     matcher.compute(pair.left, pair.right, disparity);
@@ -84,6 +88,9 @@ void runBM(benchmark::State& state, int threads, bool robust) {
 void BM_StereoSad(benchmark::State& state) { runSad(state, 1, false); }
 void BM_OpenCvStereoBM(benchmark::State& state) { runBM(state, 1, false); }
 void BM_StereoSadRobust(benchmark::State& state) { runSad(state, 1, true); }
+void BM_StereoSadPortable(benchmark::State& state) {
+  runSad(state, 1, false, stereonav::stereo::MatcherKernel::kPortable);
+}
 void BM_OpenCvStereoBMRobust(benchmark::State& state) { runBM(state, 1, true); }
 void BM_StereoSadThreads(benchmark::State& state) { runSad(state, static_cast<int>(state.range(3)), false); }
 void BM_OpenCvStereoBMThreads(benchmark::State& state) { runBM(state, static_cast<int>(state.range(3)), false); }
@@ -92,6 +99,7 @@ void BM_OpenCvStereoBMThreads(benchmark::State& state) { runBM(state, static_cas
 
 BENCHMARK(BM_StereoSad)->Args({640, 480, 64})->Args({1280, 720, 128})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvStereoBM)->Args({640, 480, 64})->Args({1280, 720, 128})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StereoSadPortable)->Args({640, 480, 64})->Args({1280, 720, 128})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StereoSadRobust)->Args({640, 480, 64})->Args({1280, 720, 128})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvStereoBMRobust)->Args({640, 480, 64})->Args({1280, 720, 128})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StereoSadThreads)->Args({640, 480, 64, 2})->Args({1280, 720, 128, 2})->Unit(benchmark::kMillisecond)->UseRealTime();

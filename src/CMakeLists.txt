@@ -26,11 +26,12 @@ stereonav_add_module(stereo
     stereo/rectification.cpp
     stereo/reference_sad.cpp
     stereo/reprojection.cpp
+    stereo/sad_kernel_avx512.cpp
     stereo/sad_matcher.cpp
   PUBLIC_DEPS stereonav::core opencv_core Threads::Threads
   PRIVATE_DEPS opencv_calib3d opencv_imgproc)
 # The hot loops rely on auto-vectorisation.
-set_source_files_properties(stereo/sad_matcher.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(stereo/sad_matcher.cpp stereo/sad_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 stereonav_add_module(sim
   SOURCES

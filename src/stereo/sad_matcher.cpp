@@ -23,6 +23,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/validate.hpp"
+#include "sad_detail.hpp"
 
 namespace stereonav::stereo {
 
@@ -81,18 +82,6 @@ void prefilterXSobel(const ImageU8& image, int cap, ImageU8& out) {
 namespace detail {
 namespace {
 
-constexpr std::int16_t kInvalid = -1;
-
-/// A copy of an image with replicated borders, so that windows never need bounds checks.
-struct PaddedImage {
-  int pad_left = 0, pad_top = 0, stride = 0;
-  std::vector<std::uint8_t> data;
-  /// Pointer to column 0 of image row v (v may reach into the padding).
-  const std::uint8_t* row(int v) const {
-    return data.data() + static_cast<std::size_t>(v + pad_top) * static_cast<std::size_t>(stride) + pad_left;
-  }
-};
-
 void padInto(const ImageU8& image, int left, int right, int top, int bottom, PaddedImage& p) {
   p.pad_left = left;
   p.pad_top = top;
@@ -106,13 +95,6 @@ void padInto(const ImageU8& image, int left, int right, int top, int bottom, Pad
     std::fill_n(dst + left + image.width(), right, src[image.width() - 1]);
   }
 }
-
-struct BandParams {
-  int width = 0, height = 0, radius = 0, block = 0;
-  int min_disp = 0, num_disp = 0;
-  int uniqueness_pct = 0, lr_max_diff = -1, texture_threshold = 0;
-  bool subpixel = false;
-};
 
 /// Lanes per register block of the winner sweeps: one 512-bit register of costs.
 template <typename Cost>
@@ -152,35 +134,6 @@ struct BandBuffers {
     tex_sum.resize(W);
   }
 };
-
-/// Sliding sums of `block` consecutive values, by doubling: out[u] = sum_{i<block} in[u + i].
-template <typename Cost>
-void windowSums(const Cost* __restrict in, int out_len, int block, std::vector<std::vector<Cost>>& levels,
-                Cost* __restrict out) {
-  // levels[b][u] = sum of 2^b values starting at u, for the lengths the decomposition needs.
-  int top_bit = 0;
-  while ((2 << top_bit) <= block) ++top_bit;
-  const Cost* level_ptr[16];
-  level_ptr[0] = in;
-  for (int b = 1; b <= top_bit; ++b) {
-    const int len = out_len + block - (1 << b);
-    const Cost* __restrict prev = level_ptr[b - 1];
-    Cost* __restrict cur = levels[static_cast<std::size_t>(b)].data();
-    const int half = 1 << (b - 1);
-    for (int u = 0; u < len; ++u) cur[u] = static_cast<Cost>(prev[u] + prev[u + half]);
-    level_ptr[b] = cur;
-  }
-  // out = the top level at offset 0, plus the lower set bits of block at increasing offsets.
-  const Cost* __restrict first = level_ptr[top_bit];
-  for (int u = 0; u < out_len; ++u) out[u] = first[u];
-  int offset = 1 << top_bit;
-  for (int b = top_bit - 1; b >= 0; --b) {
-    if (!(block & (1 << b))) continue;
-    const Cost* __restrict part = level_ptr[b] + offset;
-    for (int u = 0; u < out_len; ++u) out[u] = static_cast<Cost>(out[u] + part[u]);
-    offset += 1 << b;
-  }
-}
 
 /// |a - b| in 8 bits, so the vectoriser keeps 8-bit lanes (max - min never wraps).
 inline std::uint8_t absDiff(std::uint8_t a, std::uint8_t b) {
@@ -415,6 +368,7 @@ struct MatcherWorkspace {
   cv::Mat speckle_buffer;  // cv::filterSpeckles' scratch, kept to avoid an allocation per frame
   std::vector<BandBuffers<std::uint16_t>> narrow;
   std::vector<BandBuffers<std::uint32_t>> wide;
+  std::vector<Avx512Buffers> avx512;
 };
 
 }  // namespace detail
@@ -456,7 +410,11 @@ void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
     prefilterXSobel(right, o.prefilter_cap, ws.right_filtered);
   }
   padInto(sobel ? ws.left_filtered : left, r, r, r, r + 1, ws.left);
-  padInto(sobel ? ws.right_filtered : right, r + max_disp, r, r, r + 1, ws.right);
+  // Left padding of the right image: the window plus the largest disparity any kernel's lanes reach.
+  BandParams p;
+  p.min_disp = o.min_disparity_px;
+  p.num_disp = o.num_disparities;
+  padInto(sobel ? ws.right_filtered : right, r + std::max(max_disp, topLaneDisparity(p)), r, r, r + 1, ws.right);
   if (use_texture) {  // texture measure: |x-gradient|, capped
     if (!sobel) prefilterXSobel(left, o.prefilter_cap, ws.left_filtered);
     if (!sameSize(ws.gradient, left)) ws.gradient = ImageU8(w, h);
@@ -469,7 +427,6 @@ void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
   if (timings) timings->prefilter_ms = msSince(t0);
 
   t0 = std::chrono::steady_clock::now();
-  BandParams p;
   p.width = w;
   p.height = h;
   p.radius = r;
@@ -487,13 +444,16 @@ void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
   threads = std::clamp(threads, 1, std::max(1, h / 8));
   const long long max_cost = static_cast<long long>(o.block_size) * o.block_size * o.maxAbsDifference();
   const bool narrow = max_cost < std::numeric_limits<std::uint16_t>::max();
-  if (narrow) ws.narrow.resize(static_cast<std::size_t>(threads));
+  const bool avx512 = o.kernel == MatcherKernel::kAuto && avx512KernelUsable(p, max_cost);
+  if (avx512) ws.avx512.resize(static_cast<std::size_t>(threads));
+  else if (narrow) ws.narrow.resize(static_cast<std::size_t>(threads));
   else ws.wide.resize(static_cast<std::size_t>(threads));
   const PaddedImage* texture = use_texture ? &ws.texture : nullptr;
   const auto runBand = [&](int band) {
     const int v0 = h * band / threads, v1 = h * (band + 1) / threads;
     const auto b = static_cast<std::size_t>(band);
-    if (narrow) matchBand(ws.left, ws.right, texture, p, v0, v1, ws.narrow[b], ws.disp_int.data(), disparity.data());
+    if (avx512) matchBandAvx512(ws.left, ws.right, texture, p, v0, v1, ws.avx512[b], ws.disp_int.data(), disparity.data());
+    else if (narrow) matchBand(ws.left, ws.right, texture, p, v0, v1, ws.narrow[b], ws.disp_int.data(), disparity.data());
     else matchBand(ws.left, ws.right, texture, p, v0, v1, ws.wide[b], ws.disp_int.data(), disparity.data());
   };
   if (threads == 1) {

@@ -41,6 +41,11 @@ void expectSameDisparity(const DisparityImage& fast, const DisparityImage& ref, 
   EXPECT_EQ(mismatches, 0) << what;
 }
 
+// Both implementations of the cost volume must equal the reference (kAuto is the AVX-512 kernel on
+// machines built for it, and the portable one elsewhere).
+constexpr MatcherKernel kKernels[] = {MatcherKernel::kAuto, MatcherKernel::kPortable};
+std::string kernelName(MatcherKernel k) { return k == MatcherKernel::kAuto ? "auto kernel" : "portable kernel"; }
+
 SadMatcherOptions plainOptions(int min_disp, int num_disp, int block) {
   SadMatcherOptions o;
   o.min_disparity_px = min_disp;
@@ -63,14 +68,19 @@ TEST(SadMatcher, EqualsPlainLoopEquation9OnRandomImages) {
   // Block sizes with unrolled kernels and generic ones (17, 23), u16 and u32 cost paths (23x23x255 > 65535).
   const PlainCase cases[] = {{37, 23, 0, 16, 3}, {41, 19, 2, 13, 5}, {50, 21, 0, 20, 7}, {64, 30, 5, 24, 9},
                              {45, 33, 0, 16, 11}, {40, 26, 1, 9, 13}, {48, 31, 3, 17, 15}, {52, 40, 0, 16, 17},
-                             {60, 44, 4, 12, 23}};
+                             {60, 44, 4, 12, 23}, {300, 20, 0, 270, 5}, {120, 24, 3, 100, 9}};
   std::uint64_t seed = 1;
   for (const PlainCase& c : cases) {
     for (int trial = 0; trial < 2; ++trial, ++seed) {
       const ImageU8 left = randomImage(c.w, c.h, seed), right = randomImage(c.w, c.h, seed + 1000);
-      SadMatcher matcher(plainOptions(c.min_disp, c.num_disp, c.block));
-      expectSameDisparity(matcher.compute(left, right), referenceSad(left, right, c.min_disp, c.num_disp, c.block),
-                          "block " + std::to_string(c.block) + " seed " + std::to_string(seed));
+      const DisparityImage ref = referenceSad(left, right, c.min_disp, c.num_disp, c.block);
+      for (const MatcherKernel kernel : kKernels) {
+        SadMatcherOptions o = plainOptions(c.min_disp, c.num_disp, c.block);
+        o.kernel = kernel;
+        SadMatcher matcher(o);
+        expectSameDisparity(matcher.compute(left, right), ref,
+                            kernelName(kernel) + " block " + std::to_string(c.block) + " seed " + std::to_string(seed));
+      }
     }
   }
 }
@@ -87,10 +97,13 @@ TEST(SadMatcher, EqualsReferenceWithEveryFilterButSpeckle) {
       o.prefilter = sobel ? Prefilter::kXSobel : Prefilter::kNone;
       o.texture_threshold = sobel ? 200 : 100;
       o.speckle_window_px = 0;
-      SadMatcher matcher(o);
-      const DisparityImage fast = matcher.compute(left, right);
       const DisparityImage ref = referenceMatch(left, right, o);
-      expectSameDisparity(fast, ref, "block " + std::to_string(block) + (sobel ? " xsobel" : " raw"));
+      for (const MatcherKernel kernel : kKernels) {
+        o.kernel = kernel;
+        SadMatcher matcher(o);
+        expectSameDisparity(matcher.compute(left, right), ref,
+                            kernelName(kernel) + " block " + std::to_string(block) + (sobel ? " xsobel" : " raw"));
+      }
       int valid = 0, invalid = 0;
       for (float d : ref.pixels()) (std::isnan(d) ? invalid : valid)++;
       EXPECT_GT(valid, 100) << "the filters should keep the true matches";

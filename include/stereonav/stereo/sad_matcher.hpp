@@ -24,6 +24,12 @@
 namespace stereonav::stereo {
 
 enum class Prefilter { kNone, kXSobel };
+
+/// Which implementation computes the cost volume; all give identical results.
+enum class MatcherKernel {
+  kAuto,      ///< the fastest this build and these options allow (AVX-512 when compiled for it)
+  kPortable,  ///< plain C++ the compiler vectorises for any CPU
+};
 std::string_view toString(Prefilter p);
 std::optional<Prefilter> prefilterFromString(std::string_view s);
 
@@ -40,6 +46,7 @@ struct SadMatcherOptions {
   int speckle_window_px = 0;     ///< max area of a speckle region to remove; 0 = off
   int speckle_range_px = 2;      ///< max disparity step inside one region
   int threads = 1;               ///< 1 = single-threaded; 0 = all hardware threads; N = N threads
+  MatcherKernel kernel = MatcherKernel::kAuto;
 
   /// The robust preset: left-right check 1 px, speckle removal 100 px / 2 px (what a robot runs).
   SadMatcherOptions& makeRobust() {
