@@ -21,7 +21,7 @@ namespace {
 struct DemoArgs {
   std::string out = "stereonav-demo";
   std::uint64_t seed = 1;
-  stereo::SadMatcherOptions matcher;
+  stereo::SadMatcherOptions matcher = stereo::SadMatcherOptions{}.makeRobust();  // what a robot runs
 };
 
 /// Depth error of the valid pixels against the true depth: median |z - z_true| / z_true.
@@ -41,7 +41,8 @@ void runDemo(const DemoArgs& a) {
   a.matcher.validateFor(w, h);
   fmt::print("rendering the demo room ({}x{}, 12 cm baseline, seed {}) ...\n", w, h, a.seed);
   const sim::SyntheticStereo scene = sim::renderDemoScene(w, h, a.seed);
-  StereoProducts products = runStereo(scene.left, scene.right, scene.left_colour, a.matcher, scene.geometry);
+  StereoProducts products =
+      runStereo(scene.left, scene.right, scene.left_colour, a.matcher, scene.geometry, /*warm_up=*/true);
 
   ImageU8 visible(w, h);  // evaluate where the truth is known and seen by both cameras
   for (std::size_t i = 0; i < visible.size(); ++i) visible.data()[i] = scene.occluded.data()[i] ? 0 : 255;
@@ -50,7 +51,11 @@ void runDemo(const DemoArgs& a) {
   if (a.matcher.num_disparities % 16 == 0 && a.matcher.block_size >= 5 && a.matcher.min_disparity_px == 0) {
     bm = stereo::evaluateDisparity(
         stereo::opencvStereoBM(scene.left, scene.right,
-                               {.num_disparities = a.matcher.num_disparities, .block_size = a.matcher.block_size}),
+                               {.num_disparities = a.matcher.num_disparities,
+                                .block_size = a.matcher.block_size,
+                                .speckle_window_px = a.matcher.speckle_window_px,
+                                .speckle_range_px = a.matcher.speckle_range_px,
+                                .lr_max_diff_px = a.matcher.lr_max_diff_px}),
         scene.disparity, &visible);
   }
 
@@ -79,7 +84,8 @@ void runDemo(const DemoArgs& a) {
   io::writePng(dir / "overview.png", panel);
   files.insert(files.begin(), {"overview.png", "left.png", "right.png", "disparity_gt.pfm"});
 
-  fmt::print("\nstages (one frame, {} thread{}):\n", a.matcher.threads, a.matcher.threads == 1 ? "" : "s");
+  fmt::print("\nstages (a second frame, buffers warm; {} matcher thread{}):\n", a.matcher.threads,
+             a.matcher.threads == 1 ? "" : "s");
   printTimings(products.timings);
   fmt::print("\naccuracy against the renderer's ground truth ({} pixels seen by both cameras):\n",
              ours.evaluated_pixels);
@@ -90,6 +96,8 @@ void runDemo(const DemoArgs& a) {
     fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", "cv::StereoBM", 100 * bm->badAt(1.0),
                100 * bm->badAt(2.0), 100 * bm->density, bm->mean_abs_error_px);
   }
+  fmt::print("  (both with LR check {} px, speckle window {} px; the same block {} and {} disparities)\n",
+             a.matcher.lr_max_diff_px, a.matcher.speckle_window_px, a.matcher.block_size, a.matcher.num_disparities);
   fmt::print("  median depth error of matched pixels: {:.2f}% of the distance\n",
              100 * medianRelativeDepthError(*products.depth, scene.depth, scene.occluded));
   fmt::print("\nwrote {}/{{{}}}\n", a.out, fmt::join(files, ","));

@@ -35,8 +35,8 @@ void runMiddlebury(const MiddleburyArgs& a) {
   if (scenes.empty()) throw Error(fmt::format("--data '{}' holds no scene folder with a meta.txt", a.data));
 
   fmt::print("bad-2px over ground-truth-valid pixels (invalid counts as bad), block {}, min-disp 0\n", a.block);
-  fmt::print("{:<10} {:>5} | {:>10} {:>9} {:>8} | {:>10} {:>9} {:>8}\n", "scene", "disp", "stereonav", "density",
-             "nonocc", "StereoBM", "density", "nonocc");
+  fmt::print("{:<10} {:>5} | {:>10} {:>9} {:>8} {:>9} | {:>10} {:>9} {:>8} {:>9}\n", "scene", "disp", "stereonav",
+             "density", "nonocc", "interior", "StereoBM", "density", "nonocc", "interior");
   for (const auto& dir : scenes) {
     const io::StereoScene scene = io::readStereoScene(dir);
     const ImageU8 left = io::readGreyImage(scene.left), right = io::readGreyImage(scene.right);
@@ -56,10 +56,18 @@ void runMiddlebury(const MiddleburyArgs& a) {
                  ? fmt::format("{:.2f}%", 100 * stereo::evaluateDisparity(d, scene.ground_truth, &*scene.nonocc_mask).badAt(2.0))
                  : std::string("-");
     };
-    fmt::print("{:<10} {:>5} | {:>9.2f}% {:>8.1f}% {:>8} | {:>9.2f}% {:>8.1f}% {:>8}\n", scene.name,
-               scene.num_disparities_16, 100 * mo.badAt(2.0), 100 * mo.density, nonocc(ours), 100 * mb.badAt(2.0),
-               100 * mb.density, nonocc(bm));
+    // "interior": columns u >= the disparity range, where StereoBM searches the whole range too.
+    ImageU8 interior(left.width(), left.height(), 255);
+    for (int v = 0; v < interior.height(); ++v)
+      for (int u = 0; u < std::min(scene.num_disparities_16, interior.width()); ++u) interior(u, v) = 0;
+    const auto inner = [&](const DisparityImage& d) {
+      return 100 * stereo::evaluateDisparity(d, scene.ground_truth, &interior).badAt(2.0);
+    };
+    fmt::print("{:<10} {:>5} | {:>9.2f}% {:>8.1f}% {:>8} {:>8.2f}% | {:>9.2f}% {:>8.1f}% {:>8} {:>8.2f}%\n", scene.name,
+               scene.num_disparities_16, 100 * mo.badAt(2.0), 100 * mo.density, nonocc(ours), inner(ours),
+               100 * mb.badAt(2.0), 100 * mb.density, nonocc(bm), inner(bm));
   }
+  fmt::print("interior: bad-2px over columns u >= the disparity range (StereoBM leaves the columns left of it empty)\n");
   fmt::print("stereonav {} (x-Sobel 31, texture 10, uniqueness 15, subpixel{});\n"
              "cv::StereoBM at its defaults (x-Sobel 31, texture 10, uniqueness 15, no LR check, no speckle filter)\n",
              a.robust ? "robust preset" : "at its defaults", a.robust ? ", LR 1 px, speckle 100/2 px" : "");

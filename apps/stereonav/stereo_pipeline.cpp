@@ -51,18 +51,26 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
-                         const stereo::SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry) {
+                         const stereo::SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         bool warm_up) {
   StereoProducts out;
   stereo::SadMatcher matcher(options);
+  if (warm_up) matcher.compute(left, right, out.disparity);
   stereo::MatchTimings t;
   matcher.compute(left, right, out.disparity, &t);
   out.timings.push_back({"prefilter", t.prefilter_ms});
   out.timings.push_back({"SAD matching + filters (eq. 9)", t.matching_ms});
   out.timings.push_back({"speckle removal", t.speckle_ms});
   if (geometry) {
+    out.depth.emplace();
+    out.points.emplace();
+    const auto reproject = [&] {
+      stereo::depthFromDisparity(out.disparity, *geometry, *out.depth);
+      stereo::reprojectToPoints(out.disparity, *geometry, &left_colour, {}, *out.points);
+    };
+    if (warm_up) reproject();
     const auto t0 = std::chrono::steady_clock::now();
-    out.depth = stereo::depthFromDisparity(out.disparity, *geometry);
-    out.points = stereo::reprojectToPoints(out.disparity, *geometry, &left_colour);
+    reproject();
     out.timings.push_back({"depth + 3D points (eq. 10-11)", msSince(t0)});
   }
   return out;

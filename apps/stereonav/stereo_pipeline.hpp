@@ -30,9 +30,12 @@ struct StereoProducts {
   std::vector<StageTime> timings;
 };
 
-/// Matches (and, with a geometry, reprojects, eq. 10-11). Throws Error on bad input.
+/// Matches (and, with a geometry, reprojects, eq. 10-11). Throws Error on bad input. With
+/// `warm_up`, the matcher first runs once untimed, so the timings are those of a robot's steady
+/// state (buffers allocated) rather than of a first frame.
 StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
-                         const stereo::SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry);
+                         const stereo::SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         bool warm_up = false);
 
 /// Writes disparity.pfm / disparity.png (+ depth.pfm, depth.png, points.ply); returns the file names.
 std::vector<std::string> writeStereoProducts(const std::filesystem::path& dir, const StereoProducts& products,

@@ -152,7 +152,7 @@ SyntheticStereo renderDemoScene(int width, int height, std::uint64_t seed) {
     const NoiseTexture& tex = textures[static_cast<std::size_t>(hit.material)];
     double value = tex.at(hit.s, hit.q);
     if (hit.material == 3) {  // wood: grain lines whose spacing wanders with the noise
-      value = 0.6 * value + 0.4 * (0.5 + 0.5 * std::sin(hit.s * 70.0 + 25.0 * tex.at(hit.q * 0.2, hit.s * 3.0)));
+      value = 0.6 * value + 0.4 * (0.5 + 0.5 * std::sin(hit.s * 40.0 + 3.0 * tex.at(hit.q * 0.1, hit.s * 0.1)));
     }
     if (hit.material == 2) value = 0.75 + 0.15 * value;
     return std::clamp(hit.shade * (0.15 + 0.8 * value), 0.0, 1.0);

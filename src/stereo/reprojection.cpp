@@ -7,21 +7,20 @@
 
 namespace stereonav::stereo {
 
-DepthImage depthFromDisparity(const DisparityImage& disparity, const RectifiedGeometry& g) {
-  DepthImage depth(disparity.width(), disparity.height(), std::numeric_limits<float>::quiet_NaN());
+void depthFromDisparity(const DisparityImage& disparity, const RectifiedGeometry& g, DepthImage& depth) {
+  if (!sameSize(depth, disparity)) depth = DepthImage(disparity.width(), disparity.height());
   const float* src = disparity.data();
   float* dst = depth.data();
   for (std::size_t i = 0; i < disparity.size(); ++i) {
-    if (std::isfinite(src[i])) dst[i] = static_cast<float>(g.depthFromDisparity(src[i]));  // eq. 10
+    dst[i] = std::isfinite(src[i]) ? static_cast<float>(g.depthFromDisparity(src[i]))  // eq. 10
+                                   : std::numeric_limits<float>::quiet_NaN();
   }
-  return depth;
 }
 
-CameraPointCloud reprojectToPoints(const DisparityImage& disparity, const RectifiedGeometry& g,
-                                   const ImageRgb8* colour, const ReprojectOptions& options) {
+void reprojectToPoints(const DisparityImage& disparity, const RectifiedGeometry& g, const ImageRgb8* colour,
+                       const ReprojectOptions& options, CameraPointCloud& points) {
   STEREONAV_CHECK(colour == nullptr || sameSize(*colour, disparity), "colour image must match the disparity");
-  CameraPointCloud points;
-  points.reserve(disparity.size() / 2);
+  points.clear();
   const double inv_f = 1.0 / g.focal_px;
   for (int v = 0; v < disparity.height(); ++v) {
     const float* row = disparity.row(v);
@@ -39,7 +38,6 @@ CameraPointCloud reprojectToPoints(const DisparityImage& disparity, const Rectif
       points.push_back(p);
     }
   }
-  return points;
 }
 
 PixelDisparity projectPoint(double x_m, double y_m, double z_m, const RectifiedGeometry& g) {

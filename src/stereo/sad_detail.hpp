@@ -58,7 +58,7 @@ void windowSums(const Cost* __restrict in, int out_len, int block, std::vector<s
 /// Scratch of the AVX-512 kernel, kept from call to call.
 struct Avx512Buffers {
   std::vector<std::uint16_t> colsum;          ///< [column][lane]: vertical window sums, lanes = disparities
-  std::vector<std::uint16_t> right_cost, right_disp;  ///< right-view winners, indexed by right column + d_top
+  std::vector<std::uint16_t> right_disp;  ///< right-view winners, indexed by right column + d_top
   std::vector<std::uint16_t> best_cost, second_cost, cost_minus, cost_plus;  ///< per column of one row
   std::vector<std::int16_t> best_disp;
   std::vector<std::int32_t> tex_colsum, tex_sum;

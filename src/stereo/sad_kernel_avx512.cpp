@@ -49,7 +49,6 @@ void matchBandT(const PaddedImage& left, const PaddedImage& right, const PaddedI
   const int wc = w + 2 * r;
   const auto W = static_cast<std::size_t>(w), WC = static_cast<std::size_t>(wc);
   buf.colsum.assign(WC * Dp, 0);
-  buf.right_cost.resize(W + Dp);
   buf.right_disp.resize(W + Dp);
   for (auto* v : {&buf.best_cost, &buf.second_cost, &buf.cost_minus, &buf.cost_plus}) v->resize(W);
   buf.best_disp.resize(W);
@@ -63,6 +62,9 @@ void matchBandT(const PaddedImage& left, const PaddedImage& right, const PaddedI
   __m512i disp_vec[kVectors];
   for (int t = 0; t < kVectors; ++t) disp_vec[t] = _mm512_load_si512(lane_disp + t * L);
   const __m512i max_vec = _mm512_set1_epi16(static_cast<short>(kMax));
+  alignas(64) std::uint16_t shift_lanes[L];  // out[j] = a[j + 1], out[31] = b[0]
+  for (int j = 0; j < L; ++j) shift_lanes[j] = static_cast<std::uint16_t>(j + 1);
+  const __m512i shift_one = _mm512_load_si512(shift_lanes);
 
   // Slides the window down: row v_in enters, row v_out leaves (v_out < v_begin - r: nothing leaves).
   const auto slide = [&](int v_in, int v_out) {
@@ -97,8 +99,11 @@ void matchBandT(const PaddedImage& left, const PaddedImage& right, const PaddedI
   alignas(64) std::uint16_t lanes[Dp];
   for (int v = v_begin; v < v_end; ++v) {
     if (v > v_begin) slide(v + r, v - r - 1);
-    std::fill(buf.right_cost.begin(), buf.right_cost.end(), kMax);
-    std::fill(buf.right_disp.begin(), buf.right_disp.end(), std::uint16_t{0});
+    __m512i right_cost[kVectors], right_disp[kVectors];
+    for (int t = 0; t < kVectors; ++t) {
+      right_cost[t] = max_vec;
+      right_disp[t] = _mm512_setzero_si512();
+    }
 
     __m512i S[kVectors];
     for (int t = 0; t < kVectors; ++t) {
@@ -149,17 +154,26 @@ void matchBandT(const PaddedImage& left, const PaddedImage& right, const PaddedI
         buf.cost_plus[U] = k_best - 1 >= 0 ? lanes[k_best - 1] : kMax;   // disparity d + 1
       }
       if (p.lr_max_diff >= 0) {
-        // Right column u - d_top + k of every lane; visiting u in increasing order visits each right
-        // column's candidates in increasing d, so a strict < keeps the smaller disparity on ties.
-        std::uint16_t* rc = buf.right_cost.data() + U;
-        std::uint16_t* rd = buf.right_disp.data() + U;
+        // Right-view winners, held in registers: lane k of R* is right column u - d_top + k. Visiting u
+        // in increasing order offers each right column its candidates in increasing d, so a strict <
+        // keeps the smaller disparity on ties. Column u - d_top gets no candidate after this pixel:
+        // it is emitted, and the window of right columns moves on by one lane.
         for (int t = 0; t < kVectors; ++t) {
-          const __m512i c = _mm512_loadu_si512(rc + t * L);
-          const __mmask32 lt = _mm512_cmplt_epu16_mask(Sm[t], c);
-          _mm512_storeu_si512(rc + t * L, _mm512_mask_mov_epi16(c, lt, Sm[t]));
-          _mm512_storeu_si512(rd + t * L, _mm512_mask_mov_epi16(_mm512_loadu_si512(rd + t * L), lt, disp_vec[t]));
+          const __mmask32 lt = _mm512_cmplt_epu16_mask(Sm[t], right_cost[t]);
+          right_cost[t] = _mm512_mask_mov_epi16(right_cost[t], lt, Sm[t]);
+          right_disp[t] = _mm512_mask_mov_epi16(right_disp[t], lt, disp_vec[t]);
+        }
+        buf.right_disp[U] = static_cast<std::uint16_t>(_mm_extract_epi16(_mm512_castsi512_si128(right_disp[0]), 0));
+        for (int t = 0; t < kVectors; ++t) {
+          const __m512i next_cost = t + 1 < kVectors ? right_cost[t + 1] : max_vec;
+          const __m512i next_disp = t + 1 < kVectors ? right_disp[t + 1] : max_vec;
+          right_cost[t] = _mm512_permutex2var_epi16(right_cost[t], shift_one, next_cost);
+          right_disp[t] = _mm512_permutex2var_epi16(right_disp[t], shift_one, next_disp);
         }
       }
+    }
+    if (p.lr_max_diff >= 0) {  // the right columns no pixel of this row emitted
+      for (int t = 0; t < kVectors; ++t) _mm512_storeu_si512(buf.right_disp.data() + W + t * L, right_disp[t]);
     }
     if (texture) windowSums<std::int32_t>(buf.tex_colsum.data(), w, m, buf.tex_levels, buf.tex_sum.data());
 

@@ -54,6 +54,7 @@ head -c 100 "$img" >"$work/truncated.png"
 { printf 'P5\n200 100\n255\n'; head -c 20000 /dev/zero | tr '\0' '\200'; } >"$work/small.png"  # a 200x100 grey PGM
 expect_error "missing file" "cannot read image '.*nope.png'" "$work/o1" -- stereo "$work/nope.png" "$img" --out "$work/o1"
 expect_error "not an image" "truncated.png" "$work/o2" -- stereo "$work/truncated.png" "$img" --out "$work/o2"
+expect_error "sizes differ" "is 200x100 but .* is 640x480" "$work/o0" -- stereo "$work/small.png" "$img" --out "$work/o0"
 expect_error "even block" "block_size = 8" "$work/o3" -- stereo "$img" "$img" --out "$work/o3" --block 8
 expect_error "block > image" "block_size = 251: must be no larger than the image" "$work/o4" -- stereo "$work/small.png" "$work/small.png" --out "$work/o4" --block 251 --num-disp 16
 expect_error "num-disp 0" "num_disparities = 0" "$work/o5" -- stereo "$img" "$img" --out "$work/o5" --num-disp 0

@@ -87,11 +87,12 @@ TEST(SadMatcher, EqualsPlainLoopEquation9OnRandomImages) {
 
 TEST(SadMatcher, EqualsReferenceWithEveryFilterButSpeckle) {
   std::uint64_t seed = 7;
-  for (const int block : {5, 9, 19}) {
+  for (const auto& [block, num_disp] : {std::pair{5, 20}, std::pair{9, 70}, std::pair{19, 20}, std::pair{7, 40}}) {
     for (const bool sobel : {true, false}) {
-      const auto [left, right] = shiftedRandomPair(70, 36, 6, seed++);
-      SadMatcherOptions o;  // defaults: texture, uniqueness, LR, subpixel on
-      o.num_disparities = 20;
+      const auto [left, right] = shiftedRandomPair(100, 36, 6 + num_disp / 4, seed++);
+      SadMatcherOptions o;  // with texture, uniqueness, left-right check and subpixel
+      o.makeRobust();
+      o.num_disparities = num_disp;
       o.min_disparity_px = 1;
       o.block_size = block;
       o.prefilter = sobel ? Prefilter::kXSobel : Prefilter::kNone;
@@ -102,13 +103,29 @@ TEST(SadMatcher, EqualsReferenceWithEveryFilterButSpeckle) {
         o.kernel = kernel;
         SadMatcher matcher(o);
         expectSameDisparity(matcher.compute(left, right), ref,
-                            kernelName(kernel) + " block " + std::to_string(block) + (sobel ? " xsobel" : " raw"));
+                            kernelName(kernel) + " block " + std::to_string(block) + " range " +
+                                std::to_string(num_disp) + (sobel ? " xsobel" : " raw"));
       }
       int valid = 0, invalid = 0;
       for (float d : ref.pixels()) (std::isnan(d) ? invalid : valid)++;
       EXPECT_GT(valid, 100) << "the filters should keep the true matches";
       EXPECT_GT(invalid, 10) << "the filters should reject something on noisy random data";
     }
+  }
+}
+
+TEST(SadMatcher, TiesGoToTheSmallerDisparityInBothViews) {
+  // Two-level images make equal costs common, in the left and in the right view's search.
+  ImageU8 left = randomImage(90, 30, 41), right = randomImage(90, 30, 42);
+  for (auto* im : {&left, &right})
+    for (auto& px : im->pixels()) px = px & 1;
+  SadMatcherOptions o = plainOptions(0, 40, 3);
+  o.lr_max_diff_px = 0;
+  const DisparityImage ref = referenceMatch(left, right, o);
+  for (const MatcherKernel kernel : kKernels) {
+    o.kernel = kernel;
+    SadMatcher matcher(o);
+    expectSameDisparity(matcher.compute(left, right), ref, kernelName(kernel));
   }
 }
 

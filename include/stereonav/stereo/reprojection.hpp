@@ -8,15 +8,27 @@
 namespace stereonav::stereo {
 
 /// eq. 10 per pixel; NaN where the disparity is invalid or the point would not be in front.
-DepthImage depthFromDisparity(const DisparityImage& disparity, const RectifiedGeometry& geometry);
+/// The overloads writing into `out` reuse its memory (a robot calls them every cycle).
+void depthFromDisparity(const DisparityImage& disparity, const RectifiedGeometry& geometry, DepthImage& out);
+inline DepthImage depthFromDisparity(const DisparityImage& disparity, const RectifiedGeometry& geometry) {
+  DepthImage out;
+  depthFromDisparity(disparity, geometry, out);
+  return out;
+}
 
 struct ReprojectOptions {
   double max_depth_m = 50.0;  ///< points farther than this are dropped (stereo is meaningless there)
 };
 
 /// eq. 10-11 for every valid pixel; colour from `colour` when given (same size), else grey 200.
-CameraPointCloud reprojectToPoints(const DisparityImage& disparity, const RectifiedGeometry& geometry,
-                                   const ImageRgb8* colour = nullptr, const ReprojectOptions& options = {});
+void reprojectToPoints(const DisparityImage& disparity, const RectifiedGeometry& geometry, const ImageRgb8* colour,
+                       const ReprojectOptions& options, CameraPointCloud& out);
+inline CameraPointCloud reprojectToPoints(const DisparityImage& disparity, const RectifiedGeometry& geometry,
+                                          const ImageRgb8* colour = nullptr, const ReprojectOptions& options = {}) {
+  CameraPointCloud out;
+  reprojectToPoints(disparity, geometry, colour, options, out);
+  return out;
+}
 
 /// Inverse of eq. 10-11: the pixel and disparity at which a camera-frame point is seen.
 struct PixelDisparity {
