@@ -88,16 +88,7 @@ DisparityImage referenceMatch(const ImageU8& left_in, const ImageU8& right_in, c
 
 DisparityImage referenceSad(const ImageU8& left, const ImageU8& right, int min_disparity_px, int num_disparities,
                             int block_size) {
-  SadMatcherOptions o;
-  o.min_disparity_px = min_disparity_px;
-  o.num_disparities = num_disparities;
-  o.block_size = block_size;
-  o.prefilter = Prefilter::kNone;
-  o.texture_threshold = 0;
-  o.uniqueness_ratio_pct = 0;
-  o.lr_max_diff_px = -1;
-  o.subpixel = false;
-  o.speckle_window_px = 0;
+  const SadMatcherOptions o = SadMatcherOptions::equation9Only(min_disparity_px, num_disparities, block_size);
   return referenceMatch(left, right, o);
 }
 

@@ -1,6 +1,10 @@
 #pragma once
 // Private to the stereo module: what the SAD matcher's kernels share.
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include "stereonav/core/image.hpp"
@@ -53,6 +57,39 @@ void windowSums(const Cost* __restrict in, int out_len, int block, std::vector<s
     for (int u = 0; u < out_len; ++u) out[u] = static_cast<Cost>(out[u] + part[u]);
     offset += 1 << b;
   }
+}
+
+/// The filters' verdict on one pixel's winner, and its output (both kernels). `winner_cost` is
+/// kMax when the pixel had no candidate; `second_cost` the runner-up outside the winner's neighbours;
+/// `right_disp` the right view's winner at column u - d; `costsAround()` returns the costs at d - 1
+/// and d + 1 (kMax where not a candidate), asked for only when the subpixel fit needs them.
+template <typename Cost, typename CostsAround>
+inline void finishPixel(const BandParams& p, Cost winner_cost, int d, std::int32_t texture_sum, Cost second_cost,
+                        int right_disp, CostsAround costsAround, std::int16_t& out_int, float& out_sub) {
+  constexpr Cost kMax = std::numeric_limits<Cost>::max();
+  bool valid = winner_cost != kMax;
+  if (valid && p.texture_threshold > 0) valid = texture_sum >= p.texture_threshold;
+  if (valid && p.uniqueness_pct > 0) {
+    valid = 100ull * second_cost > static_cast<unsigned long long>(winner_cost) *
+                                       static_cast<unsigned long long>(100 + p.uniqueness_pct);
+  }
+  if (valid && p.lr_max_diff >= 0) valid = std::abs(right_disp - d) <= p.lr_max_diff;
+  if (!valid) {
+    out_int = kInvalid;
+    out_sub = std::numeric_limits<float>::quiet_NaN();
+    return;
+  }
+  float refined = static_cast<float>(d);
+  if (p.subpixel && d > p.min_disp && d < p.min_disp + p.num_disp - 1) {
+    const auto [cm, cp] = costsAround();
+    if (cm != kMax && cp != kMax) {
+      // Equiangular fit (Shimizu & Okutomi): two lines of equal and opposite slope through the costs.
+      const float denom = 2.0f * static_cast<float>(std::max(cm, cp) - winner_cost);
+      if (denom > 0.0f) refined += (static_cast<float>(cm) - static_cast<float>(cp)) / denom;
+    }
+  }
+  out_int = static_cast<std::int16_t>(d);
+  out_sub = refined;
 }
 
 /// Scratch of the AVX-512 kernel, kept from call to call.

@@ -181,34 +181,11 @@ void matchBandT(const PaddedImage& left, const PaddedImage& right, const PaddedI
     float* out_sub = disp_sub + static_cast<std::size_t>(v) * W;
     for (int u = 0; u < w; ++u) {
       const auto U = static_cast<std::size_t>(u);
-      const std::uint16_t c0 = buf.best_cost[U];
       const int d = buf.best_disp[U];
-      bool valid = c0 != kMax;
-      if (valid && texture) valid = buf.tex_sum[U] >= p.texture_threshold;
-      if (valid && p.uniqueness_pct > 0) {
-        valid = 100ull * buf.second_cost[U] >
-                static_cast<unsigned long long>(c0) * static_cast<unsigned long long>(100 + p.uniqueness_pct);
-      }
-      if (valid && p.lr_max_diff >= 0) {
-        const int d_right = buf.right_disp[static_cast<std::size_t>(u - d + d_top)];
-        valid = std::abs(d_right - d) <= p.lr_max_diff;
-      }
-      if (!valid) {
-        out_int[u] = kInvalid;
-        out_sub[u] = std::numeric_limits<float>::quiet_NaN();
-        continue;
-      }
-      float refined = static_cast<float>(d);
-      if (p.subpixel && d > p.min_disp && d < d_max) {
-        const std::uint16_t cm = buf.cost_minus[U], cp = buf.cost_plus[U];
-        if (cm != kMax && cp != kMax) {
-          // Equiangular fit: two lines of equal and opposite slope through the three costs.
-          const float denom = 2.0f * static_cast<float>(std::max(cm, cp) - c0);
-          if (denom > 0.0f) refined += (static_cast<float>(cm) - static_cast<float>(cp)) / denom;
-        }
-      }
-      out_int[u] = static_cast<std::int16_t>(d);
-      out_sub[u] = refined;
+      const int right_disp = p.lr_max_diff >= 0 ? buf.right_disp[static_cast<std::size_t>(u - d + d_top)] : 0;
+      const auto around = [&] { return std::pair{buf.cost_minus[U], buf.cost_plus[U]}; };
+      finishPixel<std::uint16_t>(p, buf.best_cost[U], d, texture ? buf.tex_sum[U] : 0, buf.second_cost[U],
+                                 right_disp, around, out_int[u], out_sub[u]);
     }
   }
 }

@@ -271,7 +271,6 @@ void rightWinners(const Cost* __restrict cost, std::size_t stride, int nd, int m
 template <typename Cost>
 void matchBand(const PaddedImage& left, const PaddedImage& right, const PaddedImage* texture, const BandParams& p,
                int v_begin, int v_end, BandBuffers<Cost>& buf, std::int16_t* disp_int, float* disp_sub) {
-  constexpr Cost kMax = std::numeric_limits<Cost>::max();
   const int w = p.width, r = p.radius, nd = p.num_disp;
   const int wc = w + 2 * r;  // column-sum length: columns [-r, w + r)
   buf.resize(w, wc, nd, p.min_disp + nd - 1);
@@ -321,36 +320,15 @@ void matchBand(const PaddedImage& left, const PaddedImage& right, const PaddedIm
     float* out_sub = disp_sub + static_cast<std::size_t>(v) * w;
     for (int u = 0; u < w; ++u) {
       const auto U = static_cast<std::size_t>(u);
-      const Cost c0 = buf.best[U];
       const int k = buf.best_k[U];
       const int d = p.min_disp + k;
-      bool valid = c0 != kMax;
-      if (valid && texture) valid = buf.tex_sum[U] >= p.texture_threshold;
-      if (valid && p.uniqueness_pct > 0) {
-        valid = 100ull * buf.second[U] >
-                static_cast<unsigned long long>(c0) * static_cast<unsigned long long>(100 + p.uniqueness_pct);
-      }
-      if (valid && p.lr_max_diff >= 0) {
-        const int d_right = p.min_disp + buf.best_right_k[static_cast<std::size_t>(u - d)];
-        valid = std::abs(d_right - d) <= p.lr_max_diff;
-      }
-      if (!valid) {
-        out_int[u] = kInvalid;
-        out_sub[u] = std::numeric_limits<float>::quiet_NaN();
-        continue;
-      }
-      float refined = static_cast<float>(d);
-      if (p.subpixel && k > 0 && k < nd - 1) {
-        const Cost cm = buf.cost[static_cast<std::size_t>(k - 1) * stride + U];
-        const Cost cp = buf.cost[static_cast<std::size_t>(k + 1) * stride + U];
-        if (cm != kMax && cp != kMax) {
-          // Equiangular fit: two lines of equal and opposite slope through the three costs.
-          const float denom = 2.0f * static_cast<float>(std::max(cm, cp) - c0);
-          if (denom > 0.0f) refined += (static_cast<float>(cm) - static_cast<float>(cp)) / denom;
-        }
-      }
-      out_int[u] = static_cast<std::int16_t>(d);
-      out_sub[u] = refined;
+      const int right_disp = p.lr_max_diff >= 0 ? p.min_disp + buf.best_right_k[static_cast<std::size_t>(u - d)] : 0;
+      const auto around = [&] {
+        return std::pair{buf.cost[static_cast<std::size_t>(k - 1) * stride + U],
+                         buf.cost[static_cast<std::size_t>(k + 1) * stride + U]};
+      };
+      finishPixel<Cost>(p, buf.best[U], d, texture ? buf.tex_sum[U] : 0, buf.second[U], right_disp, around, out_int[u],
+                        out_sub[u]);
     }
   }
 }

@@ -47,17 +47,7 @@ constexpr MatcherKernel kKernels[] = {MatcherKernel::kAuto, MatcherKernel::kPort
 std::string kernelName(MatcherKernel k) { return k == MatcherKernel::kAuto ? "auto kernel" : "portable kernel"; }
 
 SadMatcherOptions plainOptions(int min_disp, int num_disp, int block) {
-  SadMatcherOptions o;
-  o.min_disparity_px = min_disp;
-  o.num_disparities = num_disp;
-  o.block_size = block;
-  o.prefilter = Prefilter::kNone;
-  o.texture_threshold = 0;
-  o.uniqueness_ratio_pct = 0;
-  o.lr_max_diff_px = -1;
-  o.subpixel = false;
-  o.speckle_window_px = 0;
-  return o;
+  return SadMatcherOptions::equation9Only(min_disp, num_disp, block);
 }
 
 struct PlainCase {

@@ -48,6 +48,21 @@ struct SadMatcherOptions {
   int threads = 1;               ///< 1 = single-threaded; 0 = all hardware threads; N = N threads
   MatcherKernel kernel = MatcherKernel::kAuto;
 
+  /// eq. 9 alone: no prefilter and none of the filters (integer winner takes all).
+  static SadMatcherOptions equation9Only(int min_disparity_px, int num_disparities, int block_size) {
+    SadMatcherOptions o;
+    o.min_disparity_px = min_disparity_px;
+    o.num_disparities = num_disparities;
+    o.block_size = block_size;
+    o.prefilter = Prefilter::kNone;
+    o.texture_threshold = 0;
+    o.uniqueness_ratio_pct = 0;
+    o.lr_max_diff_px = -1;
+    o.subpixel = false;
+    o.speckle_window_px = 0;
+    return o;
+  }
+
   /// The robust preset: left-right check 1 px, speckle removal 100 px / 2 px (what a robot runs).
   SadMatcherOptions& makeRobust() {
     lr_max_diff_px = 1;
