@@ -26,6 +26,7 @@ function(stereonav_add_module name)
   target_link_libraries(stereonav_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE stereonav_flags ${ARG_PRIVATE_DEPS})
 endfunction()
 
+include(GoogleTest)
 # stereonav_add_test(module name): tests/<module>/<name>_test.cpp -> one gtest binary, registered with CTest.
 set(STEREONAV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real stereo data (Middlebury, chessboards); tests that need it skip when absent")
@@ -34,6 +35,7 @@ function(stereonav_add_test module name)
   add_executable(${target} ${name}_test.cpp)
   target_link_libraries(${target} PRIVATE stereonav_test_support ${ARGN} GTest::gtest_main stereonav_flags)
   target_compile_definitions(${target} PRIVATE STEREONAV_SHARED_DATA_DIR="${STEREONAV_SHARED_DATA_DIR}")
-  add_test(NAME ${module}.${name} COMMAND ${target})
-  set_tests_properties(${module}.${name} PROPERTIES LABELS ${module} SKIP_RETURN_CODE 77)
+  # One CTest entry per TEST, so that a test skipped for want of ../shared/data shows as "Skipped".
+  gtest_discover_tests(${target} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS ${module} SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()

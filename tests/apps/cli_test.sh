@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The stereonav command line as a user meets it: the happy paths produce their files, and bad input
 # gives one line on stderr naming the problem, a non-zero exit, and no output left behind.
-# usage: cli_test.sh path/to/stereonav shared_data_dir
+# usage: cli_test.sh path/to/stereonav basic|shared shared_data_dir
+#   basic:  needs nothing outside the repository
+#   shared: the real-data checks (exits 77, "skipped", without ../shared/data)
 set -u
 bin=$1
-data=$2
+mode=$2
+data=${STEREONAV_SHARED_DATA:-$3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 pass=0
@@ -27,6 +30,12 @@ expect_error() {
   ok
 }
 
+if [ "$mode" = shared ] && [ ! -d "$data/calib/opencv_stereo_chessboard" ]; then
+  echo "SKIP: shared data not found at $data"
+  exit 77
+fi
+
+if [ "$mode" = basic ]; then
 # Happy path: the demo (no input files), then stereo and stereo-eval on what it wrote.
 if "$bin" demo --out "$work/demo" >"$work/demo.txt" 2>&1 &&
   [ -s "$work/demo/disparity.pfm" ] && [ -s "$work/demo/points.ply" ] && [ -s "$work/demo/overview.png" ]; then
@@ -67,9 +76,11 @@ expect_error "eval missing" "no such file" - -- stereo-eval "$work/none.pfm" "$w
 expect_error "calibrate glob" "matches no file" "$work/c.yaml" -- calibrate --left "$work/zz*.jpg" --right "$work/zz*.jpg" --square-mm 25 --out "$work/c.yaml"
 expect_error "calibrate board" "--board '9by6'" "$work/c.yaml" -- calibrate --left "$img" --right "$img" --board 9by6 --square-mm 25 --out "$work/c.yaml"
 
-# Calibration on the real chessboards, then a raw pair rectified with it (skips without shared data).
+fi
+
+# Calibration on the real chessboards, then a raw pair rectified with it.
 cb="$data/calib/opencv_stereo_chessboard"
-if [ -d "$cb" ]; then
+if [ "$mode" = shared ]; then
   if "$bin" calibrate --left "$cb/left*.jpg" --right "$cb/right*.jpg" --board 9x6 --square-mm 25 \
     --out "$work/cal/calib.yaml" >"$work/c.txt" 2>&1 && [ -s "$work/cal/calib.yaml" ] &&
     [ -s "$work/cal/calib_rectified.png" ] && grep -q "RMS reprojection error" "$work/c.txt"; then
@@ -93,8 +104,6 @@ if [ -d "$cb" ]; then
   done
   expect_error "board never found" "found in both views of only 0" "$work/c2.yaml" -- calibrate \
     --left "$work/noboard/l*.png" --right "$work/noboard/r*.png" --square-mm 25 --out "$work/c2.yaml"
-else
-  echo "SKIP: shared data not found at $data (calibration checks)"
 fi
 
 echo "$pass passed, $fail failed"
