@@ -10,7 +10,7 @@ set_package_properties(OpenCV PROPERTIES TYPE REQUIRED
   PURPOSE "Image I/O, calibration, rectification, speckle filter, and cv::StereoBM as the peer to beat")
 
 find_package(yaml-cpp REQUIRED)
-set_package_properties(yaml-cpp PROPERTIES TYPE REQUIRED PURPOSE "Config files")
+set_package_properties(yaml-cpp PROPERTIES TYPE REQUIRED PURPOSE "World and config files")
 
 find_package(fmt REQUIRED)
 set_package_properties(fmt PROPERTIES TYPE REQUIRED PURPOSE "Message and report formatting")

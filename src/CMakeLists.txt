@@ -33,8 +33,25 @@ stereonav_add_module(stereo
 # The hot loops rely on auto-vectorisation.
 set_source_files_properties(stereo/sad_matcher.cpp stereo/sad_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
+stereonav_add_module(geometry
+  SOURCES
+    geometry/camera_mount.cpp
+  PUBLIC_DEPS stereonav::core)
+
+include(EmbedWorlds)
+stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
+  ${PROJECT_SOURCE_DIR}/worlds/corridor.yaml
+  ${PROJECT_SOURCE_DIR}/worlds/ferrous.yaml
+  ${PROJECT_SOURCE_DIR}/worlds/room.yaml
+  ${PROJECT_SOURCE_DIR}/worlds/table_ramp.yaml)
 stereonav_add_module(sim
   SOURCES
+    sim/builtin_worlds.cpp
+    sim/stereo_renderer.cpp
     sim/synthetic_stereo.cpp
     sim/texture.cpp
-  PUBLIC_DEPS stereonav::core)
+    sim/top_view.cpp
+    sim/world.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
+  PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
+  PRIVATE_DEPS yaml-cpp opencv_imgproc)

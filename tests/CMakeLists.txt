@@ -6,4 +6,6 @@ target_compile_definitions(stereonav_test_support PRIVATE STEREONAV_SHARED_DATA_
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(stereo)
+add_subdirectory(geometry)
+add_subdirectory(sim)
 add_subdirectory(apps)

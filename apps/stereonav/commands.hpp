@@ -9,5 +9,6 @@ void registerStereo(CLI::App& app);
 void registerStereoEval(CLI::App& app);
 void registerStereoMiddlebury(CLI::App& app);
 void registerCalibrate(CLI::App& app);
+void registerSim(CLI::App& app);
 
 }  // namespace stereonav::app

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerStereoEval(app);
   stereonav::app::registerStereoMiddlebury(app);
   stereonav::app::registerCalibrate(app);
+  stereonav::app::registerSim(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

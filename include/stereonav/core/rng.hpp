@@ -19,15 +19,24 @@ class Rng {
   /// Uniform in [0, 1).
   double uniform() { return static_cast<double>(nextU64() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  /// Standard normal (Box-Muller).
+  /// Standard normal (Box-Muller; each pair of uniforms gives two normals).
   double normal() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
     const double u1 = 1.0 - uniform(), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    const double r = std::sqrt(-2.0 * std::log(u1)), a = 2.0 * std::numbers::pi * u2;
+    spare_ = r * std::sin(a);
+    has_spare_ = true;
+    return r * std::cos(a);
   }
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
  private:
   std::uint64_t state_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 /// A stateless hash of (seed, i, j) to [0, 1): the lattice of value-noise textures.

@@ -1,0 +1,24 @@
+// Simulator speed: one stereo pair (both images + ground-truth disparity and depth) of the default world.
+#include <benchmark/benchmark.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/sim/stereo_renderer.hpp"
+
+namespace {
+
+void BM_RenderStereo(benchmark::State& state) {
+  const stereonav::sim::World world = stereonav::sim::loadWorld("room");
+  stereonav::sim::StereoCameraModel camera;
+  camera.width_px = static_cast<int>(state.range(0));
+  camera.height_px = static_cast<int>(state.range(1));
+  const stereonav::sim::StereoRenderer renderer(world, camera);
+  const stereonav::Pose3 robot{world.start.x_m, world.start.y_m, 0.05, world.start.yaw_rad, 0, 0};
+  const auto cam = stereonav::geometry::robotToWorld(robot) *
+                   stereonav::geometry::cameraToRobot({}, 0.0, stereonav::degToRad(10));
+  std::uint64_t seed = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(cam, seed++));
+}
+
+}  // namespace
+
+BENCHMARK(BM_RenderStereo)->Args({640, 480})->Unit(benchmark::kMillisecond);

@@ -1,0 +1,73 @@
+#include "stereonav/sim/top_view.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+namespace stereonav::sim {
+
+cv::Point TopView::toPixel(double x_m, double y_m) const {
+  return cv::Point(static_cast<int>(std::lround((x_m - x0_m) * px_per_m)),
+                   image.rows - 1 - static_cast<int>(std::lround((y_m - y0_m) * px_per_m)));
+}
+
+TopView drawTopView(const World& w, double px_per_m) {
+  TopView view;
+  view.px_per_m = px_per_m;
+  const double margin = 0.5;
+  view.x0_m = w.x_min_m - margin;
+  view.y0_m = w.y_min_m - margin;
+  const int cols = static_cast<int>(std::ceil((w.x_max_m - w.x_min_m + 2 * margin) * px_per_m));
+  const int rows = static_cast<int>(std::ceil((w.y_max_m - w.y_min_m + 2 * margin) * px_per_m)) + 44;
+  view.image = cv::Mat(rows, cols, CV_8UC3, cv::Scalar(60, 60, 60));
+  cv::rectangle(view.image, view.toPixel(w.x_min_m, w.y_max_m), view.toPixel(w.x_max_m, w.y_min_m),
+                cv::Scalar(225, 225, 225), cv::FILLED);
+  for (double x = std::ceil(w.x_min_m); x <= w.x_max_m; x += 1.0)
+    cv::line(view.image, view.toPixel(x, w.y_min_m), view.toPixel(x, w.y_max_m), cv::Scalar(200, 200, 200), 1);
+  for (double y = std::ceil(w.y_min_m); y <= w.y_max_m; y += 1.0)
+    cv::line(view.image, view.toPixel(w.x_min_m, y), view.toPixel(w.x_max_m, y), cv::Scalar(200, 200, 200), 1);
+  for (const WorldObject& o : w.objects) {
+    if (o.magnetic) {
+      // Where the disturbance exceeds 10 % of the earth field: (radius / r)^3 * strength > 0.1.
+      const double reach = o.magnetic->radius_m * std::cbrt(o.magnetic->strength / 0.1);
+      cv::circle(view.image, view.toPixel(o.centre.x(), o.centre.y()), static_cast<int>(reach * px_per_m),
+                 cv::Scalar(200, 120, 255), 1, cv::LINE_AA);
+    }
+  }
+  for (const WorldObject& o : w.objects) {
+    std::vector<cv::Point> poly;
+    for (const auto& p : o.footprint) poly.push_back(view.toPixel(p.x(), p.y()));
+    cv::Scalar colour(40, 40, 200);  // obstacles: red
+    if (o.kind == "ramp") colour = cv::Scalar(60, 170, 60);
+    else if (o.kind == "sill") colour = cv::Scalar(60, 200, 200);
+    else if (o.kind == "table") colour = cv::Scalar(40, 110, 200);
+    else if (o.magnetic) colour = cv::Scalar(160, 40, 160);
+    cv::fillConvexPoly(view.image, poly, colour, cv::LINE_AA);
+    if (o.kind == "table") cv::polylines(view.image, poly, true, cv::Scalar(20, 60, 120), 2, cv::LINE_AA);
+    cv::putText(view.image, fmt::format("{} {:.2f} m", o.label, o.height_m),
+                view.toPixel(o.centre.x(), o.centre.y()) + cv::Point(-30, -8), cv::FONT_HERSHEY_SIMPLEX, 0.35,
+                cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  }
+  const cv::Point s = view.toPixel(w.start.x_m, w.start.y_m);
+  cv::circle(view.image, s, 6, cv::Scalar(200, 90, 0), cv::FILLED, cv::LINE_AA);
+  cv::arrowedLine(view.image, s,
+                  view.toPixel(w.start.x_m + 0.5 * std::cos(w.start.yaw_rad), w.start.y_m + 0.5 * std::sin(w.start.yaw_rad)),
+                  cv::Scalar(200, 90, 0), 2, cv::LINE_AA, 0, 0.3);
+  const cv::Point g = view.toPixel(w.goal.x(), w.goal.y());
+  cv::drawMarker(view.image, g, cv::Scalar(0, 160, 0), cv::MARKER_CROSS, 16, 3, cv::LINE_AA);
+  cv::putText(view.image, "start", s + cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(200, 90, 0), 1, cv::LINE_AA);
+  cv::putText(view.image, "goal", g + cv::Point(10, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 120, 0), 1, cv::LINE_AA);
+  // Scale bar and caption along the bottom.
+  const cv::Point bar0(10, rows - 26), bar1(10 + static_cast<int>(px_per_m), rows - 26);
+  cv::line(view.image, bar0, bar1, cv::Scalar(255, 255, 255), 3);
+  const auto caption = [&](const std::string& text, int y) {
+    cv::putText(view.image, text, cv::Point(bar1.x + 12, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255),
+                1, cv::LINE_AA);
+  };
+  caption(fmt::format("1 m     world '{}': red obstacles, orange tables, green ramps, yellow sills,", w.name), rows - 22);
+  caption("violet ferrous objects (circle: where their field exceeds 10% of the earth's)", rows - 7);
+  return view;
+}
+
+}  // namespace stereonav::sim

@@ -1,0 +1,412 @@
+// World files (docs/worlds.md): parsing with yaml-cpp, checked key by key, and compilation of the
+// described objects into convex solids.
+#include "stereonav/sim/world.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
+
+namespace stereonav::sim {
+
+namespace {
+constexpr std::pair<Material, std::string_view> kMaterials[] = {
+    {Material::kConcrete, "concrete"}, {Material::kWood, "wood"},   {Material::kPaint, "paint"},
+    {Material::kFabric, "fabric"},     {Material::kMetal, "metal"}, {Material::kTile, "tile"}};
+}  // namespace
+
+std::string_view toString(Material m) {
+  for (const auto& [mat, name] : kMaterials)
+    if (mat == m) return name;
+  return "concrete";
+}
+
+std::optional<Material> materialFromString(std::string_view s) {
+  for (const auto& [mat, name] : kMaterials)
+    if (name == s) return mat;
+  return std::nullopt;
+}
+
+double World::groundHeight(double x, double y) const {
+  double ground = 0.0;
+  for (const Solid& s : solids) {
+    if (s.role != SolidRole::kDrivable || x < s.bounds.min().x() || x > s.bounds.max().x() ||
+        y < s.bounds.min().y() || y > s.bounds.max().y()) {
+      continue;
+    }
+    double top = std::numeric_limits<double>::infinity(), bottom = -top;
+    bool inside = true;
+    for (const Eigen::Vector4d& p : s.planes) {
+      const double rest = p[3] - p[0] * x - p[1] * y;
+      if (p[2] > 1e-9) top = std::min(top, rest / p[2]);
+      else if (p[2] < -1e-9) bottom = std::max(bottom, rest / p[2]);
+      else if (rest < 0) inside = false;
+    }
+    if (inside && top >= bottom) ground = std::max(ground, top);
+  }
+  return ground;
+}
+
+namespace {
+
+/// Reads one YAML node tree, naming the file, line and key of every problem.
+class Reader {
+ public:
+  explicit Reader(const std::string& source) : source_(source) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, std::string_view key, std::string_view message) const {
+    const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
+    throw Error(fmt::format("world '{}' line {}: {}: {}", source_, line, key, message));
+  }
+
+  void allowKeys(const YAML::Node& map, std::string_view context, std::initializer_list<std::string_view> keys) const {
+    if (!map.IsMap()) fail(map, context, "expected a map of keys");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+        std::string list;
+        for (std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(kv.first, fmt::format("{}.{}", context, key), fmt::format("unknown key (expected one of: {})", list));
+      }
+    }
+  }
+
+  YAML::Node required(const YAML::Node& map, std::string_view context, const char* key) const {
+    const YAML::Node n = map[key];
+    if (!n) fail(map, fmt::format("{}.{}", context, key), "missing (required)");
+    return n;
+  }
+
+  double number(const YAML::Node& n, std::string_view key) const {
+    if (!n.IsScalar()) fail(n, key, "expected a number");
+    double v;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, fmt::format("'{}' is not a number", n.Scalar()));
+    }
+    if (!std::isfinite(v)) fail(n, key, fmt::format("{} is not a finite number", n.Scalar()));
+    return v;
+  }
+
+  /// A number from map[key] (or `fallback` when absent and not required), checked against [lo, hi].
+  double number(const YAML::Node& map, std::string_view context, const char* key, std::optional<double> fallback,
+                double lo = -1e9, double hi = 1e9) const {
+    const YAML::Node n = map[key];
+    const std::string where = fmt::format("{}.{}", context, key);
+    if (!n) {
+      if (!fallback) fail(map, where, "missing (required)");
+      return *fallback;
+    }
+    const double v = number(n, where);
+    if (v < lo || v > hi) fail(n, where, fmt::format("{} is outside [{}, {}]", v, lo, hi));
+    return v;
+  }
+
+  double positive(const YAML::Node& map, std::string_view context, const char* key, std::optional<double> fallback,
+                  double hi = 1e3) const {
+    const double v = number(map, context, key, fallback, -1e9, hi);
+    if (!(v > 0)) fail(map[key] ? map[key] : map, fmt::format("{}.{}", context, key), fmt::format("{} must be > 0", v));
+    return v;
+  }
+
+  Eigen::VectorXd vector(const YAML::Node& map, std::string_view context, const char* key, int size) const {
+    const YAML::Node n = required(map, context, key);
+    const std::string where = fmt::format("{}.{}", context, key);
+    if (!n.IsSequence() || static_cast<int>(n.size()) != size) {
+      fail(n, where, fmt::format("expected a list of {} numbers", size));
+    }
+    Eigen::VectorXd v(size);
+    for (int i = 0; i < size; ++i) v[i] = number(n[i], where);
+    return v;
+  }
+
+  Material material(const YAML::Node& map, std::string_view context, Material fallback) const {
+    const YAML::Node n = map["material"];
+    if (!n) return fallback;
+    const auto m = materialFromString(n.as<std::string>());
+    if (!m) fail(n, fmt::format("{}.material", context), fmt::format("'{}': use concrete, wood, paint, fabric, metal or tile", n.as<std::string>()));
+    return *m;
+  }
+
+ private:
+  const std::string& source_;
+};
+
+/// A vertical prism over an oriented rectangle: centre, half sizes along its own axes, yaw, z range.
+Solid orientedBox(Eigen::Vector2d c, double half_x, double half_y, double yaw, double z0, double z1, Material m,
+                  SolidRole role, int object) {
+  Solid s;
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
+  const auto side = [&](Eigen::Vector2d n, double half) {
+    s.planes.emplace_back(n.x(), n.y(), 0.0, n.dot(c) + half);
+  };
+  side(ax, half_x);
+  side(-ax, half_x);
+  side(ay, half_y);
+  side(-ay, half_y);
+  s.planes.emplace_back(0, 0, 1, z1);
+  s.planes.emplace_back(0, 0, -1, -z0);
+  for (int i : {-1, 1})
+    for (int j : {-1, 1}) {
+      const Eigen::Vector2d corner = c + i * half_x * ax + j * half_y * ay;
+      s.bounds.extend(Eigen::Vector3d(corner.x(), corner.y(), z0));
+      s.bounds.extend(Eigen::Vector3d(corner.x(), corner.y(), z1));
+    }
+  s.material = m;
+  s.role = role;
+  s.object = object;
+  return s;
+}
+
+std::vector<Eigen::Vector2d> rectangle(Eigen::Vector2d c, double half_x, double half_y, double yaw) {
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
+  return {c - half_x * ax - half_y * ay, c + half_x * ax - half_y * ay, c + half_x * ax + half_y * ay,
+          c - half_x * ax + half_y * ay};
+}
+
+/// A wedge rising along +s from height 0 at s = s0 to `rise` at s = s1, width 2 * half_w.
+Solid wedge(Eigen::Vector2d c, double yaw, double s0, double s1, double half_w, double rise, Material m, int object) {
+  const Eigen::Vector2d as(std::cos(yaw), std::sin(yaw)), at(-std::sin(yaw), std::cos(yaw));
+  Solid s;
+  const double slope = rise / (s1 - s0);
+  // top: z <= slope * (s - s0)  <=>  -slope * s . p + z <= -slope * (s0 + as . c)
+  Eigen::Vector3d n(-slope * as.x(), -slope * as.y(), 1.0);
+  const double len = n.norm();
+  s.planes.emplace_back(n.x() / len, n.y() / len, n.z() / len, -slope * (s0 + as.dot(c)) / len);
+  s.planes.emplace_back(0, 0, -1, 0);
+  s.planes.emplace_back(as.x(), as.y(), 0, as.dot(c) + s1);
+  s.planes.emplace_back(-as.x(), -as.y(), 0, -(as.dot(c) + s0));
+  s.planes.emplace_back(at.x(), at.y(), 0, at.dot(c) + half_w);
+  s.planes.emplace_back(-at.x(), -at.y(), 0, -at.dot(c) + half_w);
+  for (double sv : {s0, s1})
+    for (double tv : {-half_w, half_w}) {
+      const Eigen::Vector2d p = c + sv * as + tv * at;
+      s.bounds.extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
+      s.bounds.extend(Eigen::Vector3d(p.x(), p.y(), rise));
+    }
+  s.material = m;
+  s.role = SolidRole::kDrivable;
+  s.object = object;
+  return s;
+}
+
+void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index) {
+  if (!entry.IsMap() || entry.size() != 1) {
+    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill");
+  }
+  const std::string kind = entry.begin()->first.as<std::string>();
+  const YAML::Node n = entry.begin()->second;
+  const std::string ctx = fmt::format("objects[{}].{}", index, kind);
+  WorldObject obj;
+  obj.kind = kind;
+  obj.label = n["name"] ? n["name"].as<std::string>() : fmt::format("{} {}", kind, index + 1);
+  if (const YAML::Node f = n["ferrous"]) {
+    rd.allowKeys(f, ctx + ".ferrous", {"strength", "radius"});
+    obj.magnetic = Magnetic{rd.positive(f, ctx + ".ferrous", "strength", std::nullopt, 100.0),
+                            rd.positive(f, ctx + ".ferrous", "radius", 0.5, 20.0)};
+  }
+  const int oi = static_cast<int>(w.objects.size());
+  if (kind == "box") {
+    rd.allowKeys(n, ctx, {"name", "center", "size", "yaw_deg", "material", "ferrous"});
+    const Eigen::Vector2d c = rd.vector(n, ctx, "center", 2);
+    const Eigen::Vector3d size = rd.vector(n, ctx, "size", 3);
+    if ((size.array() <= 0).any()) rd.fail(n["size"], ctx + ".size", "every size must be > 0");
+    const double yaw = degToRad(rd.number(n, ctx, "yaw_deg", 0.0, -360, 360));
+    w.solids.push_back(orientedBox(c, size.x() / 2, size.y() / 2, yaw, 0.0, size.z(), rd.material(n, ctx, Material::kWood),
+                                   SolidRole::kObstacle, oi));
+    obj.centre = c;
+    obj.footprint = rectangle(c, size.x() / 2, size.y() / 2, yaw);
+    obj.height_m = size.z();
+  } else if (kind == "cylinder") {
+    rd.allowKeys(n, ctx, {"name", "center", "radius", "height", "material", "ferrous"});
+    CylinderSolid cyl;
+    cyl.centre = rd.vector(n, ctx, "center", 2);
+    cyl.radius_m = rd.positive(n, ctx, "radius", std::nullopt, 10.0);
+    cyl.z_top_m = rd.positive(n, ctx, "height", std::nullopt, 10.0);
+    cyl.material = rd.material(n, ctx, Material::kMetal);
+    cyl.object = oi;
+    w.cylinders.push_back(cyl);
+    obj.centre = cyl.centre;
+    for (int i = 0; i < 24; ++i) {
+      const double a = 2 * std::numbers::pi * i / 24;
+      obj.footprint.push_back(cyl.centre + cyl.radius_m * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    obj.height_m = cyl.z_top_m;
+  } else if (kind == "wall" || kind == "sill") {
+    const bool sill = kind == "sill";
+    rd.allowKeys(n, ctx, {"name", "from", "to", sill ? "depth" : "thickness", "height", "material", "ferrous"});
+    const Eigen::Vector2d a = rd.vector(n, ctx, "from", 2), b = rd.vector(n, ctx, "to", 2);
+    if ((b - a).norm() < 1e-3) rd.fail(n["to"], ctx + ".to", "must differ from 'from'");
+    const double t = rd.positive(n, ctx, sill ? "depth" : "thickness", sill ? 0.08 : 0.1, 5.0);
+    const double h = rd.positive(n, ctx, "height", sill ? std::nullopt : std::optional<double>(w.wall_height_m), 10.0);
+    const Eigen::Vector2d c = 0.5 * (a + b);
+    const double yaw = std::atan2(b.y() - a.y(), b.x() - a.x()), half_len = 0.5 * (b - a).norm();
+    w.solids.push_back(orientedBox(c, half_len, t / 2, yaw, 0.0, h,
+                                   rd.material(n, ctx, sill ? Material::kWood : Material::kPaint),
+                                   sill ? SolidRole::kDrivable : SolidRole::kObstacle, oi));
+    obj.centre = c;
+    obj.footprint = rectangle(c, half_len, t / 2, yaw);
+    obj.height_m = h;
+  } else if (kind == "table") {
+    rd.allowKeys(n, ctx, {"name", "center", "size", "height", "yaw_deg", "top_thickness", "leg_width", "material", "ferrous"});
+    const Eigen::Vector2d c = rd.vector(n, ctx, "center", 2), size = rd.vector(n, ctx, "size", 2);
+    if ((size.array() <= 0).any()) rd.fail(n["size"], ctx + ".size", "every size must be > 0");
+    const double h = rd.positive(n, ctx, "height", std::nullopt, 5.0);
+    const double top = rd.positive(n, ctx, "top_thickness", 0.04, h);
+    const double leg = rd.positive(n, ctx, "leg_width", 0.05, std::min(size.x(), size.y()) / 2);
+    const double yaw = degToRad(rd.number(n, ctx, "yaw_deg", 0.0, -360, 360));
+    const Material m = rd.material(n, ctx, Material::kWood);
+    w.solids.push_back(orientedBox(c, size.x() / 2, size.y() / 2, yaw, h - top, h, m, SolidRole::kObstacle, oi));
+    const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
+    for (int i : {-1, 1})
+      for (int j : {-1, 1}) {
+        const Eigen::Vector2d lc = c + i * (size.x() / 2 - leg / 2) * ax + j * (size.y() / 2 - leg / 2) * ay;
+        w.solids.push_back(orientedBox(lc, leg / 2, leg / 2, yaw, 0.0, h - top, m, SolidRole::kObstacle, oi));
+      }
+    obj.centre = c;
+    obj.footprint = rectangle(c, size.x() / 2, size.y() / 2, yaw);
+    obj.height_m = h;
+  } else if (kind == "ramp") {
+    rd.allowKeys(n, ctx, {"name", "center", "yaw_deg", "slope_deg", "length", "width", "top_length", "material"});
+    const Eigen::Vector2d c = rd.vector(n, ctx, "center", 2);
+    const double yaw = degToRad(rd.number(n, ctx, "yaw_deg", 0.0, -360, 360));
+    const double slope = degToRad(rd.number(n, ctx, "slope_deg", std::nullopt, 0.5, 45));
+    const double len = rd.positive(n, ctx, "length", std::nullopt, 20.0), width = rd.positive(n, ctx, "width", std::nullopt, 20.0);
+    const double top = rd.number(n, ctx, "top_length", 1.0, 0.0, 20.0);
+    const Material m = rd.material(n, ctx, Material::kConcrete);
+    const double rise = len * std::tan(slope), total = 2 * len + top;
+    const Eigen::Vector2d as(std::cos(yaw), std::sin(yaw));
+    w.solids.push_back(wedge(c, yaw, -total / 2, -total / 2 + len, width / 2, rise, m, oi));
+    if (top > 0) w.solids.push_back(orientedBox(c, top / 2, width / 2, yaw, 0.0, rise, m, SolidRole::kDrivable, oi));
+    w.solids.push_back(wedge(c, yaw + std::numbers::pi, -total / 2, -total / 2 + len, width / 2, rise, m, oi));
+    obj.centre = c;
+    obj.footprint = rectangle(c, total / 2, width / 2, yaw);
+    obj.height_m = rise;
+  } else {
+    rd.fail(entry.begin()->first, fmt::format("objects[{}]", index),
+            fmt::format("unknown object '{}' (expected box, cylinder, wall, table, ramp or sill)", kind));
+  }
+  w.objects.push_back(obj);
+}
+
+/// The object whose solid contains (x, y) at robot height, if any.
+std::optional<int> obstacleAt(const World& w, Eigen::Vector2d p, double clearance_m) {
+  for (const Solid& s : w.solids) {
+    if (s.role != SolidRole::kObstacle) continue;
+    bool inside = true;
+    for (const Eigen::Vector4d& pl : s.planes) {
+      if (std::abs(pl[2]) > 1e-9) continue;
+      if (pl[0] * p.x() + pl[1] * p.y() > pl[3] + clearance_m) inside = false;
+    }
+    if (inside && s.bounds.min().z() < 0.5) return s.object;
+  }
+  for (const CylinderSolid& c : w.cylinders)
+    if ((c.centre - p).norm() < c.radius_m + clearance_m) return c.object;
+  return std::nullopt;
+}
+
+}  // namespace
+
+World parseWorld(std::string_view text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::ParserException& e) {
+    throw Error(fmt::format("world '{}' line {}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
+  }
+  const Reader rd(source);
+  if (!root.IsMap()) rd.fail(root, "world", "expected a map of keys (name, bounds, start, goal, objects, ...)");
+  rd.allowKeys(root, "world", {"name", "bounds", "wall_height", "texture", "lighting", "magnetic_declination_deg",
+                               "start", "goal", "objects"});
+  World w;
+  w.source = source;
+  w.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(source).stem().string();
+  const Eigen::VectorXd b = rd.vector(root, "world", "bounds", 4);
+  w.x_min_m = b[0];
+  w.y_min_m = b[1];
+  w.x_max_m = b[2];
+  w.y_max_m = b[3];
+  if (!(w.x_max_m - w.x_min_m > 1.0 && w.y_max_m - w.y_min_m > 1.0)) {
+    rd.fail(root["bounds"], "bounds", "need x_max > x_min + 1 and y_max > y_min + 1 (x_min, y_min, x_max, y_max)");
+  }
+  w.wall_height_m = rd.positive(root, "world", "wall_height", 2.2, 20.0);
+  if (const YAML::Node t = root["texture"]) {
+    rd.allowKeys(t, "texture", {"seed", "contrast"});
+    w.texture_seed = static_cast<std::uint64_t>(rd.number(t, "texture", "seed", 1.0, 0, 1e12));
+    w.texture_contrast = rd.number(t, "texture", "contrast", 1.0, 0.0, 2.0);
+  }
+  if (const YAML::Node l = root["lighting"]) {
+    rd.allowKeys(l, "lighting", {"ambient", "azimuth_deg", "elevation_deg"});
+    w.ambient = rd.number(l, "lighting", "ambient", 0.45, 0.0, 1.0);
+    const double az = degToRad(rd.number(l, "lighting", "azimuth_deg", 30.0, -360, 360));
+    const double el = degToRad(rd.number(l, "lighting", "elevation_deg", 60.0, 5, 90));
+    w.light_direction = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  }
+  w.magnetic_declination_rad = degToRad(rd.number(root, "world", "magnetic_declination_deg", 0.0, -180, 180));
+  const YAML::Node start = rd.required(root, "world", "start");
+  rd.allowKeys(start, "start", {"x", "y", "yaw_deg"});
+  w.start = Pose2{rd.number(start, "start", "x", std::nullopt), rd.number(start, "start", "y", std::nullopt),
+                  degToRad(rd.number(start, "start", "yaw_deg", 0.0, -360, 360))};
+  const YAML::Node goal = rd.required(root, "world", "goal");
+  rd.allowKeys(goal, "goal", {"x", "y"});
+  w.goal = Eigen::Vector2d(rd.number(goal, "goal", "x", std::nullopt), rd.number(goal, "goal", "y", std::nullopt));
+
+  // The outer walls stand just outside the bounds.
+  const double t = 0.2, cx = 0.5 * (w.x_min_m + w.x_max_m), cy = 0.5 * (w.y_min_m + w.y_max_m);
+  const double hx = 0.5 * (w.x_max_m - w.x_min_m), hy = 0.5 * (w.y_max_m - w.y_min_m);
+  for (const auto& [c, half] : {std::pair{Eigen::Vector2d(cx, w.y_min_m - t / 2), Eigen::Vector2d(hx + t, t / 2)},
+                                std::pair{Eigen::Vector2d(cx, w.y_max_m + t / 2), Eigen::Vector2d(hx + t, t / 2)},
+                                std::pair{Eigen::Vector2d(w.x_min_m - t / 2, cy), Eigen::Vector2d(t / 2, hy + t)},
+                                std::pair{Eigen::Vector2d(w.x_max_m + t / 2, cy), Eigen::Vector2d(t / 2, hy + t)}}) {
+    w.solids.push_back(orientedBox(c, half.x(), half.y(), 0.0, 0.0, w.wall_height_m, Material::kPaint,
+                                   SolidRole::kObstacle, -1));
+  }
+  w.solids.push_back(orientedBox(Eigen::Vector2d(cx, cy), hx + t, hy + t, 0.0, w.wall_height_m, w.wall_height_m + 0.1,
+                                 Material::kPaint, SolidRole::kObstacle, -1));  // the ceiling
+  if (const YAML::Node objects = root["objects"]) {
+    if (!objects.IsSequence()) rd.fail(objects, "objects", "expected a list of objects");
+    for (std::size_t i = 0; i < objects.size(); ++i) parseObject(rd, objects[i], w, static_cast<int>(i));
+  }
+  const auto placed = [&](const YAML::Node& node, const char* what, Eigen::Vector2d p) {
+    if (!w.inside(p.x(), p.y())) {
+      rd.fail(node, what, fmt::format("({:.2f}, {:.2f}) lies outside the bounds [{}, {}] x [{}, {}]", p.x(), p.y(),
+                                      w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m));
+    }
+    if (const auto hit = obstacleAt(w, p, 0.15)) {
+      rd.fail(node, what, fmt::format("({:.2f}, {:.2f}) lies inside or within 0.15 m of '{}'", p.x(), p.y(),
+                                      *hit >= 0 ? w.objects[static_cast<std::size_t>(*hit)].label : "the outer wall"));
+    }
+  };
+  placed(start, "start", Eigen::Vector2d(w.start.x_m, w.start.y_m));
+  placed(goal, "goal", w.goal);
+  return w;
+}
+
+World loadWorld(const std::string& name_or_path) {
+  if (const auto text = builtinWorldText(name_or_path)) return parseWorld(*text, "builtin:" + name_or_path);
+  const std::filesystem::path path(name_or_path);
+  if (!std::filesystem::exists(path)) {
+    std::string names;
+    for (const auto& n : builtinWorldNames()) names += (names.empty() ? "" : ", ") + n;
+    throw Error(fmt::format("world '{}': no such file and no built-in world of that name (built in: {})",
+                            name_or_path, names));
+  }
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw Error(fmt::format("world '{}': cannot read the file", name_or_path));
+  return parseWorld(text.str(), path.string());
+}
+
+}  // namespace stereonav::sim

@@ -1,0 +1,1 @@
+stereonav_add_test(geometry camera_mount stereonav::geometry)

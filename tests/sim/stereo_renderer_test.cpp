@@ -1,0 +1,85 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/sim/stereo_renderer.hpp"
+#include "stereonav/stereo/evaluation.hpp"
+#include "stereonav/stereo/sad_matcher.hpp"
+
+namespace stereonav::sim {
+namespace {
+
+/// The camera at (x, y, z) looking along world +x (camera z), level.
+geometry::Transform lookingEast(double x, double y, double z) {
+  geometry::Transform t = geometry::Transform::Identity();
+  t.linear() << 0, 0, 1,  //
+      -1, 0, 0,           //
+      0, -1, 0;
+  t.translation() = Eigen::Vector3d(x, y, z);
+  return t;
+}
+
+TEST(StereoRenderer, BoxFaceAtKnownDistanceHasTheDisparityOfEquation10) {
+  const World w = parseWorld(
+      "bounds: [0, -3, 8, 3]\nstart: {x: 0.5, y: 0}\ngoal: {x: 7, y: 2}\n"
+      "objects:\n  - box: {center: [3.25, 0], size: [0.5, 1.2, 1.2], material: fabric}\n",
+      "t");
+  const RenderedStereo r = StereoRenderer(w, StereoCameraModel{}).render(lookingEast(0.5, 0.0, 0.5), 3);
+  // The face at x = 3.0 is 2.5 m ahead: d = B f / z.
+  const double expected = r.geometry.baseline_m * r.geometry.focal_px / 2.5;
+  const int u = r.geometry.width_px / 2, v = r.geometry.height_px / 2;
+  EXPECT_NEAR(r.depth(u, v), 2.5, 1e-6);
+  EXPECT_NEAR(r.disparity(u, v), expected, 1e-4);
+  // The images agree with it: the matcher finds that disparity on the face, within 0.5 px.
+  stereo::SadMatcher matcher(stereo::SadMatcherOptions{.num_disparities = 64});
+  const DisparityImage d = matcher.compute(r.left, r.right);
+  int checked = 0;
+  for (int dv = -40; dv <= 40; dv += 5)
+    for (int du = -40; du <= 40; du += 5) {
+      const float e = d(u + du, v + dv);
+      if (std::isnan(e)) continue;
+      ++checked;
+      EXPECT_NEAR(e, expected, 0.5) << "at (" << u + du << ", " << v + dv << ")";
+    }
+  EXPECT_GT(checked, 250);
+}
+
+TEST(StereoRenderer, IndependentSgbmAgreesWithTheGroundTruth) {
+  const World w = loadWorld("room");
+  const Pose3 robot{w.start.x_m, w.start.y_m, 0.05, w.start.yaw_rad, 0, 0};
+  const geometry::Transform cam = geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, degToRad(10));
+  const RenderedStereo r = StereoRenderer(w, StereoCameraModel{}).render(cam, 1);
+  const cv::Mat l(r.left.height(), r.left.width(), CV_8UC1, const_cast<std::uint8_t*>(r.left.data()));
+  const cv::Mat rr(r.right.height(), r.right.width(), CV_8UC1, const_cast<std::uint8_t*>(r.right.data()));
+  auto sgbm = cv::StereoSGBM::create(0, 96, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2);
+  cv::Mat disp16;
+  sgbm->compute(l, rr, disp16);
+  DisparityImage sg(r.left.width(), r.left.height());
+  for (int v = 0; v < disp16.rows; ++v)
+    for (int u = 0; u < disp16.cols; ++u) {
+      const short s = disp16.at<short>(v, u);
+      sg(u, v) = s < 0 ? std::nanf("") : s / 16.0f;
+    }
+  // Over the pixels SGBM matched (it leaves weakly textured paint and the left border empty).
+  DisparityImage truth = r.disparity;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (std::isnan(sg.data()[i])) truth.data()[i] = std::nanf("");
+  const auto m = stereo::evaluateDisparity(sg, truth);
+  EXPECT_GT(m.evaluated_pixels, static_cast<long long>(r.disparity.size() / 2)) << "SGBM matched too little";
+  EXPECT_LE(m.badAt(2.0), 0.10);
+}
+
+TEST(StereoRenderer, SameSeedSameImages) {
+  const World w = loadWorld("table_ramp");
+  const StereoRenderer renderer(w, StereoCameraModel{});
+  const auto a = renderer.render(lookingEast(1.0, 3.0, 0.5), 9), b = renderer.render(lookingEast(1.0, 3.0, 0.5), 9);
+  const auto c = renderer.render(lookingEast(1.0, 3.0, 0.5), 10);
+  EXPECT_EQ(a.left, b.left);
+  EXPECT_EQ(a.right, b.right);
+  EXPECT_NE(a.left, c.left);  // other sensor noise
+}
+
+}  // namespace
+}  // namespace stereonav::sim
