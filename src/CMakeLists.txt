@@ -10,6 +10,7 @@ stereonav_add_module(io
     io/atomic_file.cpp
     io/calibration_io.cpp
     io/colormap.cpp
+    io/csv.cpp
     io/disparity_io.cpp
     io/image_io.cpp
     io/pfm.cpp
@@ -38,6 +39,11 @@ stereonav_add_module(geometry
     geometry/camera_mount.cpp
   PUBLIC_DEPS stereonav::core)
 
+stereonav_add_module(positioning
+  SOURCES
+    positioning/dead_reckoning.cpp
+  PUBLIC_DEPS stereonav::core)
+
 include(EmbedWorlds)
 stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
   ${PROJECT_SOURCE_DIR}/worlds/corridor.yaml
@@ -47,6 +53,7 @@ stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
 stereonav_add_module(sim
   SOURCES
     sim/builtin_worlds.cpp
+    sim/robot.cpp
     sim/stereo_renderer.cpp
     sim/synthetic_stereo.cpp
     sim/texture.cpp

@@ -2,10 +2,11 @@ add_executable(stereonav
   cmd_calibrate.cpp
   cmd_demo.cpp
   cmd_sim.cpp
+  cmd_sim_drive.cpp
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
   main.cpp
   stereo_pipeline.cpp)
-target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::sim
+target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
                       CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -103,6 +103,8 @@ void registerSim(CLI::App& app) {
   show->add_option("--world", s->world, "built-in world (" + worlds + ") or a world file")->capture_default_str();
   show->add_option("--out", s->out, "PNG to write")->capture_default_str();
   show->callback([s] { runShow(*s); });
+
+  registerSimDrive(*sim);
 }
 
 }  // namespace stereonav::app

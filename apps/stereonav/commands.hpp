@@ -10,5 +10,6 @@ void registerStereoEval(CLI::App& app);
 void registerStereoMiddlebury(CLI::App& app);
 void registerCalibrate(CLI::App& app);
 void registerSim(CLI::App& app);
+void registerSimDrive(CLI::App& sim);
 
 }  // namespace stereonav::app

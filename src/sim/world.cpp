@@ -163,6 +163,8 @@ Solid orientedBox(Eigen::Vector2d c, double half_x, double half_y, double yaw, d
       s.bounds.extend(Eigen::Vector3d(corner.x(), corner.y(), z0));
       s.bounds.extend(Eigen::Vector3d(corner.x(), corner.y(), z1));
     }
+  s.footprint = {c - half_x * ax - half_y * ay, c + half_x * ax - half_y * ay, c + half_x * ax + half_y * ay,
+                 c - half_x * ax + half_y * ay};
   s.material = m;
   s.role = role;
   s.object = object;
@@ -195,6 +197,8 @@ Solid wedge(Eigen::Vector2d c, double yaw, double s0, double s1, double half_w, 
       s.bounds.extend(Eigen::Vector3d(p.x(), p.y(), 0.0));
       s.bounds.extend(Eigen::Vector3d(p.x(), p.y(), rise));
     }
+  s.footprint = {c + s0 * as - half_w * at, c + s1 * as - half_w * at, c + s1 * as + half_w * at,
+                 c + s0 * as + half_w * at};
   s.material = m;
   s.role = SolidRole::kDrivable;
   s.object = object;

@@ -35,6 +35,7 @@ enum class SolidRole { kObstacle, kDrivable };
 struct Solid {
   std::vector<Eigen::Vector4d> planes;  ///< (n_x, n_y, n_z, d), n outward and unit length
   Eigen::AlignedBox3d bounds;
+  std::vector<Eigen::Vector2d> footprint;  ///< outline on the ground, counter-clockwise (convex)
   Material material = Material::kConcrete;
   SolidRole role = SolidRole::kObstacle;
   int object = -1;  ///< index into World::objects (for reports)

@@ -1,0 +1,24 @@
+#pragma once
+// CSV tables: a header line, then rows of numbers (empty cells where a value is absent); saved atomically.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stereonav::io {
+
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::vector<std::string> columns);
+  /// One row; values.size() must equal the number of columns. nullopt writes an empty cell.
+  void addRow(const std::vector<std::optional<double>>& values);
+  std::size_t rows() const { return rows_; }
+  void save(const std::filesystem::path& path) const;
+
+ private:
+  std::size_t columns_;
+  std::size_t rows_ = 0;
+  std::string text_;
+};
+
+}  // namespace stereonav::io
