@@ -53,6 +53,8 @@ stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
 stereonav_add_module(sim
   SOURCES
     sim/builtin_worlds.cpp
+    sim/ground_truth.cpp
+    sim/random_world.cpp
     sim/robot.cpp
     sim/stereo_renderer.cpp
     sim/synthetic_stereo.cpp

@@ -16,6 +16,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::sim {
 
@@ -399,6 +400,7 @@ World parseWorld(std::string_view text, const std::string& source) {
 
 World loadWorld(const std::string& name_or_path) {
   if (const auto text = builtinWorldText(name_or_path)) return parseWorld(*text, "builtin:" + name_or_path);
+  if (const auto spec = parseRandomWorldSpec(name_or_path)) return parseWorld(randomWorldYaml(*spec), name_or_path);
   const std::filesystem::path path(name_or_path);
   if (!std::filesystem::exists(path)) {
     std::string names;

@@ -57,6 +57,23 @@ else
   bad "stereo-eval: $(cat "$work/e.txt")"
 fi
 
+# The simulator: render, show, drive; and its bad input.
+if "$bin" sim render --world table_ramp --pose 1,3,0 --pan 10 --tilt 15 --out "$work/sim" >"$work/sr.txt" 2>&1 &&
+  [ -s "$work/sim/left.png" ] && [ -s "$work/sim/disp_gt.pfm" ] && [ -s "$work/sim/depth_gt.pfm" ]; then ok; else bad "sim render: $(cat "$work/sr.txt")"; fi
+if "$bin" sim show --world random:4:hard --out "$work/show/w.png" >"$work/ss.txt" 2>&1 && [ -s "$work/show/w.png" ]; then ok; else bad "sim show: $(cat "$work/ss.txt")"; fi
+printf 'duration_s,left_mps,right_mps\n2,0.2,0.2\n1,-0.1,0.1\n' >"$work/cmds.csv"
+if "$bin" sim drive --world room --commands "$work/cmds.csv" --out "$work/drv" >"$work/sd.txt" 2>&1 &&
+  [ "$(wc -l <"$work/drv/trajectory.csv")" -gt 20 ] && head -1 "$work/drv/sensors.csv" | grep -q compass_yaw &&
+  [ -s "$work/drv/track.png" ]; then ok; else bad "sim drive: $(cat "$work/sd.txt")"; fi
+printf 'name: bad\nbounds: [0, 0, 5, 5]\nstart: {x: 1, y: 1}\ngoal: {x: 4, y: 4}\nobjects:\n  - box: {center: [2, 2], size: [1, 1, -0.5]}\n' >"$work/bad_world.yaml"
+expect_error "world negative size" "bad_world.yaml' line 6: objects\[0\].box.size" "$work/sw" -- sim render --world "$work/bad_world.yaml" --out "$work/sw"
+expect_error "world unknown" "no such file and no built-in world" "$work/sw" -- sim render --world atlantis --out "$work/sw"
+expect_error "pose outside" "lies outside world 'room'" "$work/sw" -- sim render --world room --pose 30,1,0 --out "$work/sw"
+expect_error "pose format" "--pose '1;2'" "$work/sw" -- sim render --world room --pose "1;2" --out "$work/sw"
+printf '2,0.2\n' >"$work/bad_cmds.csv"
+expect_error "commands row" "bad_cmds.csv' line 1" "$work/sw" -- sim drive --world room --commands "$work/bad_cmds.csv" --out "$work/sw"
+expect_error "random difficulty" "must be easy, default or hard" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
+
 # Bad input.
 img="$work/demo/left.png"
 head -c 100 "$img" >"$work/truncated.png"

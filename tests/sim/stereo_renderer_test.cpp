@@ -1,4 +1,5 @@
 #include <cmath>
+#include <iostream>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -69,6 +70,8 @@ TEST(StereoRenderer, IndependentSgbmAgreesWithTheGroundTruth) {
   const auto m = stereo::evaluateDisparity(sg, truth);
   EXPECT_GT(m.evaluated_pixels, static_cast<long long>(r.disparity.size() / 2)) << "SGBM matched too little";
   EXPECT_LE(m.badAt(2.0), 0.10);
+  std::cout << "SGBM on the rendered room: bad-2px " << 100 * m.badAt(2.0) << " % over the " << m.evaluated_pixels
+            << " pixels it matched (" << 100.0 * m.evaluated_pixels / r.disparity.size() << " % of the image)\n";
 }
 
 TEST(StereoRenderer, SameSeedSameImages) {

@@ -1,0 +1,27 @@
+#pragma once
+// Procedural worlds for benchmarks: "random:SEED[:easy|default|hard]". Obstacle density, ramps,
+// overhangs (tables) and ferrous objects grow with the difficulty; the goal is always reachable for
+// the default robot's footprint (checked on the true traversability grid; layouts that fail are
+// redrawn, deterministically).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace stereonav::sim {
+
+enum class Difficulty { kEasy, kDefault, kHard };
+
+struct RandomWorldSpec {
+  std::uint64_t seed = 1;
+  Difficulty difficulty = Difficulty::kDefault;
+};
+
+/// Parses "random:SEED[:difficulty]"; nullopt when the text does not start with "random:".
+/// Throws Error on a malformed seed or difficulty.
+std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text);
+
+/// The world file (YAML) of a random world: inspectable, and loadable like any other.
+std::string randomWorldYaml(const RandomWorldSpec& spec);
+
+}  // namespace stereonav::sim

@@ -1,0 +1,57 @@
+#include <gtest/gtest.h>
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/sim/ground_truth.hpp"
+#include "stereonav/sim/random_world.hpp"
+
+namespace stereonav::sim {
+namespace {
+
+TEST(GroundTruth, TablesLowAndHighRampsAndSills) {
+  const World w = loadWorld("table_ramp");
+  const RobotGeometry robot;  // 0.50 m tall, 3 cm clearance
+  const TraversabilityGrid g = trueTraversability(w, robot, 0.1);
+  EXPECT_EQ(g.cells.width(), 90);
+  EXPECT_EQ(g.at(2.6, 4.3), TrueCell::kObstacle);  // under the 0.45 m table: too low
+  EXPECT_EQ(g.at(4.4, 3.0), TrueCell::kFree);      // under the 0.90 m table
+  EXPECT_EQ(g.at(6.0, 1.4), TrueCell::kFree);      // on the ramp's plateau
+  EXPECT_EQ(g.at(7.2, 3.0), TrueCell::kFree);      // the 2 cm sill is climbed
+  EXPECT_EQ(g.at(6.0, 4.6), TrueCell::kObstacle);  // the crate
+  EXPECT_EQ(g.at(0.5, 0.5), TrueCell::kFree);
+  EXPECT_EQ(g.at(-1.0, 0.5), TrueCell::kObstacle);  // outside the world
+  EXPECT_GT(g.ground_height(60, 14), 0.1f);         // the plateau is raised
+  // A finer grid agrees where the coarse one is sure.
+  const TraversabilityGrid fine = trueTraversability(w, robot, 0.05);
+  EXPECT_EQ(fine.at(4.4, 3.0), TrueCell::kFree);
+  EXPECT_EQ(fine.at(6.0, 4.6), TrueCell::kObstacle);
+}
+
+TEST(GroundTruth, ShortestPathGoesRoundAWall) {
+  const World open = parseWorld("bounds: [0, 0, 10, 6]\nstart: {x: 1, y: 3}\ngoal: {x: 9, y: 3}\n", "t");
+  EXPECT_NEAR(*shortestPathLength(open, RobotGeometry{}), 8.0, 0.1);
+  const World wall = parseWorld("bounds: [0, 0, 10, 6]\nstart: {x: 1, y: 3}\ngoal: {x: 9, y: 3}\n"
+                                "objects:\n  - wall: {from: [5, 0], to: [5, 5]}\n", "t");
+  const auto around = shortestPathLength(wall, RobotGeometry{});
+  ASSERT_TRUE(around);
+  EXPECT_GT(*around, 8.5);
+  const World closed = parseWorld("bounds: [0, 0, 10, 6]\nstart: {x: 1, y: 3}\ngoal: {x: 9, y: 3}\n"
+                                  "objects:\n  - wall: {from: [5, 0], to: [5, 6]}\n", "t");
+  EXPECT_FALSE(shortestPathLength(closed, RobotGeometry{}));
+}
+
+TEST(RandomWorld, EverySeedIsReachableAndDeterministic) {
+  for (const char* difficulty : {"easy", "default", "hard"}) {
+    for (int seed = 1; seed <= 5; ++seed) {
+      const std::string name = "random:" + std::to_string(seed) + ":" + difficulty;
+      const World w = loadWorld(name);
+      EXPECT_TRUE(goalReachable(w, RobotGeometry{})) << name;
+      EXPECT_EQ(randomWorldYaml(*parseRandomWorldSpec(name)), randomWorldYaml(*parseRandomWorldSpec(name)));
+    }
+  }
+  EXPECT_GT(loadWorld("random:3:hard").objects.size(), loadWorld("random:3:easy").objects.size());
+  EXPECT_THROW(loadWorld("random:x"), Error);
+  EXPECT_THROW(loadWorld("random:3:brutal"), Error);
+}
+
+}  // namespace
+}  // namespace stereonav::sim
