@@ -172,7 +172,9 @@ RenderedStereo StereoRenderer::render(const geometry::Transform& cam_to_world, s
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx) lists[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(index);
   };
-  for (std::size_t i = 0; i < world_.solids.size(); ++i) cull(world_.solids[i].bounds, static_cast<int>(i), tile_solids);
+  // The room itself (floor, outer walls, ceiling: the solids of no object) is one box, traced analytically.
+  for (std::size_t i = 0; i < world_.solids.size(); ++i)
+    if (world_.solids[i].object >= 0) cull(world_.solids[i].bounds, static_cast<int>(i), tile_solids);
   for (std::size_t i = 0; i < world_.cylinders.size(); ++i) {
     const CylinderSolid& c = world_.cylinders[i];
     Eigen::AlignedBox3d box(Eigen::Vector3d(c.centre.x() - c.radius_m, c.centre.y() - c.radius_m, c.z_bottom_m),
@@ -180,15 +182,18 @@ RenderedStereo StereoRenderer::render(const geometry::Transform& cam_to_world, s
     cull(box, static_cast<int>(i), tile_cylinders);
   }
 
+  const Eigen::Vector3d room_lo(world_.x_min_m, world_.y_min_m, 0.0), room_hi(world_.x_max_m, world_.y_max_m, world_.wall_height_m);
   const auto trace = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d, std::size_t tile) {
     Hit hit;
-    if (d.z() < -1e-12) {  // the floor
-      const double t = -o.z() / d.z();
-      const Eigen::Vector3d p = o + t * d;
-      if (t > 0 && world_.inside(p.x(), p.y())) {
+    // Inside the room box, the ray leaves it through the nearest face ahead: floor, a wall or the ceiling.
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-12) continue;
+      const double t = ((d[a] > 0 ? room_hi[a] : room_lo[a]) - o[a]) / d[a];
+      if (t > 0 && t < hit.t) {
         hit.t = t;
-        hit.normal = Eigen::Vector3d::UnitZ();
-        hit.material = Material::kConcrete;
+        hit.normal = Eigen::Vector3d::Zero();
+        hit.normal[a] = d[a] > 0 ? -1.0 : 1.0;
+        hit.material = a == 2 && d[a] < 0 ? Material::kConcrete : Material::kPaint;
       }
     }
     for (int i : tile_solids[tile]) intersectSolid(o, d, world_.solids[static_cast<std::size_t>(i)], hit);
