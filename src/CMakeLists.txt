@@ -56,6 +56,7 @@ stereonav_add_module(sim
     sim/ground_truth.cpp
     sim/random_world.cpp
     sim/robot.cpp
+    sim/simulated_robot_io.cpp
     sim/stereo_renderer.cpp
     sim/synthetic_stereo.cpp
     sim/texture.cpp

@@ -164,3 +164,33 @@ TEST(SimRobot, SameSeedSameRun) {
 
 }  // namespace
 }  // namespace stereonav::sim
+
+#include "stereonav/sim/simulated_robot_io.hpp"
+
+namespace stereonav::sim {
+namespace {
+
+TEST(SimulatedRobotIO, CommandsMoveTheRobotAndFramesCarryTheSensors) {
+  const World w = loadWorld("room");
+  SimulationOptions o;
+  o.errors = RobotErrors{};
+  o.robot.max_wheel_accel_mps2 = 1e6;
+  SimulatedRobotIO io(w, o);
+  RobotIO& robot = io;  // the stack sees only the interface
+  robot.command(MotorCommand{0.2, 0.0, degToRad(20), degToRad(10)});
+  SensorFrame f = robot.advance(1.0, true);
+  EXPECT_NEAR(f.time_s, 1.0, 1e-9);
+  ASSERT_TRUE(f.compass);
+  ASSERT_TRUE(f.stereo);
+  EXPECT_EQ(f.stereo->left.width(), 640);
+  EXPECT_NEAR(f.pan_rad, degToRad(20), 1e-9);  // 90 deg/s slew: there within a second
+  const Pose3& p = io.robot().truePose();
+  EXPECT_NEAR(std::hypot(p.x_m - w.start.x_m, p.y_m - w.start.y_m), 0.2, 1e-9);
+  robot.command(MotorCommand{0.0, 0.5, 0, 0});
+  f = robot.advance(0.5, false);
+  EXPECT_FALSE(f.stereo);
+  EXPECT_NEAR(angleDifference(io.robot().truePose().yaw_rad, w.start.yaw_rad), 0.25, 1e-9);
+}
+
+}  // namespace
+}  // namespace stereonav::sim
