@@ -41,7 +41,9 @@ stereonav_add_module(geometry
 
 stereonav_add_module(positioning
   SOURCES
+    positioning/compass_calibration.cpp
     positioning/dead_reckoning.cpp
+    positioning/estimators.cpp
   PUBLIC_DEPS stereonav::core)
 
 include(EmbedWorlds)

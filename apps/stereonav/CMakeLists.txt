@@ -1,6 +1,7 @@
 add_executable(stereonav
   cmd_calibrate.cpp
   cmd_demo.cpp
+  cmd_positioning_eval.cpp
   cmd_sim.cpp
   cmd_sim_drive.cpp
   cmd_stereo.cpp

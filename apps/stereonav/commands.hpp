@@ -11,5 +11,6 @@ void registerStereoMiddlebury(CLI::App& app);
 void registerCalibrate(CLI::App& app);
 void registerSim(CLI::App& app);
 void registerSimDrive(CLI::App& sim);
+void registerPositioningEval(CLI::App& app);
 
 }  // namespace stereonav::app

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerStereoMiddlebury(app);
   stereonav::app::registerCalibrate(app);
   stereonav::app::registerSim(app);
+  stereonav::app::registerPositioningEval(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -34,6 +34,7 @@ void DeadReckoning::update(const EncoderReading& r, double climb_rad) {
   if (!has_last_) {
     last_ = r;
     has_last_ = true;
+    last_du_ = last_dtheta_ = 0.0;
     return;
   }
   const double per_tick = 2.0 * std::numbers::pi / geo_.ticks_per_rev;
@@ -50,6 +51,8 @@ void DeadReckoning::update(const EncoderReading& r, double climb_rad) {
   pose_.z_m += du * std::sin(climb_rad);
   pose_.yaw_rad = wrapAngle(pose_.yaw_rad + dtheta);
   distance_m_ += std::abs(du);
+  last_du_ = du;
+  last_dtheta_ = dtheta;
 }
 
 }  // namespace stereonav::positioning

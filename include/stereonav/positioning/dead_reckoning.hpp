@@ -28,8 +28,12 @@ class DeadReckoning {
   void update(const EncoderReading& reading, double climb_rad = 0.0);
   const Pose3& pose() const { return pose_; }
   double distance() const { return distance_m_; }
+  /// The last update's travel (eq. 3) [m] and encoder heading change (eq. 4) [rad].
+  double lastTravel() const { return last_du_; }
+  double lastTurn() const { return last_dtheta_; }
 
  private:
+  double last_du_ = 0, last_dtheta_ = 0;
   OdometryGeometry geo_;
   Pose3 pose_;
   double distance_m_ = 0;

@@ -1,0 +1,255 @@
+// stereonav positioning-eval --world W [--route square:S|FILE] [--seeds N] --out DIR: dead reckoning,
+// compass alone, complex positioning and the EKF, fed the same simulated sensors, against the truth.
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.hpp"
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
+#include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/csv.hpp"
+#include "stereonav/io/image_io.hpp"
+#include "stereonav/positioning/compass_calibration.hpp"
+#include "stereonav/positioning/estimator.hpp"
+#include "stereonav/sim/robot.hpp"
+#include "stereonav/sim/top_view.hpp"
+
+namespace stereonav::app {
+namespace {
+
+using positioning::EstimatorKind;
+constexpr EstimatorKind kKinds[] = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex,
+                                    EstimatorKind::kEkf};
+
+struct Leg {
+  double duration_s, left_mps, right_mps;
+};
+
+/// A route: waypoints followed on the true pose (the eval measures positioning, not control), or
+/// open-loop wheel commands from a file.
+struct Route {
+  std::vector<Eigen::Vector2d> waypoints;
+  std::vector<Leg> legs;
+};
+
+struct EvalArgs {
+  std::string world = "ferrous", route = "square:4", out;
+  int seeds = 20;
+  int first_seed = 1;
+  double min_distance_m = 30.0;
+};
+
+Route makeRoute(const std::string& route, const sim::World& world, double min_distance) {
+  Route r;
+  std::vector<Leg>& legs = r.legs;
+  if (route.starts_with("square:")) {
+    double side = 0;
+    try {
+      side = std::stod(route.substr(7));
+    } catch (const std::exception&) {
+    }
+    if (!(side > 0.2 && side < 50)) throw Error(fmt::format("--route '{}': write square:SIDE with SIDE in metres, e.g. square:4", route));
+    // Counter-clockwise from the start, along the start heading first, repeated to min_distance.
+    const Eigen::Vector2d s(world.start.x_m, world.start.y_m);
+    const Eigen::Vector2d f(std::cos(world.start.yaw_rad), std::sin(world.start.yaw_rad)), l(-f.y(), f.x());
+    const Eigen::Vector2d corners[4] = {s + side * f, s + side * f + side * l, s + side * l, s};
+    for (const auto& c : corners)
+      if (!world.inside(c.x(), c.y())) throw Error(fmt::format("--route {}: the square leaves world '{}'", route, world.name));
+    const int loops = static_cast<int>(std::ceil(min_distance / (4 * side)));
+    for (int i = 0; i < loops; ++i) r.waypoints.insert(r.waypoints.end(), std::begin(corners), std::end(corners));
+    return r;
+  }
+  std::ifstream in(route);
+  if (!in) throw Error(fmt::format("--route '{}': neither square:SIDE nor a readable commands file", route));
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#' || line.starts_with("duration")) continue;
+    std::istringstream row(line);
+    Leg leg{};
+    char a = 0, b = 0;
+    if (!(row >> leg.duration_s >> a >> leg.left_mps >> b >> leg.right_mps) || a != ',' || b != ',' || !(leg.duration_s > 0)) {
+      throw Error(fmt::format("--route '{}' line {}: expected duration_s,left_mps,right_mps", route, n));
+    }
+    legs.push_back(leg);
+  }
+  if (legs.empty()) throw Error(fmt::format("--route '{}': no legs", route));
+  return r;
+}
+
+/// Wheel speeds towards a waypoint from the true pose: turn in place when far off, else steer.
+std::pair<double, double> towards(const Pose3& p, const Eigen::Vector2d& goal, double wheel_base) {
+  const double bearing = std::atan2(goal.y() - p.y_m, goal.x() - p.x_m);
+  const double err = angleDifference(bearing, p.yaw_rad);
+  const double omega = std::clamp(2.0 * err, -0.9, 0.9);
+  const double v = std::abs(err) > degToRad(12) ? 0.0 : 0.3;
+  return {v - 0.5 * wheel_base * omega, v + 0.5 * wheel_base * omega};
+}
+
+struct RunResult {
+  double distance_m = 0;
+  std::array<double, 4> final_error_m{}, mean_heading_deg{}, max_heading_deg{};
+  std::array<std::vector<Eigen::Vector2d>, 4> tracks;
+  std::vector<Eigen::Vector2d> true_track;
+  std::optional<sim::Collision> collision;
+};
+
+RunResult runOne(const sim::World& world, const Route& route, std::uint64_t seed, const std::filesystem::path& csv) {
+  const sim::RobotGeometry geo;
+  sim::SimRobot robot(world, geo, sim::RobotErrors::realistic(), seed);
+  positioning::OdometryGeometry odo;
+  odo.wheel_base_m = geo.wheel_base_m;
+  odo.left_wheel_radius_m = odo.right_wheel_radius_m = geo.wheel_radius_m;
+  odo.ticks_per_rev = geo.encoder_ticks_per_rev;
+  odo.counter_bits = geo.encoder_counter_bits;
+  // Compass calibration first: one turn in place at the start, the field's ellipse fitted (hard and
+  // soft iron). The estimators then start from the known pose after the turn.
+  std::vector<CompassReading> turn;
+  const double turn_speed = 0.1, turn_time = geo.wheel_base_m * std::numbers::pi / turn_speed;
+  for (int i = 0; i < static_cast<int>(turn_time / 0.01); ++i) {
+    robot.step(0.01, -turn_speed, turn_speed);
+    if (i % 5 == 0) turn.push_back(robot.readCompass());
+  }
+  for (int i = 0; i < 100; ++i) robot.step(0.01, 0, 0);
+  const auto calibration = positioning::fitCompassCalibration(turn, world.magnetic_declination_rad);
+  if (!calibration) throw Error(fmt::format("world '{}': the compass calibration turn at the start failed (iron too close?)", world.name));
+  const Pose3 p0 = robot.truePose();
+  const double turn_distance = robot.distanceTravelled();
+  std::array<std::unique_ptr<positioning::Estimator>, 4> est;
+  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar());
+  for (auto& e : est) e->updateEncoders(robot.readEncoders());
+  io::CsvWriter out({"t", "dist", "true_x", "true_y", "true_yaw", "dr_x", "dr_y", "dr_yaw", "compass_x", "compass_y",
+                     "compass_yaw", "complex_x", "complex_y", "complex_yaw", "ekf_x", "ekf_y", "ekf_yaw"});
+  RunResult res;
+  std::array<double, 4> heading_sum{};
+  long long samples = 0;
+  int tick = 0;
+  const double dt = 0.01;
+  std::size_t waypoint = 0, leg_index = 0;
+  int leg_steps = 0;
+  while (!robot.collision() && robot.time() < 3600.0) {
+    double left = 0, right = 0;
+    if (!route.waypoints.empty()) {
+      if (waypoint >= route.waypoints.size()) break;
+      const Pose3& p = robot.truePose();
+      if ((route.waypoints[waypoint] - Eigen::Vector2d(p.x_m, p.y_m)).norm() < 0.05) {
+        ++waypoint;
+        continue;
+      }
+      std::tie(left, right) = towards(p, route.waypoints[waypoint], geo.wheel_base_m);
+    } else {
+      if (leg_index >= route.legs.size()) break;
+      const Leg& leg = route.legs[leg_index];
+      left = leg.left_mps;
+      right = leg.right_mps;
+      if (++leg_steps >= static_cast<int>(std::lround(leg.duration_s / dt))) {
+        ++leg_index;
+        leg_steps = 0;
+      }
+    }
+    {
+      ++tick;
+      robot.step(dt, left, right);
+      const EncoderReading enc = robot.readEncoders();
+      for (auto& e : est) e->updateEncoders(enc);
+      if (tick % 5 == 0) {
+        const CompassReading c = calibration->apply(robot.readCompass());
+        for (auto& e : est) e->updateCompass(c);
+      }
+      if (tick % 10 != 0) continue;
+      const Pose3& t = robot.truePose();
+      std::vector<std::optional<double>> row{robot.time(), robot.distanceTravelled() - turn_distance, t.x_m, t.y_m, t.yaw_rad};
+      for (std::size_t k = 0; k < 4; ++k) {
+        const Pose3 p = est[k]->pose();
+        row.insert(row.end(), {p.x_m, p.y_m, p.yaw_rad});
+        const double he = std::abs(radToDeg(angleDifference(p.yaw_rad, t.yaw_rad)));
+        heading_sum[k] += he;
+        res.max_heading_deg[k] = std::max(res.max_heading_deg[k], he);
+        res.tracks[k].emplace_back(p.x_m, p.y_m);
+      }
+      res.true_track.emplace_back(t.x_m, t.y_m);
+      ++samples;
+      out.addRow(row);
+    }
+  }
+  out.save(csv);
+  res.distance_m = robot.distanceTravelled() - turn_distance;
+  res.collision = robot.collision();
+  const Pose3& t = robot.truePose();
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Pose3 p = est[k]->pose();
+    res.final_error_m[k] = std::hypot(p.x_m - t.x_m, p.y_m - t.y_m);
+    res.mean_heading_deg[k] = heading_sum[k] / static_cast<double>(std::max(1LL, samples));
+  }
+  return res;
+}
+
+void runEval(const EvalArgs& a) {
+  if (a.seeds < 1 || a.seeds > 1000) throw Error(fmt::format("--seeds {}: must be in [1, 1000]", a.seeds));
+  const sim::World world = sim::loadWorld(a.world);
+  const Route route = makeRoute(a.route, world, a.min_distance_m);
+  const std::filesystem::path dir(a.out);
+  io::ensureDirectory(dir);
+  std::array<double, 4> err{}, pct{}, mean_h{}, max_h{};
+  double distance = 0;
+  int collisions = 0;
+  RunResult first;
+  for (int s = a.first_seed; s < a.first_seed + a.seeds; ++s) {
+    RunResult r = runOne(world, route, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+    collisions += r.collision.has_value();
+    distance += r.distance_m / a.seeds;
+    for (std::size_t k = 0; k < 4; ++k) {
+      err[k] += r.final_error_m[k] / a.seeds;
+      pct[k] += 100.0 * r.final_error_m[k] / r.distance_m / a.seeds;
+      mean_h[k] += r.mean_heading_deg[k] / a.seeds;
+      max_h[k] = std::max(max_h[k], r.max_heading_deg[k]);
+    }
+    if (s == a.first_seed) first = std::move(r);
+  }
+  fmt::print("positioning on world '{}', route {}, {} seeds, {:.1f} m each on average{}\n", world.name, a.route, a.seeds,
+             distance, collisions ? fmt::format(" ({} runs ended in a collision)", collisions) : "");
+  fmt::print("{:<16} {:>14} {:>12} {:>16} {:>15}\n", "estimator", "final error m", "% distance", "mean heading deg",
+             "max heading deg");
+  std::string json = fmt::format("{{\n  \"world\": \"{}\",\n  \"route\": \"{}\",\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
+                                 world.name, a.route, a.seeds, distance, collisions);
+  for (std::size_t k = 0; k < 4; ++k) {
+    fmt::print("{:<16} {:>14.3f} {:>11.2f}% {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], mean_h[k], max_h[k]);
+    json += fmt::format("    \"{}\": {{\"final_error_m\": {:.4f}, \"error_pct_of_distance\": {:.4f}, \"mean_heading_error_deg\": {:.3f}, \"max_heading_error_deg\": {:.2f}}}{}\n",
+                        toString(kKinds[k]), err[k], pct[k], mean_h[k], max_h[k], k < 3 ? "," : "");
+  }
+  json += "  }\n}\n";
+  io::writeFileAtomically(dir / "summary.json", json);
+  sim::TopView view = sim::drawTopView(world);
+  const cv::Scalar colours[4] = {cv::Scalar(0, 0, 220), cv::Scalar(200, 0, 200), cv::Scalar(0, 160, 0), cv::Scalar(0, 140, 255)};
+  const auto polyline = [&](const std::vector<Eigen::Vector2d>& track, cv::Scalar colour, int width) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : track) pts.push_back(view.toPixel(p.x(), p.y()));
+    cv::polylines(view.image, pts, false, colour, width, cv::LINE_AA);
+  };
+  for (std::size_t k = 0; k < 4; ++k) polyline(first.tracks[k], colours[k], 1);
+  polyline(first.true_track, cv::Scalar(200, 60, 0), 2);
+  cv::putText(view.image, "first seed: blue true, red dead reckoning, violet compass, green complex, orange EKF",
+              cv::Point(10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  io::writePng(dir / "tracks.png", view.image);
+  fmt::print("wrote {}/{{{}..{}.csv,summary.json,tracks.png}}\n", a.out, a.first_seed, a.first_seed + a.seeds - 1);
+}
+
+}  // namespace
+
+void registerPositioningEval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("positioning-eval", "dead reckoning, compass, complex positioning and EKF vs ground truth (§II)");
+  cmd->add_option("--world", a->world, "built-in world or world file")->capture_default_str();
+  cmd->add_option("--route", a->route, "square:SIDE (repeated to --min-distance) or a commands CSV")->capture_default_str();
+  cmd->add_option("--seeds", a->seeds, "number of seeded runs")->capture_default_str();
+  cmd->add_option("--first-seed", a->first_seed, "seed of the first run")->capture_default_str();
+  cmd->add_option("--min-distance", a->min_distance_m, "square routes: repeat to at least this distance [m]")->capture_default_str();
+  cmd->add_option("--out", a->out, "output directory")->required();
+  cmd->callback([a] { runEval(*a); });
+}
+
+}  // namespace stereonav::app

@@ -1,0 +1,317 @@
+// §II.B-C: compass, complex positioning (eq. 6-8) and an EKF, beside dead reckoning (eq. 2-5).
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/validate.hpp"
+#include "stereonav/positioning/estimator.hpp"
+
+namespace stereonav::positioning {
+
+std::string_view toString(ReadingStatus s) {
+  switch (s) {
+    case ReadingStatus::kUsed: return "used";
+    case ReadingStatus::kRejectedNotFinite: return "not finite";
+    case ReadingStatus::kRejectedOutOfRange: return "out of range";
+    case ReadingStatus::kRejectedTimeReversed: return "time went backwards";
+    case ReadingStatus::kRejectedGate: return "outside the gate";
+    case ReadingStatus::kRejectedField: return "field magnitude or inclination off";
+  }
+  return "?";
+}
+
+std::string_view toString(EstimatorKind k) {
+  switch (k) {
+    case EstimatorKind::kDeadReckoning: return "dead_reckoning";
+    case EstimatorKind::kCompass: return "compass";
+    case EstimatorKind::kComplex: return "complex";
+    case EstimatorKind::kEkf: return "ekf";
+  }
+  return "?";
+}
+
+std::optional<EstimatorKind> estimatorKindFromString(std::string_view s) {
+  for (const auto k : {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex, EstimatorKind::kEkf})
+    if (toString(k) == s) return k;
+  return std::nullopt;
+}
+
+void ComplexOptions::validate() const {
+  requireThat(averaging_distance_m > 0.0, "complex.averaging_distance_m", averaging_distance_m, "> 0");
+  requireThat(gate_rad > 0.0 && gate_rad <= std::numbers::pi, "complex.gate_rad", gate_rad, "in (0, pi]");
+  requireThat(prior_distance_m >= 0.0, "complex.prior_distance_m", prior_distance_m, ">= 0");
+}
+
+void EkfOptions::validate() const {
+  requireThat(reacquire_after > 0, "ekf.reacquire_after", reacquire_after, "> 0");
+  for (const auto& [n, v] : {std::pair{"ekf.heading_noise_per_m", heading_noise_per_m}, {"ekf.position_noise_per_m", position_noise_per_m},
+                             {"ekf.bias_noise_per_m", bias_noise_per_m}, {"ekf.compass_sigma_rad", compass_sigma_rad}, {"ekf.gate_chi2", gate_chi2}}) {
+    requireThat(v > 0.0 && std::isfinite(v), n, v, "> 0");
+  }
+}
+
+ReadingStatus Estimator::count(ReadingStatus s, bool compass) {
+  ++stats_.by_status[static_cast<std::size_t>(s)];
+  if (compass) (s == ReadingStatus::kUsed ? stats_.compass_used : stats_.compass_rejected)++;
+  else if (s != ReadingStatus::kUsed) ++stats_.encoder_rejected;
+  return s;
+}
+
+ReadingStatus Estimator::screenCompass(const CompassReading& r) {
+  if (!std::isfinite(r.time_s) || !std::isfinite(r.yaw_rad) || !std::isfinite(r.pitch_rad) ||
+      !std::isfinite(r.roll_rad) || !r.field_body.allFinite()) {
+    return ReadingStatus::kRejectedNotFinite;
+  }
+  if (std::abs(r.yaw_rad) > std::numbers::pi + 1e-6 || std::abs(r.pitch_rad) > degToRad(80) ||
+      std::abs(r.roll_rad) > degToRad(80)) {
+    return ReadingStatus::kRejectedOutOfRange;
+  }
+  if (r.time_s < last_compass_time_) return ReadingStatus::kRejectedTimeReversed;
+  last_compass_time_ = r.time_s;
+  return ReadingStatus::kUsed;
+}
+
+ReadingStatus Estimator::screenEncoders(const EncoderReading& r) {
+  if (!std::isfinite(r.time_s)) return ReadingStatus::kRejectedNotFinite;
+  if (r.time_s < last_encoder_time_) return ReadingStatus::kRejectedTimeReversed;
+  last_encoder_time_ = r.time_s;
+  return ReadingStatus::kUsed;
+}
+
+bool Estimator::fieldLooksClean(const CompassReading& r, const ExpectedField& e) {
+  const Eigen::Matrix3d level = (Eigen::AngleAxisd(r.pitch_rad, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(r.roll_rad, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  const Eigen::Vector3d h = level * r.field_body;
+  const double horizontal = h.head<2>().norm();
+  const double inclination = std::atan2(-h.z(), horizontal);
+  return std::abs(horizontal - e.horizontal) <= e.magnitude_tolerance * e.horizontal &&
+         std::abs(inclination - e.inclination_rad) <= e.inclination_tolerance_rad;
+}
+
+namespace {
+
+/// eq. 2-5 alone.
+class DeadReckoningEstimator final : public Estimator {
+ public:
+  DeadReckoningEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start) {}
+  std::string_view name() const override { return "dead_reckoning"; }
+  ReadingStatus updateEncoders(const EncoderReading& r) override {
+    const ReadingStatus s = screenEncoders(r);
+    if (s == ReadingStatus::kUsed) dr_.update(r);
+    return count(s, false);
+  }
+  ReadingStatus updateCompass(const CompassReading& r) override { return count(screenCompass(r), true); }
+  Pose3 pose() const override { return dr_.pose(); }
+
+ private:
+  DeadReckoning dr_;
+};
+
+/// §II.B: the heading is the compass's (its last reading), the distance the encoders'.
+class CompassEstimator final : public Estimator {
+ public:
+  CompassEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start) {
+    pose_.x_m = start.x_m;
+    pose_.y_m = start.y_m;
+    pose_.yaw_rad = start.yaw_rad;
+  }
+  std::string_view name() const override { return "compass"; }
+  ReadingStatus updateEncoders(const EncoderReading& r) override {
+    const ReadingStatus s = screenEncoders(r);
+    if (s != ReadingStatus::kUsed) return count(s, false);
+    dr_.update(r);
+    pose_.x_m += dr_.lastTravel() * std::cos(pose_.yaw_rad);
+    pose_.y_m += dr_.lastTravel() * std::sin(pose_.yaw_rad);
+    return count(s, false);
+  }
+  ReadingStatus updateCompass(const CompassReading& r) override {
+    const ReadingStatus s = screenCompass(r);
+    if (s == ReadingStatus::kUsed) pose_.yaw_rad = r.yaw_rad;
+    return count(s, true);
+  }
+  Pose3 pose() const override { return pose_; }
+
+ private:
+  DeadReckoning dr_;
+  Pose3 pose_;
+};
+
+/// §II.C: theta_rec = theta_enc + mean(theta_comp - theta_enc) (eq. 6-8), the mean taken over distance
+/// travelled: each reading weighs the distance since the previous one, and the mean forgets over
+/// averaging_distance_m, so standing still changes nothing. Corrections are unwrapped around the running
+/// value, so +-180 degrees cannot break the mean. Beyond the paper: readings whose correction departs
+/// from the running value by more than the gate, or whose field magnitude or inclination is off, are
+/// rejected; and (follow_trend) the corrections' linear trend over distance is fitted, removing the
+/// plain mean's lag behind a drifting encoder heading.
+class ComplexEstimator final : public Estimator {
+ public:
+  ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o) : dr_(g, start), o_(o) {
+    o_.validate();
+    s0_ = o.prior_distance_m;  // the start heading: correction 0, here
+    pose_.x_m = start.x_m;
+    pose_.y_m = start.y_m;
+    pose_.yaw_rad = start.yaw_rad;
+  }
+  std::string_view name() const override { return "complex"; }
+
+  ReadingStatus updateEncoders(const EncoderReading& r) override {
+    const ReadingStatus s = screenEncoders(r);
+    if (s != ReadingStatus::kUsed) return count(s, false);
+    const double before = headingRec();
+    dr_.update(r);
+    pose_.x_m += dr_.lastTravel() * std::cos(before);  // eq. 2 with the corrected heading
+    pose_.y_m += dr_.lastTravel() * std::sin(before);
+    since_reading_m_ += std::abs(dr_.lastTravel());
+    pose_.yaw_rad = headingRec();
+    return count(s, false);
+  }
+
+  ReadingStatus updateCompass(const CompassReading& r) override {
+    ReadingStatus s = screenCompass(r);
+    if (s != ReadingStatus::kUsed) return count(s, true);
+    const double now = correctionHere();
+    const double correction = now + angleDifference(angleDifference(r.yaw_rad, dr_.pose().yaw_rad), now);  // eq. 7, unwrapped
+    if (o_.field_gate && !fieldLooksClean(r, o_.field)) {
+      s = ReadingStatus::kRejectedField;
+    } else if (std::abs(correction - now) > o_.gate_rad && rejected_run_m_ < o_.averaging_distance_m) {
+      s = ReadingStatus::kRejectedGate;
+    }
+    const double w = since_reading_m_;  // distance, not time
+    since_reading_m_ = 0.0;
+    if (s != ReadingStatus::kUsed) {
+      pending_m_ += w;       // travelled since the last accepted reading
+      rejected_run_m_ += w;  // after a long run of rejections the gate lets the compass back in
+      return count(s, true);
+    }
+    rejected_run_m_ = 0.0;
+    // Move the sums' origin to here (x = distance relative to now), forget, then add this reading.
+    const double d = w + pending_m_;
+    pending_m_ = 0.0;
+    s2_ += -2.0 * d * s1_ + d * d * s0_;
+    s1_ -= d * s0_;
+    sxc_ -= d * sc_;
+    const double forget = std::exp(-w / o_.averaging_distance_m);
+    s0_ *= forget;
+    s1_ *= forget;
+    s2_ *= forget;
+    sc_ *= forget;
+    sxc_ *= forget;
+    s0_ += w;
+    sc_ += w * correction;
+    pose_.yaw_rad = headingRec();
+    return count(s, true);
+  }
+
+  Pose3 pose() const override { return pose_; }
+
+ private:
+  /// The correction at the current distance: the weighted mean (eq. 8) or the trend's value.
+  double correctionHere() const {
+    if (s0_ <= 0.0) return 0.0;
+    const double mean = sc_ / s0_;
+    if (!o_.follow_trend) return mean;
+    const double det = s0_ * s2_ - s1_ * s1_;
+    if (det <= 1e-9 * s0_ * s0_ || s2_ < 0.5 * s0_) return mean;  // too little spread for a slope yet
+    const double a = (s2_ * sc_ - s1_ * sxc_) / det, b = std::clamp((s0_ * sxc_ - s1_ * sc_) / det, -0.1, 0.1);
+    return a + b * (since_reading_m_ + pending_m_);  // extrapolated over the distance since the last fix
+  }
+  double headingRec() const { return wrapAngle(dr_.pose().yaw_rad + correctionHere()); }  // eq. 6
+
+  DeadReckoning dr_;
+  ComplexOptions o_;
+  // Distance-weighted sums of the accepted corrections c at distances x relative to now:
+  // s0 = sum w, s1 = sum w x, s2 = sum w x^2, sc = sum w c, sxc = sum w x c (forgetting over distance).
+  double s0_ = 0, s1_ = 0, s2_ = 0, sc_ = 0, sxc_ = 0;
+  double since_reading_m_ = 0, pending_m_ = 0, rejected_run_m_ = 0;
+  Pose3 pose_;
+};
+
+/// An extended Kalman filter over (x, y, yaw, compass bias): odometry predicts, the compass corrects,
+/// with a Mahalanobis gate on its innovation.
+class EkfEstimator final : public Estimator {
+ public:
+  EkfEstimator(const OdometryGeometry& g, const Pose2& start, const EkfOptions& o)
+      : dr_(g, start), o_(o), wheel_base_m_(g.wheel_base_m) {
+    o_.validate();
+    x_ << start.x_m, start.y_m, start.yaw_rad, 0.0;
+    P_ = Eigen::Vector4d(1e-6, 1e-6, 1e-6, std::pow(o_.initial_bias_sigma_rad, 2)).asDiagonal();
+  }
+  std::string_view name() const override { return "ekf"; }
+
+  ReadingStatus updateEncoders(const EncoderReading& r) override {
+    const ReadingStatus s = screenEncoders(r);
+    if (s != ReadingStatus::kUsed) return count(s, false);
+    dr_.update(r);
+    const double du = dr_.lastTravel(), dth = dr_.lastTurn(), heading = x_[2] + 0.5 * dth;
+    x_[0] += du * std::cos(heading);
+    x_[1] += du * std::sin(heading);
+    x_[2] = wrapAngle(x_[2] + dth);
+    Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
+    F(0, 2) = -du * std::sin(heading);
+    F(1, 2) = du * std::cos(heading);
+    const double d = std::abs(du) + 0.5 * wheel_base_m_ * std::abs(dth);  // wheel travel drives the noise
+    const Eigen::Vector4d q(std::pow(o_.position_noise_per_m, 2) * d, std::pow(o_.position_noise_per_m, 2) * d,
+                            std::pow(o_.heading_noise_per_m, 2) * d, std::pow(o_.bias_noise_per_m, 2) * d);
+    P_ = F * P_ * F.transpose();
+    P_.diagonal() += q;
+    return count(s, false);
+  }
+
+  ReadingStatus updateCompass(const CompassReading& r) override {
+    const ReadingStatus s = screenCompass(r);
+    if (s != ReadingStatus::kUsed) return count(s, true);
+    if (o_.field_gate && !fieldLooksClean(r, o_.field)) return count(ReadingStatus::kRejectedField, true);
+    const Eigen::RowVector4d H(0, 0, 1, 1);  // the compass reads yaw + bias
+    const double innovation = angleDifference(r.yaw_rad, x_[2] + x_[3]);
+    const double S = (H * P_ * H.transpose())(0, 0) + o_.compass_sigma_rad * o_.compass_sigma_rad;
+    if (innovation * innovation / S > o_.gate_chi2) {
+      // A long run of rejections means the filter, not the compass, is off: let it listen again.
+      if (++gated_in_a_row_ >= o_.reacquire_after) {
+        P_(2, 2) += std::pow(degToRad(10), 2);
+        gated_in_a_row_ = 0;
+      }
+      return count(ReadingStatus::kRejectedGate, true);
+    }
+    gated_in_a_row_ = 0;
+    const Eigen::Vector4d K = P_ * H.transpose() / S;
+    x_ += K * innovation;
+    x_[2] = wrapAngle(x_[2]);
+    P_ = (Eigen::Matrix4d::Identity() - K * H) * P_;
+    return count(s, true);
+  }
+
+  Pose3 pose() const override {
+    Pose3 p = dr_.pose();
+    p.x_m = x_[0];
+    p.y_m = x_[1];
+    p.yaw_rad = x_[2];
+    return p;
+  }
+  std::optional<Eigen::Matrix3d> covariance() const override { return P_.topLeftCorner<3, 3>(); }
+
+ private:
+  DeadReckoning dr_;
+  EkfOptions o_;
+  double wheel_base_m_;
+  int gated_in_a_row_ = 0;
+  Eigen::Vector4d x_;
+  Eigen::Matrix4d P_;
+};
+
+}  // namespace
+
+std::unique_ptr<Estimator> makeEstimator(EstimatorKind kind, const OdometryGeometry& odometry, const Pose2& start,
+                                         const ComplexOptions& complex, const EkfOptions& ekf) {
+  switch (kind) {
+    case EstimatorKind::kDeadReckoning: return std::make_unique<DeadReckoningEstimator>(odometry, start);
+    case EstimatorKind::kCompass: return std::make_unique<CompassEstimator>(odometry, start);
+    case EstimatorKind::kComplex: return std::make_unique<ComplexEstimator>(odometry, start, complex);
+    case EstimatorKind::kEkf: return std::make_unique<EkfEstimator>(odometry, start, ekf);
+  }
+  return nullptr;
+}
+
+}  // namespace stereonav::positioning

@@ -1,0 +1,157 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/positioning/compass_calibration.hpp"
+#include "stereonav/positioning/estimator.hpp"
+#include "stereonav/sim/robot.hpp"
+
+namespace stereonav::positioning {
+namespace {
+
+/// A clean reading: heading yaw, level, the earth field in the body frame (60 degrees dip).
+CompassReading reading(double t, double yaw) {
+  CompassReading c;
+  c.time_s = t;
+  c.yaw_rad = wrapAngle(yaw);
+  const double north = 0.5 * std::numbers::pi - yaw;  // the field's direction seen from the body
+  c.field_body = Eigen::Vector3d(std::cos(north), std::sin(north), -std::tan(degToRad(60)));
+  return c;
+}
+
+OdometryGeometry odometry() {
+  OdometryGeometry g;
+  g.wheel_base_m = 0.25;
+  g.ticks_per_rev = 1000;
+  g.counter_bits = 32;
+  return g;
+}
+
+constexpr double kMetresPerTick = 2 * std::numbers::pi * 0.05 / 1000;
+
+/// Drives straight `metres` in 1 cm steps, feeding the compass `compass(t)` every 5 cm.
+template <typename Compass>
+void driveStraight(Estimator& e, double metres, double& t, std::uint32_t& ticks, Compass compass) {
+  const int steps = static_cast<int>(metres / 0.01);
+  for (int i = 0; i < steps; ++i) {
+    t += 0.05;
+    ticks += static_cast<std::uint32_t>(std::lround(0.01 / kMetresPerTick));
+    e.updateEncoders(EncoderReading{t, ticks, ticks});
+    if (i % 5 == 0) e.updateCompass(compass(t));
+  }
+}
+
+TEST(ComplexPositioning, WrapsAtPlusMinus180Degrees) {
+  // Heading 179 degrees by the encoders, the compass says -179: a 2 degree correction, not 358.
+  auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{0, 0, degToRad(179)});
+  double t = 0;
+  std::uint32_t ticks = 0;
+  e->updateEncoders(EncoderReading{0, 0, 0});
+  driveStraight(*e, 6.0, t, ticks, [](double tt) { return reading(tt, degToRad(-179)); });
+  EXPECT_NEAR(std::abs(angleDifference(e->pose().yaw_rad, degToRad(-179))), 0.0, degToRad(0.3));
+  EXPECT_LT(e->pose().x_m, -5.9);  // still driving west
+}
+
+TEST(ComplexPositioning, A180DegreeSpikeOver1MetreMovesTheHeadingLessThanTheGate) {
+  for (const EstimatorKind kind : {EstimatorKind::kComplex, EstimatorKind::kEkf}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{0, 0, 0});
+    double t = 0;
+    std::uint32_t ticks = 0;
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    driveStraight(*e, 3.0, t, ticks, [](double tt) { return reading(tt, 0.0); });
+    // 1 m past an iron cabinet: the compass reads the opposite way (with a field that looks clean,
+    // so only the angle gate can help).
+    driveStraight(*e, 1.0, t, ticks, [](double tt) { return reading(tt, std::numbers::pi); });
+    EXPECT_LT(std::abs(e->pose().yaw_rad), ComplexOptions{}.gate_rad) << toString(kind);
+    EXPECT_GE(e->stats().compass_rejected, 20) << toString(kind);
+  }
+}
+
+TEST(ComplexPositioning, StandingStillWithABadCompassChangesNothing) {
+  auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{1, 1, 0.5});
+  e->updateEncoders(EncoderReading{0, 0, 0});
+  for (int i = 1; i <= 2000; ++i) {  // 100 s of a compass 90 degrees off, without moving
+    e->updateEncoders(EncoderReading{0.05 * i, 0, 0});
+    auto r = reading(0.05 * i, 0.5 + std::numbers::pi / 2);
+    e->updateCompass(r);
+  }
+  EXPECT_NEAR(e->pose().yaw_rad, 0.5, 1e-12);
+  EXPECT_NEAR(e->pose().x_m, 1.0, 1e-12);
+}
+
+TEST(ComplexPositioning, CorrectsEncoderDriftOverDistance) {
+  // The encoders believe a slightly wrong wheel: heading drifts; the compass holds it.
+  OdometryGeometry wrong = odometry();
+  wrong.right_wheel_radius_m = 0.0503;  // curves left by the encoders' reckoning
+  ComplexOptions trend;
+  trend.follow_trend = true;
+  auto mean = makeEstimator(EstimatorKind::kComplex, wrong, Pose2{});
+  auto fitted = makeEstimator(EstimatorKind::kComplex, wrong, Pose2{}, trend);
+  auto dr = makeEstimator(EstimatorKind::kDeadReckoning, wrong, Pose2{});
+  for (Estimator* e : {mean.get(), fitted.get(), dr.get()}) {
+    double t = 0;
+    std::uint32_t ticks = 0;
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    driveStraight(*e, 20.0, t, ticks, [](double tt) { return reading(tt, 0.0); });
+  }
+  EXPECT_GT(std::abs(dr->pose().yaw_rad), degToRad(20));
+  // The paper's mean lags the drift by about drift rate x averaging distance / 2; the trend does not.
+  EXPECT_LT(std::abs(mean->pose().yaw_rad), 0.35 * std::abs(dr->pose().yaw_rad));
+  EXPECT_LT(std::abs(fitted->pose().yaw_rad), degToRad(1.5));
+  EXPECT_LT(std::abs(mean->pose().y_m), 0.5 * std::abs(dr->pose().y_m));
+}
+
+TEST(Estimators, BadReadingsAreReportedNeverPropagated) {
+  for (const EstimatorKind kind : {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex, EstimatorKind::kEkf}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{0, 0, 0});
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    e->updateEncoders(EncoderReading{1, 500, 500});
+    auto nan = reading(1.0, 0.0);
+    nan.yaw_rad = std::nan("");
+    EXPECT_EQ(e->updateCompass(nan), ReadingStatus::kRejectedNotFinite) << toString(kind);
+    auto wild = reading(1.1, 0.0);
+    wild.yaw_rad = 7.0;
+    EXPECT_EQ(e->updateCompass(wild), ReadingStatus::kRejectedOutOfRange);
+    EXPECT_EQ(e->updateCompass(reading(1.2, 0.0)), ReadingStatus::kUsed);
+    EXPECT_EQ(e->updateCompass(reading(0.5, 0.0)), ReadingStatus::kRejectedTimeReversed);
+    EXPECT_EQ(e->updateEncoders(EncoderReading{0.2, 900, 900}), ReadingStatus::kRejectedTimeReversed);
+    const Pose3 p = e->pose();
+    EXPECT_TRUE(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad)) << toString(kind);
+    EXPECT_NEAR(p.x_m, 500 * kMetresPerTick, 1e-9) << toString(kind);
+  }
+}
+
+TEST(CompassCalibration, RecoversHardAndSoftIronFromATurnInPlace) {
+  const sim::World w = sim::parseWorld("bounds: [0, 0, 10, 10]\nstart: {x: 5, y: 5}\ngoal: {x: 9, y: 9}\n", "t");
+  sim::RobotErrors errors;
+  errors.compass_hard_iron_x = 0.3;
+  errors.compass_hard_iron_y = -0.2;
+  errors.compass_noise_rad = 0.0;
+  sim::RobotGeometry g;
+  sim::SimRobot robot(w, g, errors, 1);
+  std::vector<CompassReading> turn;
+  for (int i = 0; i < 900; ++i) {
+    robot.step(0.01, -0.1, 0.1);
+    if (i % 5 == 0) turn.push_back(robot.readCompass());
+  }
+  const auto cal = fitCompassCalibration(turn);
+  ASSERT_TRUE(cal);
+  EXPECT_NEAR(cal->hard_iron.x(), 0.3, 0.01);
+  EXPECT_NEAR(cal->hard_iron.y(), -0.2, 0.01);
+  // Calibrated headings agree with the truth all the way round; raw ones are off by up to ~20 degrees.
+  double worst_raw = 0, worst_cal = 0;
+  for (int i = 0; i < 400; ++i) {
+    robot.step(0.01, -0.1, 0.1);
+    const CompassReading raw = robot.readCompass();
+    worst_raw = std::max(worst_raw, std::abs(angleDifference(raw.yaw_rad, robot.truePose().yaw_rad)));
+    worst_cal = std::max(worst_cal, std::abs(angleDifference(cal->apply(raw).yaw_rad, robot.truePose().yaw_rad)));
+  }
+  EXPECT_GT(radToDeg(worst_raw), 10.0);
+  EXPECT_LT(radToDeg(worst_cal), 0.5);
+  // Half a turn is not enough to calibrate.
+  EXPECT_FALSE(fitCompassCalibration(std::vector<CompassReading>(turn.begin(), turn.begin() + static_cast<long>(turn.size() / 3))));
+}
+
+}  // namespace
+}  // namespace stereonav::positioning
