@@ -74,6 +74,18 @@ printf '2,0.2\n' >"$work/bad_cmds.csv"
 expect_error "commands row" "bad_cmds.csv' line 1" "$work/sw" -- sim drive --world room --commands "$work/bad_cmds.csv" --out "$work/sw"
 expect_error "random difficulty" "must be easy, default or hard" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
 
+# Positioning evaluation: a short run, its files and its bad input.
+if "$bin" positioning-eval --world ferrous --seeds 2 --min-distance 8 --out "$work/pe" >"$work/pe.txt" 2>&1 &&
+  head -1 "$work/pe/1.csv" | grep -qx "t,dist,true_x,true_y,true_yaw,dr_x,dr_y,dr_yaw,compass_x,compass_y,compass_yaw,complex_x,complex_y,complex_yaw,ekf_x,ekf_y,ekf_yaw" &&
+  grep -q '"complex"' "$work/pe/summary.json" && [ -s "$work/pe/tracks.png" ] && grep -q "^complex" "$work/pe.txt"; then
+  ok
+else
+  bad "positioning-eval: $(cat "$work/pe.txt")"
+fi
+expect_error "eval route" "--route 'circle:3'" "$work/pe2" -- positioning-eval --world room --route circle:3 --out "$work/pe2"
+expect_error "eval seeds" "--seeds 0" "$work/pe2" -- positioning-eval --world room --seeds 0 --out "$work/pe2"
+expect_error "eval square leaves" "the square leaves world" "$work/pe2" -- positioning-eval --world room --route square:20 --out "$work/pe2"
+
 # Bad input.
 img="$work/demo/left.png"
 head -c 100 "$img" >"$work/truncated.png"
