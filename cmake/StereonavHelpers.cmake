@@ -1,10 +1,10 @@
 # Warnings and flags shared by every stereonav target.
 add_library(stereonav_flags INTERFACE)
 target_compile_options(stereonav_flags INTERFACE -Wall -Wextra -Wpedantic -Werror)
-# GCC 12 reports false "may be used uninitialized" inside its own AVX-512 intrinsics when Eigen is
-# inlined with -march=native (GCC bug 105593); the warning is off for GCC 12 only.
+# GCC 12 reports false "(may be) used uninitialized" inside its own AVX-512 intrinsics when Eigen is
+# inlined with -march=native (GCC bug 105593); these two warnings are off for GCC 12 only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(stereonav_flags INTERFACE -Wno-maybe-uninitialized)
+  target_compile_options(stereonav_flags INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 if(STEREONAV_NATIVE)
   target_compile_options(stereonav_flags INTERFACE -march=native)

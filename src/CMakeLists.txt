@@ -44,12 +44,14 @@ stereonav_add_module(positioning
     positioning/compass_calibration.cpp
     positioning/dead_reckoning.cpp
     positioning/estimators.cpp
+    positioning/umbmark.cpp
   PUBLIC_DEPS stereonav::core)
 
 include(EmbedWorlds)
 stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
   ${PROJECT_SOURCE_DIR}/worlds/corridor.yaml
   ${PROJECT_SOURCE_DIR}/worlds/ferrous.yaml
+  ${PROJECT_SOURCE_DIR}/worlds/hall.yaml
   ${PROJECT_SOURCE_DIR}/worlds/room.yaml
   ${PROJECT_SOURCE_DIR}/worlds/table_ramp.yaml)
 stereonav_add_module(sim

@@ -1,5 +1,6 @@
 add_executable(stereonav
   cmd_calibrate.cpp
+  cmd_calibrate_odometry.cpp
   cmd_demo.cpp
   cmd_positioning_eval.cpp
   cmd_sim.cpp

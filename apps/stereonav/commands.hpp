@@ -12,5 +12,6 @@ void registerCalibrate(CLI::App& app);
 void registerSim(CLI::App& app);
 void registerSimDrive(CLI::App& sim);
 void registerPositioningEval(CLI::App& app);
+void registerCalibrateOdometry(CLI::App& app);
 
 }  // namespace stereonav::app

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerCalibrate(app);
   stereonav::app::registerSim(app);
   stereonav::app::registerPositioningEval(app);
+  stereonav::app::registerCalibrateOdometry(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -86,6 +86,21 @@ expect_error "eval route" "--route 'circle:3'" "$work/pe2" -- positioning-eval -
 expect_error "eval seeds" "--seeds 0" "$work/pe2" -- positioning-eval --world room --seeds 0 --out "$work/pe2"
 expect_error "eval square leaves" "the square leaves world" "$work/pe2" -- positioning-eval --world room --route square:20 --out "$work/pe2"
 
+# Odometry calibration recovers the simulator's Ed and Eb (their deviations from 1) within 10 %.
+if "$bin" calibrate-odometry --ed 1.004 --eb 1.01 --slip 0.0005 --runs 5 >"$work/co.txt" 2>&1 &&
+  awk '/Ed = / { ed = $3; eb = $6 } END { de = (ed - 1.004) / 0.004; db = (eb - 1.01) / 0.01;
+         exit !(de < 0.1 && de > -0.1 && db < 0.1 && db > -0.1) }' "$work/co.txt"; then
+  ok
+else
+  bad "calibrate-odometry: $(tail -3 "$work/co.txt")"
+fi
+printf 'direction,dx_m,dy_m\ncw,-0.1,0.02\nccw,0.1,-0.02\n' >"$work/umb.csv"
+if "$bin" calibrate-odometry --recorded "$work/umb.csv" --side 4 >"$work/cr.txt" 2>&1 && grep -q "Ed = 1.0" "$work/cr.txt"; then ok; else bad "calibrate-odometry --recorded: $(cat "$work/cr.txt")"; fi
+printf 'cw,-0.1,0.02\n' >"$work/umb1.csv"
+expect_error "umbmark one direction" "needs runs in both directions" - -- calibrate-odometry --recorded "$work/umb1.csv"
+printf 'sideways,1,2\n' >"$work/umb_bad.csv"
+expect_error "umbmark bad row" "umb_bad.csv' line 1" - -- calibrate-odometry --recorded "$work/umb_bad.csv"
+
 # Bad input.
 img="$work/demo/left.png"
 head -c 100 "$img" >"$work/truncated.png"

@@ -90,3 +90,32 @@ TEST(TickDelta, ShortestWayRoundTheCounter) {
 
 }  // namespace
 }  // namespace stereonav::positioning
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/positioning/umbmark.hpp"
+
+namespace stereonav::positioning {
+namespace {
+
+TEST(Umbmark, ErrorCentresGiveEdAndEb) {
+  OdometryGeometry g;
+  g.wheel_base_m = 0.26;
+  // No error: the robot returns to the start.
+  const UmbmarkResult none = computeUmbmark(3.0, g, {{0, 0}}, {{0, 0}});
+  EXPECT_NEAR(none.ed, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(none.eb, 1.0);
+  // Equal x errors in both directions: a turn error only (alpha), no diameter error.
+  const UmbmarkResult turns = computeUmbmark(3.0, g, {{-0.12, 0.3}}, {{-0.12, -0.3}});
+  EXPECT_NEAR(turns.ed, 1.0, 1e-9);
+  EXPECT_NEAR(turns.eb, (std::numbers::pi / 2) / (std::numbers::pi / 2 - 0.24 / 12.0), 1e-12);
+  EXPECT_NEAR(turns.corrected.wheel_base_m, 0.26 * turns.eb, 1e-12);
+  // Opposite x errors: curved legs (beta), the mean radius kept.
+  const UmbmarkResult legs = computeUmbmark(3.0, g, {{-0.1, 0}}, {{0.1, 0}});
+  EXPECT_GT(legs.ed, 1.0);
+  EXPECT_NEAR(legs.eb, 1.0, 1e-12);
+  EXPECT_NEAR(legs.corrected.left_wheel_radius_m + legs.corrected.right_wheel_radius_m, 2 * g.left_wheel_radius_m, 1e-12);
+  EXPECT_THROW(computeUmbmark(3.0, g, {}, {{0, 0}}), Error);
+}
+
+}  // namespace
+}  // namespace stereonav::positioning

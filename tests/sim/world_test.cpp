@@ -21,7 +21,7 @@ const std::string kHeader = "name: t\nbounds: [0, 0, 6, 4]\nstart: {x: 1, y: 1}\
 
 TEST(World, EveryBuiltinWorldLoads) {
   const auto names = builtinWorldNames();
-  ASSERT_EQ(names.size(), 4u);
+  ASSERT_EQ(names.size(), 5u);
   for (const std::string name : {"room", "corridor", "table_ramp", "ferrous"}) {
     const World w = loadWorld(name);
     EXPECT_EQ(w.name, name);
