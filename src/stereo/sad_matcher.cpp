@@ -322,7 +322,9 @@ void matchBand(const PaddedImage& left, const PaddedImage& right, const PaddedIm
       const auto U = static_cast<std::size_t>(u);
       const int k = buf.best_k[U];
       const int d = p.min_disp + k;
-      const int right_disp = p.lr_max_diff >= 0 ? p.min_disp + buf.best_right_k[static_cast<std::size_t>(u - d)] : 0;
+      // (u - d < 0 only for a pixel without candidates, which finishPixel rejects anyway.)
+      const int right_disp =
+          p.lr_max_diff >= 0 && u >= d ? p.min_disp + buf.best_right_k[static_cast<std::size_t>(u - d)] : 0;
       const auto around = [&] {
         return std::pair{buf.cost[static_cast<std::size_t>(k - 1) * stride + U],
                          buf.cost[static_cast<std::size_t>(k + 1) * stride + U]};
