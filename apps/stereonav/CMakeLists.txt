@@ -8,6 +8,7 @@ add_executable(stereonav
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
+  robot_setup.cpp
   main.cpp
   stereo_pipeline.cpp)
 target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim

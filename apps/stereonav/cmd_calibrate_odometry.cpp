@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/positioning/dead_reckoning.hpp"
@@ -21,15 +22,6 @@ struct OdoArgs {
   int runs = 10;
   std::uint64_t seed = 1;
 };
-
-positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& geo) {
-  positioning::OdometryGeometry odo;
-  odo.wheel_base_m = geo.wheel_base_m;
-  odo.left_wheel_radius_m = odo.right_wheel_radius_m = geo.wheel_radius_m;
-  odo.ticks_per_rev = geo.encoder_ticks_per_rev;
-  odo.counter_bits = geo.encoder_counter_bits;
-  return odo;
-}
 
 /// Drives a square by the robot's own odometry (what UMBmark prescribes) and returns the true return
 /// error in the start frame.

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -24,15 +25,11 @@ using positioning::EstimatorKind;
 constexpr EstimatorKind kKinds[] = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex,
                                     EstimatorKind::kEkf};
 
-struct Leg {
-  double duration_s, left_mps, right_mps;
-};
-
 /// A route: waypoints followed on the true pose (the eval measures positioning, not control), or
 /// open-loop wheel commands from a file.
 struct Route {
   std::vector<Eigen::Vector2d> waypoints;
-  std::vector<Leg> legs;
+  std::vector<WheelCommand> legs;
 };
 
 struct EvalArgs {
@@ -44,7 +41,7 @@ struct EvalArgs {
 
 Route makeRoute(const std::string& route, const sim::World& world, double min_distance) {
   Route r;
-  std::vector<Leg>& legs = r.legs;
+  std::vector<WheelCommand>& legs = r.legs;
   if (route.starts_with("square:")) {
     double side = 0;
     try {
@@ -62,22 +59,10 @@ Route makeRoute(const std::string& route, const sim::World& world, double min_di
     for (int i = 0; i < loops; ++i) r.waypoints.insert(r.waypoints.end(), std::begin(corners), std::end(corners));
     return r;
   }
-  std::ifstream in(route);
-  if (!in) throw Error(fmt::format("--route '{}': neither square:SIDE nor a readable commands file", route));
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#' || line.starts_with("duration")) continue;
-    std::istringstream row(line);
-    Leg leg{};
-    char a = 0, b = 0;
-    if (!(row >> leg.duration_s >> a >> leg.left_mps >> b >> leg.right_mps) || a != ',' || b != ',' || !(leg.duration_s > 0)) {
-      throw Error(fmt::format("--route '{}' line {}: expected duration_s,left_mps,right_mps", route, n));
-    }
-    legs.push_back(leg);
+  if (!std::filesystem::exists(route)) {
+    throw Error(fmt::format("--route '{}': neither square:SIDE nor a readable commands file", route));
   }
-  if (legs.empty()) throw Error(fmt::format("--route '{}': no legs", route));
+  legs = readWheelCommands(route, "--route");
   return r;
 }
 
@@ -101,11 +86,7 @@ struct RunResult {
 RunResult runOne(const sim::World& world, const Route& route, std::uint64_t seed, const std::filesystem::path& csv) {
   const sim::RobotGeometry geo;
   sim::SimRobot robot(world, geo, sim::RobotErrors::realistic(), seed);
-  positioning::OdometryGeometry odo;
-  odo.wheel_base_m = geo.wheel_base_m;
-  odo.left_wheel_radius_m = odo.right_wheel_radius_m = geo.wheel_radius_m;
-  odo.ticks_per_rev = geo.encoder_ticks_per_rev;
-  odo.counter_bits = geo.encoder_counter_bits;
+  const positioning::OdometryGeometry odo = nominalOdometry(geo);
   // Compass calibration first: one turn in place at the start, the field's ellipse fitted (hard and
   // soft iron). The estimators then start from the known pose after the turn.
   std::vector<CompassReading> turn;
@@ -143,7 +124,7 @@ RunResult runOne(const sim::World& world, const Route& route, std::uint64_t seed
       std::tie(left, right) = towards(p, route.waypoints[waypoint], geo.wheel_base_m);
     } else {
       if (leg_index >= route.legs.size()) break;
-      const Leg& leg = route.legs[leg_index];
+      const WheelCommand& leg = route.legs[leg_index];
       left = leg.left_mps;
       right = leg.right_mps;
       if (++leg_steps >= static_cast<int>(std::lround(leg.duration_s / dt))) {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -19,38 +20,12 @@
 namespace stereonav::app {
 namespace {
 
-struct WheelCommand {
-  double duration_s, left_mps, right_mps;
-};
-
 struct DriveArgs {
   std::string world = "room", commands, out, direction = "ccw";
   double square_m = 0;
   std::uint64_t seed = 1;
   bool ideal = false;
 };
-
-std::vector<WheelCommand> readCommands(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("--commands '{}': no such file or not readable", path));
-  std::vector<WheelCommand> out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#' || line.starts_with("duration")) continue;
-    std::istringstream row(line);
-    WheelCommand c{};
-    char k1 = 0, k2 = 0;
-    if (!(row >> c.duration_s >> k1 >> c.left_mps >> k2 >> c.right_mps) || k1 != ',' || k2 != ',' ||
-        !(c.duration_s > 0) || !std::isfinite(c.left_mps) || !std::isfinite(c.right_mps)) {
-      throw Error(fmt::format("--commands '{}' line {}: expected duration_s,left_mps,right_mps with duration > 0", path, n));
-    }
-    out.push_back(c);
-  }
-  if (out.empty()) throw Error(fmt::format("--commands '{}': no command rows (duration_s,left_mps,right_mps)", path));
-  return out;
-}
 
 /// UMBmark's square: four legs of `side` at 0.25 m/s, each followed by a 90 degree turn in place.
 std::vector<WheelCommand> square(double side, bool ccw, double wheel_base) {
@@ -70,14 +45,9 @@ void runDrive(const DriveArgs& a) {
   const sim::RobotGeometry geo;
   if (a.direction != "ccw" && a.direction != "cw") throw Error(fmt::format("--direction '{}': use ccw or cw", a.direction));
   if (a.commands.empty() == (a.square_m <= 0)) throw Error("give either --commands FILE or --square SIDE (metres > 0)");
-  const auto commands = a.commands.empty() ? square(a.square_m, a.direction == "ccw", geo.wheel_base_m) : readCommands(a.commands);
+  const auto commands = a.commands.empty() ? square(a.square_m, a.direction == "ccw", geo.wheel_base_m) : readWheelCommands(a.commands, "--commands");
   sim::SimRobot robot(world, geo, a.ideal ? sim::RobotErrors{} : sim::RobotErrors::realistic(), a.seed);
-  positioning::OdometryGeometry odo;
-  odo.wheel_base_m = geo.wheel_base_m;
-  odo.left_wheel_radius_m = odo.right_wheel_radius_m = geo.wheel_radius_m;
-  odo.ticks_per_rev = geo.encoder_ticks_per_rev;
-  odo.counter_bits = geo.encoder_counter_bits;
-  positioning::DeadReckoning dr(odo, world.start);
+  positioning::DeadReckoning dr(nominalOdometry(geo), world.start);
   dr.update(robot.readEncoders());
 
   io::CsvWriter traj({"t", "dist", "true_x", "true_y", "true_z", "true_yaw", "true_pitch", "true_roll", "dr_x", "dr_y",

@@ -93,6 +93,20 @@ bool Estimator::fieldLooksClean(const CompassReading& r, const ExpectedField& e)
 
 namespace {
 
+Pose3 fromPlanar(const Pose2& p) {
+  Pose3 q;
+  q.x_m = p.x_m;
+  q.y_m = p.y_m;
+  q.yaw_rad = p.yaw_rad;
+  return q;
+}
+
+/// eq. 2: one step of `travel` along `heading`.
+void advance(Pose3& p, double travel, double heading) {
+  p.x_m += travel * std::cos(heading);
+  p.y_m += travel * std::sin(heading);
+}
+
 /// eq. 2-5 alone.
 class DeadReckoningEstimator final : public Estimator {
  public:
@@ -113,18 +127,13 @@ class DeadReckoningEstimator final : public Estimator {
 /// §II.B: the heading is the compass's (its last reading), the distance the encoders'.
 class CompassEstimator final : public Estimator {
  public:
-  CompassEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start) {
-    pose_.x_m = start.x_m;
-    pose_.y_m = start.y_m;
-    pose_.yaw_rad = start.yaw_rad;
-  }
+  CompassEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start), pose_(fromPlanar(start)) {}
   std::string_view name() const override { return "compass"; }
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
     if (s != ReadingStatus::kUsed) return count(s, false);
     dr_.update(r);
-    pose_.x_m += dr_.lastTravel() * std::cos(pose_.yaw_rad);
-    pose_.y_m += dr_.lastTravel() * std::sin(pose_.yaw_rad);
+    advance(pose_, dr_.lastTravel(), pose_.yaw_rad);
     return count(s, false);
   }
   ReadingStatus updateCompass(const CompassReading& r) override {
@@ -148,12 +157,10 @@ class CompassEstimator final : public Estimator {
 /// plain mean's lag behind a drifting encoder heading.
 class ComplexEstimator final : public Estimator {
  public:
-  ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o) : dr_(g, start), o_(o) {
+  ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o)
+      : dr_(g, start), o_(o), pose_(fromPlanar(start)) {
     o_.validate();
     s0_ = o.prior_distance_m;  // the start heading: correction 0, here
-    pose_.x_m = start.x_m;
-    pose_.y_m = start.y_m;
-    pose_.yaw_rad = start.yaw_rad;
   }
   std::string_view name() const override { return "complex"; }
 
@@ -162,8 +169,7 @@ class ComplexEstimator final : public Estimator {
     if (s != ReadingStatus::kUsed) return count(s, false);
     const double before = headingRec();
     dr_.update(r);
-    pose_.x_m += dr_.lastTravel() * std::cos(before);  // eq. 2 with the corrected heading
-    pose_.y_m += dr_.lastTravel() * std::sin(before);
+    advance(pose_, dr_.lastTravel(), before);  // eq. 2 with the corrected heading
     since_reading_m_ += std::abs(dr_.lastTravel());
     pose_.yaw_rad = headingRec();
     return count(s, false);

@@ -1,0 +1,22 @@
+#pragma once
+// What the simulator commands share: the odometry the stack believes for a robot, and wheel-command files.
+#include <string>
+#include <vector>
+
+#include "stereonav/positioning/dead_reckoning.hpp"
+#include "stereonav/sim/robot.hpp"
+
+namespace stereonav::app {
+
+/// The nominal encoder geometry of a robot (what its odometry believes before calibration).
+positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);
+
+struct WheelCommand {
+  double duration_s = 0, left_mps = 0, right_mps = 0;
+};
+
+/// A CSV of `duration_s,left_mps,right_mps` rows (a header line and # comments allowed). `flag` names
+/// the option in errors. Throws Error naming the file and line.
+std::vector<WheelCommand> readWheelCommands(const std::string& path, const char* flag);
+
+}  // namespace stereonav::app
