@@ -96,9 +96,18 @@ void padInto(const ImageU8& image, int left, int right, int top, int bottom, Pad
   }
 }
 
-/// Lanes per register block of the winner sweeps: one 512-bit register of costs.
+/// The widest vector register the build targets (a wider vector type would change the ABI).
+#if defined(__AVX512F__)
+constexpr int kVectorBytes = 64;
+#elif defined(__AVX2__)
+constexpr int kVectorBytes = 32;
+#else
+constexpr int kVectorBytes = 16;  // SSE2 on any x86-64, NEON on ARM
+#endif
+
+/// Lanes per register block of the winner sweeps: one vector register of costs.
 template <typename Cost>
-constexpr int kLanes = 64 / static_cast<int>(sizeof(Cost));
+constexpr int kLanes = kVectorBytes / static_cast<int>(sizeof(Cost));
 
 /// Per-band scratch, kept from call to call.
 template <typename Cost>
@@ -208,7 +217,7 @@ WindowKernel<Cost> selectWindowKernel(int block) {
 /// AVX2, SSE or NEON by the compiler). Lane-wise +, <, and ?: on masks.
 template <typename Cost>
 struct Lanes {
-  using V [[gnu::vector_size(64)]] = Cost;
+  using V [[gnu::vector_size(kVectorBytes)]] = Cost;
   static V load(const Cost* p) {
     V v;
     std::memcpy(&v, p, sizeof v);
