@@ -16,7 +16,11 @@ void BM_RenderStereo(benchmark::State& state) {
   const auto cam = stereonav::geometry::robotToWorld(robot) *
                    stereonav::geometry::cameraToRobot({}, 0.0, stereonav::degToRad(10));
   std::uint64_t seed = 1;
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(cam, seed++));
+  stereonav::sim::RenderedStereo out;
+  for (auto _ : state) {
+    renderer.render(cam, seed++, out);
+    benchmark::DoNotOptimize(out.left.data());
+  }
 }
 
 }  // namespace

@@ -110,7 +110,7 @@ struct MaterialLook {
   Rgb8 tint;
 };
 constexpr std::array<MaterialLook, 6> kLooks = {{
-    {0.06, 5, 0.9, Rgb8{200, 195, 185}},  // concrete: grainy, all scales
+    {0.06, 4, 0.9, Rgb8{200, 195, 185}},  // concrete: grainy, all scales
     {0.05, 4, 1.0, Rgb8{190, 140, 90}},   // wood (plus grain lines)
     {0.40, 4, 0.5, Rgb8{230, 228, 220}},  // paint: weak texture, as real walls
     {0.02, 4, 0.9, Rgb8{90, 120, 170}},   // fabric
@@ -127,8 +127,13 @@ StereoRenderer::StereoRenderer(const World& world, const StereoCameraModel& came
 }
 
 RenderedStereo StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64_t noise_seed) const {
-  const int w = camera_.width_px, h = camera_.height_px;
   RenderedStereo out;
+  render(cam_to_world, noise_seed, out);
+  return out;
+}
+
+void StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64_t noise_seed, RenderedStereo& out) const {
+  const int w = camera_.width_px, h = camera_.height_px;
   out.geometry = camera_.geometry();
   const RectifiedGeometry& g = out.geometry;
   const Eigen::Matrix3d R = cam_to_world.linear();
@@ -228,12 +233,27 @@ RenderedStereo StereoRenderer::render(const geometry::Transform& cam_to_world, s
     return static_cast<std::uint8_t>(std::clamp(value01 * 255.0 + noise + 0.5, 0.0, 255.0));
   };
 
+  // Sensor noise: a fixed table of Gaussian samples walked from a seeded offset with a seeded odd
+  // stride (deterministic per seed, exactly Gaussian, and much cheaper than a Box-Muller per pixel).
   Rng rng(noise_seed);
-  out.left = ImageU8(w, h);
-  out.right = ImageU8(w, h);
-  out.left_colour = ImageRgb8(w, h);
-  out.disparity = DisparityImage(w, h, std::numeric_limits<float>::quiet_NaN());
-  out.depth = DepthImage(w, h, std::numeric_limits<float>::quiet_NaN());
+  const std::vector<float>& gauss = noiseTable();
+  const std::size_t mask = gauss.size() - 1;
+  std::size_t at = rng.nextU64() & mask;
+  const std::size_t stride = (rng.nextU64() & mask) | 1u;
+  const auto noise = [&] {
+    at = (at + stride) & mask;
+    return camera_.noise_sigma * gauss[at];
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto fresh = [&](auto& image, auto fill) {
+    if (image.width() != w || image.height() != h) image = std::decay_t<decltype(image)>(w, h, fill);
+    else std::fill(image.pixels().begin(), image.pixels().end(), fill);
+  };
+  fresh(out.left, std::uint8_t{0});
+  fresh(out.right, std::uint8_t{0});
+  fresh(out.left_colour, Rgb8{});
+  fresh(out.disparity, nan);
+  fresh(out.depth, nan);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t tile = static_cast<std::size_t>((v / kTile) * tiles_x + u / kTile);
@@ -245,16 +265,25 @@ RenderedStereo StereoRenderer::render(const geometry::Transform& cam_to_world, s
         out.depth(u, v) = static_cast<float>(l.t);
         out.disparity(u, v) = static_cast<float>(g.disparityFromDepth(l.t));
       }
-      out.left(u, v) = toGrey(value, rng.normal(0.0, camera_.noise_sigma));
+      out.left(u, v) = toGrey(value, noise());
       const Rgb8 tint = kLooks[static_cast<std::size_t>(l.material)].tint;
       out.left_colour(u, v) = Rgb8{toGrey(value * tint.r / 255.0, 0), toGrey(value * tint.g / 255.0, 0),
                                    toGrey(value * tint.b / 255.0, 0)};
       const Hit r = trace(origin_right, dir, tile);
       const double value_r = std::isfinite(r.t) ? shade(r, origin_right + r.t * dir, r.t) : 0.0;
-      out.right(u, v) = toGrey(camera_.right_gain * value_r, rng.normal(0.0, camera_.noise_sigma));
+      out.right(u, v) = toGrey(camera_.right_gain * value_r, noise());
     }
   }
-  return out;
+}
+
+const std::vector<float>& StereoRenderer::noiseTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(1u << 20);  // more than a frame needs: no sample repeats within a pair
+    Rng rng(0x5EED);
+    for (float& x : t) x = static_cast<float>(rng.normal());
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace stereonav::sim

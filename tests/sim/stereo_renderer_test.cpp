@@ -82,6 +82,20 @@ TEST(StereoRenderer, SameSeedSameImages) {
   EXPECT_EQ(a.left, b.left);
   EXPECT_EQ(a.right, b.right);
   EXPECT_NE(a.left, c.left);  // other sensor noise
+  // The noise model: two renders differ by two independent N(0, sigma) samples per pixel (where
+  // neither clips), so the difference has standard deviation sigma * sqrt(2).
+  double sum = 0, sq = 0;
+  long long n = 0;
+  for (std::size_t i = 0; i < a.left.size(); ++i) {
+    const int x = a.left.data()[i], y = c.left.data()[i];
+    if (x < 10 || x > 245 || y < 10 || y > 245) continue;
+    sum += x - y;
+    sq += static_cast<double>(x - y) * (x - y);
+    ++n;
+  }
+  const double mean = sum / n, sd = std::sqrt(sq / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.05);
+  EXPECT_NEAR(sd, StereoCameraModel{}.noise_sigma * std::sqrt(2.0), 0.15);  // + rounding to grey levels
 }
 
 }  // namespace

@@ -37,8 +37,12 @@ class StereoRenderer {
   /// `left_camera_to_world`: the left camera's frame (x right, y down, z forward) in the world.
   /// Deterministic: the same pose and noise seed give the same images.
   RenderedStereo render(const geometry::Transform& left_camera_to_world, std::uint64_t noise_seed) const;
+  /// The same into `out`, reusing its images (a simulation renders every cycle).
+  void render(const geometry::Transform& left_camera_to_world, std::uint64_t noise_seed, RenderedStereo& out) const;
 
  private:
+  static const std::vector<float>& noiseTable();  ///< 2^20 standard normal samples, shared
+
   const World& world_;
   StereoCameraModel camera_;
   std::vector<NoiseTexture> textures_;  ///< one per Material
