@@ -36,6 +36,7 @@ struct EvalArgs {
   std::string world = "ferrous", route = "square:4", out;
   int seeds = 20;
   int first_seed = 1;
+  sim::RobotErrors errors = sim::RobotErrors::realistic();
   double min_distance_m = 30.0;
 };
 
@@ -83,9 +84,10 @@ struct RunResult {
   std::optional<sim::Collision> collision;
 };
 
-RunResult runOne(const sim::World& world, const Route& route, std::uint64_t seed, const std::filesystem::path& csv) {
+RunResult runOne(const sim::World& world, const Route& route, const sim::RobotErrors& errors, std::uint64_t seed,
+                 const std::filesystem::path& csv) {
   const sim::RobotGeometry geo;
-  sim::SimRobot robot(world, geo, sim::RobotErrors::realistic(), seed);
+  sim::SimRobot robot(world, geo, errors, seed);
   const positioning::OdometryGeometry odo = nominalOdometry(geo);
   // Compass calibration first: one turn in place at the start, the field's ellipse fitted (hard and
   // soft iron). The estimators then start from the known pose after the turn.
@@ -171,6 +173,7 @@ RunResult runOne(const sim::World& world, const Route& route, std::uint64_t seed
 
 void runEval(const EvalArgs& a) {
   if (a.seeds < 1 || a.seeds > 1000) throw Error(fmt::format("--seeds {}: must be in [1, 1000]", a.seeds));
+  a.errors.validate();
   const sim::World world = sim::loadWorld(a.world);
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
@@ -180,7 +183,7 @@ void runEval(const EvalArgs& a) {
   int collisions = 0;
   RunResult first;
   for (int s = a.first_seed; s < a.first_seed + a.seeds; ++s) {
-    RunResult r = runOne(world, route, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+    RunResult r = runOne(world, route, a.errors, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
     collisions += r.collision.has_value();
     distance += r.distance_m / a.seeds;
     for (std::size_t k = 0; k < 4; ++k) {
@@ -230,6 +233,7 @@ void registerPositioningEval(CLI::App& app) {
   cmd->add_option("--first-seed", a->first_seed, "seed of the first run")->capture_default_str();
   cmd->add_option("--min-distance", a->min_distance_m, "square routes: repeat to at least this distance [m]")->capture_default_str();
   cmd->add_option("--out", a->out, "output directory")->required();
+  addRobotErrorFlags(*cmd, a->errors);
   cmd->callback([a] { runEval(*a); });
 }
 

@@ -25,6 +25,7 @@ struct DriveArgs {
   double square_m = 0;
   std::uint64_t seed = 1;
   bool ideal = false;
+  sim::RobotErrors errors = sim::RobotErrors::realistic();
 };
 
 /// UMBmark's square: four legs of `side` at 0.25 m/s, each followed by a 90 degree turn in place.
@@ -46,7 +47,8 @@ void runDrive(const DriveArgs& a) {
   if (a.direction != "ccw" && a.direction != "cw") throw Error(fmt::format("--direction '{}': use ccw or cw", a.direction));
   if (a.commands.empty() == (a.square_m <= 0)) throw Error("give either --commands FILE or --square SIDE (metres > 0)");
   const auto commands = a.commands.empty() ? square(a.square_m, a.direction == "ccw", geo.wheel_base_m) : readWheelCommands(a.commands, "--commands");
-  sim::SimRobot robot(world, geo, a.ideal ? sim::RobotErrors{} : sim::RobotErrors::realistic(), a.seed);
+  a.errors.validate();
+  sim::SimRobot robot(world, geo, a.ideal ? sim::RobotErrors{} : a.errors, a.seed);
   positioning::DeadReckoning dr(nominalOdometry(geo), world.start);
   dr.update(robot.readEncoders());
 
@@ -123,6 +125,7 @@ void registerSimDrive(CLI::App& sim) {
   cmd->add_option("--direction", a->direction, "the square's direction: ccw or cw")->capture_default_str();
   cmd->add_option("--seed", a->seed, "noise seed")->capture_default_str();
   cmd->add_flag("--ideal", a->ideal, "perfect wheels and sensors (no Ed/Eb, slip, noise)");
+  addRobotErrorFlags(*cmd, a->errors);
   cmd->add_option("--out", a->out, "output directory")->required();
   cmd->callback([a] { runDrive(*a); });
 }

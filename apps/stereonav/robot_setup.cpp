@@ -1,6 +1,7 @@
 #include "robot_setup.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <fstream>
 #include <sstream>
 
@@ -9,6 +10,18 @@
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::app {
+
+void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& e) {
+  cmd.add_option("--ed", e.ed, "simulated wheels: actual right/left diameter ratio (UMBmark Ed)")->capture_default_str();
+  cmd.add_option("--eb", e.eb, "simulated wheel base: actual/nominal (UMBmark Eb)")->capture_default_str();
+  cmd.add_option("--slip", e.slip_sigma, "random slip: std of each wheel's travel error after 1 m")->capture_default_str();
+  cmd.add_option_function<double>(
+         "--compass-noise-deg", [&e](double deg) { e.compass_noise_rad = deg * std::numbers::pi / 180.0; },
+         "compass heading noise (std) [deg]")
+      ->default_str(fmt::format("{:.2f}", e.compass_noise_rad * 180.0 / std::numbers::pi));
+  cmd.add_option("--hard-iron-x", e.compass_hard_iron_x, "compass hard-iron offset, body x [earth field]")->capture_default_str();
+  cmd.add_option("--hard-iron-y", e.compass_hard_iron_y, "compass hard-iron offset, body y [earth field]")->capture_default_str();
+}
 
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot) {
   positioning::OdometryGeometry odo;

@@ -3,10 +3,16 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "stereonav/positioning/dead_reckoning.hpp"
 #include "stereonav/sim/robot.hpp"
 
 namespace stereonav::app {
+
+/// --ed --eb --slip --compass-noise-deg --hard-iron-x --hard-iron-y, bound to `errors` (the simulator's
+/// truth, which the stack does not know); validated by the caller with errors.validate().
+void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& errors);
 
 /// The nominal encoder geometry of a robot (what its odometry believes before calibration).
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);
