@@ -69,13 +69,7 @@ void runCalibrateOdometry(const OdoArgs& a) {
   const sim::RobotGeometry geo;
   std::vector<Eigen::Vector2d> cw, ccw;
   if (!a.recorded.empty()) {
-    std::ifstream in(a.recorded);
-    if (!in) throw Error(fmt::format("--recorded '{}': no such file or not readable", a.recorded));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.empty() || line[0] == '#' || line.starts_with("direction")) continue;
+    forEachCsvRow(a.recorded, "--recorded", "direction", [&](const std::string& line, int n) {
       std::istringstream row(line);
       std::string dir;
       double x = 0, y = 0;
@@ -83,7 +77,7 @@ void runCalibrateOdometry(const OdoArgs& a) {
         throw Error(fmt::format("--recorded '{}' line {}: expected direction,dx_m,dy_m with direction cw or ccw", a.recorded, n));
       }
       (dir == "cw" ? cw : ccw).emplace_back(x, y);
-    }
+    });
   } else {
     const sim::World world = sim::loadWorld(a.world);
     sim::RobotErrors err;
