@@ -1,6 +1,5 @@
 // stereonav calibrate-odometry: UMBmark's bidirectional square in the simulator (or from recorded return
 // errors): Ed, Eb, and the corrected wheel radii and wheel base.
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>

@@ -1,6 +1,5 @@
 // stereonav positioning-eval --world W [--route square:S|FILE] [--seeds N] --out DIR: dead reckoning,
 // compass alone, complex positioning and the EKF, fed the same simulated sensors, against the truth.
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
