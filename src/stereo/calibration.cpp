@@ -4,9 +4,9 @@
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "opencv_bridge.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/validate.hpp"
 #include "stereonav/stereo/rectification.hpp"
@@ -14,11 +14,13 @@
 namespace stereonav::stereo {
 namespace {
 
-cv::Mat wrap(const ImageU8& im) { return cv::Mat(im.height(), im.width(), CV_8UC1, const_cast<std::uint8_t*>(im.data())); }
+using detail::asMat;
+using detail::fromCv;
+using detail::toCv;
 
 std::optional<std::vector<cv::Point2f>> findCorners(const ImageU8& image, cv::Size pattern) {
   std::vector<cv::Point2f> corners;
-  const cv::Mat m = wrap(image);
+  const cv::Mat m = asMat(image);
   if (!cv::findChessboardCorners(m, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
     return std::nullopt;
   }
@@ -82,21 +84,17 @@ StereoCalibrationResult calibrateStereo(const std::vector<CalibrationPair>& pair
   StereoCalibration& c = result.calibration;
   c.width_px = w;
   c.height_px = h;
-  Eigen::MatrixXd tmp;
-  cv::cv2eigen(M1, tmp); c.M1 = tmp;
-  cv::cv2eigen(M2, tmp); c.M2 = tmp;
-  cv::cv2eigen(D1.reshape(1, 1), tmp); c.D1 = tmp.row(0).transpose();
-  cv::cv2eigen(D2.reshape(1, 1), tmp); c.D2 = tmp.row(0).transpose();
-  cv::cv2eigen(R, tmp); c.R = tmp;
-  cv::cv2eigen(T, tmp); c.T = tmp.col(0);
+  fromCv(M1, c.M1);
+  fromCv(M2, c.M2);
+  fromCv(D1.reshape(1, static_cast<int>(D1.total())), c.D1);  // as a column
+  fromCv(D2.reshape(1, static_cast<int>(D2.total())), c.D2);
+  fromCv(R, c.R);
+  fromCv(T.reshape(1, 3), c.T);
   c.rectification = computeRectification(c, w, h);
 
   // Epipolar check: corners mapped into the rectified views should share their row.
-  cv::Mat R1, R2, P1, P2;
-  cv::eigen2cv(Eigen::MatrixXd(c.rectification->R1), R1);
-  cv::eigen2cv(Eigen::MatrixXd(c.rectification->R2), R2);
-  cv::eigen2cv(Eigen::MatrixXd(c.rectification->P1), P1);
-  cv::eigen2cv(Eigen::MatrixXd(c.rectification->P2), P2);
+  const cv::Mat R1 = toCv(c.rectification->R1), R2 = toCv(c.rectification->R2);
+  const cv::Mat P1 = toCv(c.rectification->P1), P2 = toCv(c.rectification->P2);
   double sum = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < corners_left.size(); ++i) {
@@ -113,7 +111,7 @@ cv::Mat rectifiedSideBySide(const StereoCalibration& calibration, const ImageU8&
   const Rectifier rectifier(calibration, left.width(), left.height());
   const auto [l, r] = rectifier.rectify(left, right);
   cv::Mat both;
-  cv::hconcat(wrap(l), wrap(r), both);
+  cv::hconcat(asMat(l), asMat(r), both);
   cv::cvtColor(both, both, cv::COLOR_GRAY2BGR);
   for (int v = 10; v < both.rows; v += 20) cv::line(both, {0, v}, {both.cols - 1, v}, cv::Scalar(0, 255, 0), 1);
   return both;

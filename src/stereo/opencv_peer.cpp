@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 
+#include "opencv_bridge.hpp"
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::stereo {
@@ -20,10 +21,8 @@ DisparityImage opencvStereoBM(const ImageU8& left, const ImageU8& right, const O
   bm->setSpeckleWindowSize(s.speckle_window_px);
   bm->setSpeckleRange(s.speckle_range_px * 16);  // StereoBM's range is in its 1/16 px units
   bm->setDisp12MaxDiff(s.lr_max_diff_px);
-  const cv::Mat l(left.height(), left.width(), CV_8UC1, const_cast<std::uint8_t*>(left.data()));
-  const cv::Mat r(right.height(), right.width(), CV_8UC1, const_cast<std::uint8_t*>(right.data()));
   cv::Mat disp16;
-  bm->compute(l, r, disp16);
+  bm->compute(detail::asMat(left), detail::asMat(right), disp16);
   DisparityImage out(left.width(), left.height());
   for (int v = 0; v < disp16.rows; ++v) {
     const auto* src = disp16.ptr<std::int16_t>(v);

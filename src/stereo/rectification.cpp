@@ -4,29 +4,15 @@
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "opencv_bridge.hpp"
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::stereo {
-namespace {
-
-template <typename Derived>
-cv::Mat toCv(const Eigen::MatrixBase<Derived>& m) {
-  cv::Mat out;
-  cv::eigen2cv(Eigen::MatrixXd(m), out);
-  return out;
-}
-
-template <typename Derived>
-void fromCv(const cv::Mat& m, Eigen::MatrixBase<Derived>& out) {
-  Eigen::MatrixXd tmp;
-  cv::cv2eigen(m, tmp);
-  out = tmp;
-}
-
-}  // namespace
+using detail::asMat;
+using detail::fromCv;
+using detail::toCv;
 
 StereoCalibration::Rectification computeRectification(const StereoCalibration& c, int width_px, int height_px) {
   cv::Mat R1, R2, P1, P2, Q;
@@ -80,13 +66,9 @@ Rectifier::Rectifier(const StereoCalibration& c, int width_px, int height_px) {
 }
 
 std::pair<ImageU8, ImageU8> Rectifier::rectify(const ImageU8& left, const ImageU8& right) const {
-  // remap only reads its source: wrapping the pixels without a copy is safe.
-  const auto toMat = [](const ImageU8& im) {
-    return cv::Mat(im.height(), im.width(), CV_8UC1, const_cast<std::uint8_t*>(im.data()));
-  };
-  cv::Mat l, r;
-  cv::remap(toMat(left), l, map_left_x_, map_left_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-  cv::remap(toMat(right), r, map_right_x_, map_right_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::Mat l, r;  // remap only reads its source: a view of the pixels will do
+  cv::remap(asMat(left), l, map_left_x_, map_left_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(asMat(right), r, map_right_x_, map_right_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   ImageU8 lo(l.cols, l.rows), ro(r.cols, r.rows);
   for (int v = 0; v < l.rows; ++v) {
     std::copy_n(l.ptr<std::uint8_t>(v), l.cols, lo.row(v));
