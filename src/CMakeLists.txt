@@ -47,6 +47,20 @@ stereonav_add_module(positioning
     positioning/umbmark.cpp
   PUBLIC_DEPS stereonav::core)
 
+stereonav_add_module(mapping
+  SOURCES
+    mapping/local_grid.cpp
+    mapping/terrain_map.cpp
+    mapping/world_grid.cpp
+  PUBLIC_DEPS stereonav::core stereonav::geometry)
+# The per-pixel binning of a disparity image is the mapping hot loop.
+set_source_files_properties(mapping/local_grid.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+stereonav_add_module(planning
+  SOURCES
+    planning/arc_planner.cpp
+  PUBLIC_DEPS stereonav::core stereonav::mapping)
+
 include(EmbedWorlds)
 stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
   ${PROJECT_SOURCE_DIR}/worlds/corridor.yaml

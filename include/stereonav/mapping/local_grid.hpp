@@ -1,0 +1,80 @@
+#pragma once
+// §III.C: the local grid, built from one frame's 3D points. Per cell: the point count, the min/max
+// height above the ground (the paper's note: the robot frame's origin is the wheel-axis centre, so the
+// wheel radius is added back), and a 1 cm height histogram that obstacle evaluation reads. The points
+// come either one by one (any source: tests, a lidar, a log), or straight from a disparity image
+// through eq. 10-11 and eq. 12 in one pass, without a point cloud in between.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "stereonav/core/image.hpp"
+#include "stereonav/core/pose.hpp"
+#include "stereonav/core/stereo_geometry.hpp"
+#include "stereonav/geometry/camera_mount.hpp"
+#include "stereonav/mapping/grid.hpp"
+
+namespace stereonav::mapping {
+
+/// Heights are binned from kHistogramFloorM to kHistogramFloorM + kHistogramBins cm; outside, they
+/// land in the first or last bin (a hole, or something far above the robot).
+inline constexpr int kHistogramBins = 144;
+inline constexpr double kHistogramBinM = 0.01;
+inline constexpr double kHistogramFloorM = -0.32;
+
+/// How far stereo heights scatter with range (beyond the paper): a disparity error sigma_d gives a
+/// depth error sigma_z = z^2 sigma_d / (B f), and along a ray that descends from the camera height H
+/// over a horizontal distance r, a height error of about sigma_z H / r = r H sigma_d / (B f).
+struct StereoNoise {
+  double disparity_sigma_px = 0.25;
+  double baseline_m = 0.12;
+  double focal_px = 490.0;
+  Eigen::Vector3d camera_level_m = Eigen::Vector3d(0.1, 0.0, 0.5);  ///< the camera in the level frame
+  double heightSigmaAt(double x_m, double y_m) const;
+};
+
+struct FrameTransform {
+  geometry::Transform camera_to_level;  ///< left camera -> level robot frame (heights above the ground)
+  Eigen::Vector3d camera_level_m;       ///< the camera's position in the level frame
+};
+
+/// eq. 12 with the head's pan and tilt, then the robot's pitch and roll taken out (the level frame),
+/// and the wheel radius added so that z is the height above the ground under the robot.
+FrameTransform cameraToLevel(const geometry::CameraMount& mount, double pan_rad, double tilt_rad, double pitch_rad,
+                             double roll_rad, double wheel_radius_m);
+
+class LocalGrid {
+ public:
+  explicit LocalGrid(const GridGeometry& geometry = WindowOptions{}.geometry());
+
+  /// Empties every cell (keeps the memory: a robot builds one grid per cycle).
+  void clear();
+  /// One point of the level frame: (x, y) on the ground, z = height above the ground [m]. Points
+  /// outside the window and non-finite points are ignored; returns whether it was binned.
+  bool addPoint(double x_m, double y_m, double z_m);
+  /// Every valid pixel of a disparity image (every `stride`-th in u and v), eq. 10-11 then
+  /// `frame.camera_to_level`; remembers the stereo noise model for obstacle evaluation. Returns the
+  /// number of points binned.
+  int addDisparity(const DisparityImage& disparity, const RectifiedGeometry& geometry, const FrameTransform& frame,
+                   int stride = 1, double disparity_sigma_px = 0.25);
+
+  const GridGeometry& geometry() const { return geometry_; }
+  int count(int cell) const { return static_cast<int>(count_[cell]); }
+  float minHeight(int cell) const { return min_h_[cell]; }
+  float maxHeight(int cell) const { return max_h_[cell]; }
+  const std::uint16_t* histogram(int cell) const { return hist_.data() + static_cast<std::size_t>(cell) * kHistogramBins; }
+  /// The noise model of the last addDisparity(), or none (exact points).
+  const std::optional<StereoNoise>& noise() const { return noise_; }
+  void setNoise(const std::optional<StereoNoise>& noise) { noise_ = noise; }
+
+ private:
+  void bin(int cell, float z_m);
+
+  GridGeometry geometry_;
+  std::vector<std::uint32_t> count_;
+  std::vector<float> min_h_, max_h_;
+  std::vector<std::uint16_t> hist_;
+  std::optional<StereoNoise> noise_;
+};
+
+}  // namespace stereonav::mapping

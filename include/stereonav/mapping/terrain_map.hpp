@@ -1,0 +1,78 @@
+#pragma once
+// §III.C and §IV.A: the local grid turned into Obstacle / Passable / Unknown cells, in the paper's
+// five steps:
+//  1. scan the cells along X (near to far) and row by row;
+//  2. Obstacle_flag from obstacle evaluation: a slope (eq. 13) or a step from the last drivable
+//     cell, or points between the climbable step and the overhang limit above the cell's ground
+//     (an obstacle standing there, or an overhang lower than the robot);
+//  3. the m x m robot-size mask around every obstacle cell clears Passable_flag (30 cm robot on 10 cm
+//     cells: 3 x 3);
+//  4. Passable_flag = last AND new, so a cleared flag stays cleared;
+//  5. cells with too few points (edges, occlusions, beyond range) are Unknown.
+// Beyond the paper: the step and slope thresholds widen with range by the stereo height error
+// (LocalGrid's StereoNoise), so far noise is not taken for obstacles; a low sill stays passable
+// because eq. 13's slope is measured over two cells as well as one.
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "stereonav/mapping/local_grid.hpp"
+
+namespace stereonav::mapping {
+
+enum class CellClass : std::uint8_t {
+  kUnknown = 0,
+  kPassable = 1,
+  kObstacle = 2,  ///< Obstacle_flag set
+  kBlocked = 3,   ///< no obstacle here, but within the robot-size mask of one (Passable_flag cleared)
+};
+
+enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle };
+std::string_view toString(CellClass c);
+std::string_view toString(ObstacleCause c);
+
+struct ObstacleOptions {
+  double slope_limit_deg = 15.0;  ///< eq. 13's threshold: steeper ground is an obstacle
+  /// The paper's "high limit": things up to this height above the ground (sills) are climbed; at
+  /// most the robot's ground clearance.
+  double step_limit_m = 0.03;
+  /// The paper's "low limit": hanging things higher than this pass over the robot; at least the
+  /// robot's height.
+  double overhang_limit_m = 0.50;
+  double overhang_gap_m = 0.10;  ///< free space under an obstacle that makes it an overhang (for reports)
+  int min_points = 6;            ///< a cell with fewer points is Unknown
+  int obstacle_min_points = 4;   ///< points in the obstacle band needed for Obstacle_flag ...
+  double obstacle_min_fraction = 0.04;  ///< ... and as a share of the cell's points
+  double ground_min_fraction = 0.02;    ///< the ground is the lowest height bin with this share
+  double noise_k_sigma = 3.0;    ///< thresholds widen by this many height sigmas (0 = the paper's fixed ones)
+  int mask_cells = 3;            ///< m of the m x m mask: the robot's width in cells, odd
+  void validate() const;
+};
+
+/// One frame's classified cells (or a window of the world grid), robot level frame.
+struct TerrainMap {
+  GridGeometry geometry;
+  std::vector<CellClass> cls;
+  std::vector<ObstacleCause> cause;  ///< why a cell is an obstacle (kNone otherwise)
+  std::vector<float> ground_m;       ///< estimated ground height; NaN where unknown
+  std::vector<float> top_m;          ///< highest obstacle point above the ground (obstacle cells)
+  std::vector<int> blocked_by;       ///< kBlocked cells: the obstacle cell whose mask cleared them
+  void reset(const GridGeometry& g);
+  CellClass at(int i, int j) const { return cls[geometry.index(i, j)]; }
+  /// The cause that makes a cell impassable (its own, or that of the obstacle whose mask covers it).
+  ObstacleCause impassableCause(int cell) const;
+  int countOf(CellClass c) const;
+};
+
+/// Steps 1, 2 and 5: Obstacle_flag and Unknown per cell; every other cell with data is Passable.
+void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out);
+/// Steps 3 and 4: the m x m mask around every obstacle cell turns Passable and Unknown cells Blocked.
+void applyRobotMask(int mask_cells, TerrainMap& map);
+
+/// The whole of §III.C / §IV.A for one frame.
+inline void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out) {
+  evaluateObstacles(grid, options, out);
+  applyRobotMask(options.mask_cells, out);
+}
+
+}  // namespace stereonav::mapping

@@ -1,0 +1,59 @@
+#pragma once
+// Beyond the paper: the local maps of successive cycles fused in world coordinates, so the robot
+// remembers what left its view when it turns, and forgets obstacles that have gone. Per cell a
+// log-odds of "obstacle": every frame that saw the cell adds a hit (Obstacle_flag) or a miss (ground
+// seen, nothing on it); camera rays that pass through a remembered obstacle below its top clear it too
+// (something now seen behind it must have been seen through it). World frame, cells of cell_m.
+#include <cstdint>
+#include <vector>
+
+#include "stereonav/core/pose.hpp"
+#include "stereonav/mapping/terrain_map.hpp"
+
+namespace stereonav::mapping {
+
+struct WorldGridOptions {
+  double cell_m = 0.1;
+  double x_min_m = -10, y_min_m = -10, x_max_m = 10, y_max_m = 10;  ///< the area remembered
+  float hit = 0.85f;    ///< log-odds added where a frame saw an obstacle
+  float miss = -0.4f;   ///< ... and where it saw free ground
+  float clamp = 3.5f;   ///< |log-odds| bound, so a changed world is relearnt in a few frames
+  float obstacle_threshold = 0.5f;  ///< above: Obstacle
+  float free_threshold = -0.3f;     ///< below: Passable; between: Unknown
+  bool clear_along_rays = true;
+  void validate() const;
+};
+
+class WorldGrid {
+ public:
+  explicit WorldGrid(const WorldGridOptions& options = {});
+
+  /// Fuses one frame's evaluated cells (its own observations: obstacle cells and cells with ground;
+  /// the robot mask is not fused, it is re-applied to every window). `robot` is the pose the frame
+  /// was taken from, `camera_level_m` the camera in that pose's level frame.
+  void integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m);
+
+  /// The remembered cells around a pose, in that pose's level frame (Obstacle / Passable / Unknown;
+  /// apply the robot mask before planning).
+  void window(const Pose2& robot, const GridGeometry& geometry, TerrainMap& out) const;
+
+  CellClass classAt(double x_m, double y_m) const;  ///< kUnknown outside the grid
+  float logOdds(int i, int j) const { return log_odds_[index(i, j)]; }
+  int cols() const { return cols_; }
+  int rows() const { return rows_; }
+  const WorldGridOptions& options() const { return options_; }
+
+ private:
+  int index(int i, int j) const { return j * cols_ + i; }
+  int cellAt(double x_m, double y_m) const;  ///< -1 outside
+  CellClass classify(int cell) const;
+
+  WorldGridOptions options_;
+  int cols_ = 0, rows_ = 0;
+  std::vector<float> log_odds_;
+  std::vector<float> top_m_;     ///< highest obstacle point seen in the cell, above its ground
+  std::vector<float> ground_m_;  ///< last ground height seen (level frame of the robot that saw it)
+  std::vector<ObstacleCause> cause_;
+};
+
+}  // namespace stereonav::mapping

@@ -1,0 +1,124 @@
+#include "stereonav/mapping/local_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::mapping {
+
+std::optional<int> GridGeometry::cellAt(double x_m, double y_m) const {
+  // The tiny bias keeps points on a cell boundary (0.3 / 0.1 is 2.9999999999999996) in the cell above it.
+  constexpr double kBoundary = 1e-9;
+  const double fi = std::floor((x_m - x_min_m) / cell_m + kBoundary), fj = std::floor((y_m - y_min_m) / cell_m + kBoundary);
+  if (!(fi >= 0 && fj >= 0 && fi < cols && fj < rows)) return std::nullopt;  // NaN fails too
+  return index(static_cast<int>(fi), static_cast<int>(fj));
+}
+
+void WindowOptions::validate() const {
+  requireThat(cell_m >= 0.01 && cell_m <= 1.0, "map.cell_m", cell_m, "in [0.01, 1] m");
+  requireThat(range_m > cell_m && range_m <= 20.0, "map.range_m", range_m, "in (cell_m, 20] m");
+  requireThat(behind_m >= 0.0 && behind_m <= 5.0, "map.behind_m", behind_m, "in [0, 5] m");
+  requireThat(half_width_m >= cell_m && half_width_m <= 20.0, "map.half_width_m", half_width_m, "in [cell_m, 20] m");
+}
+
+GridGeometry WindowOptions::geometry() const {
+  validate();
+  GridGeometry g;
+  g.cell_m = cell_m;
+  g.x_min_m = -behind_m;
+  g.y_min_m = -half_width_m;
+  g.cols = static_cast<int>(std::ceil((behind_m + range_m) / cell_m - 1e-9));
+  g.rows = static_cast<int>(std::ceil(2.0 * half_width_m / cell_m - 1e-9));
+  return g;
+}
+
+double StereoNoise::heightSigmaAt(double x_m, double y_m) const {
+  const double r = std::hypot(x_m - camera_level_m.x(), y_m - camera_level_m.y());
+  return r * std::max(camera_level_m.z(), 0.0) * disparity_sigma_px / (baseline_m * focal_px);
+}
+
+FrameTransform cameraToLevel(const geometry::CameraMount& mount, double pan_rad, double tilt_rad, double pitch_rad,
+                             double roll_rad, double wheel_radius_m) {
+  const Pose3 tilt_only{0.0, 0.0, wheel_radius_m, 0.0, pitch_rad, roll_rad};  // Ry(pitch) Rx(roll), lifted
+  FrameTransform f;
+  f.camera_to_level = geometry::robotToWorld(tilt_only) * geometry::cameraToRobot(mount, pan_rad, tilt_rad);
+  f.camera_level_m = f.camera_to_level.translation();
+  return f;
+}
+
+LocalGrid::LocalGrid(const GridGeometry& geometry) : geometry_(geometry) {
+  STEREONAV_CHECK(geometry.cols > 0 && geometry.rows > 0 && geometry.cell_m > 0, "empty grid geometry");
+  const auto n = static_cast<std::size_t>(geometry.size());
+  count_.resize(n);
+  min_h_.resize(n);
+  max_h_.resize(n);
+  hist_.resize(n * kHistogramBins);
+  clear();
+}
+
+void LocalGrid::clear() {
+  std::fill(count_.begin(), count_.end(), 0u);
+  std::fill(min_h_.begin(), min_h_.end(), std::numeric_limits<float>::infinity());
+  std::fill(max_h_.begin(), max_h_.end(), -std::numeric_limits<float>::infinity());
+  std::fill(hist_.begin(), hist_.end(), std::uint16_t{0});
+  noise_.reset();
+}
+
+inline void LocalGrid::bin(int cell, float z_m) {
+  ++count_[cell];
+  min_h_[cell] = std::min(min_h_[cell], z_m);
+  max_h_[cell] = std::max(max_h_[cell], z_m);
+  const int b = std::clamp(static_cast<int>((z_m - static_cast<float>(kHistogramFloorM)) * (1.0f / kHistogramBinM)), 0,
+                           kHistogramBins - 1);
+  std::uint16_t& h = hist_[static_cast<std::size_t>(cell) * kHistogramBins + b];
+  if (h != 0xFFFF) ++h;
+}
+
+bool LocalGrid::addPoint(double x_m, double y_m, double z_m) {
+  if (!std::isfinite(z_m)) return false;
+  const auto cell = geometry_.cellAt(x_m, y_m);
+  if (!cell) return false;
+  bin(*cell, static_cast<float>(z_m));
+  return true;
+}
+
+int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeometry& g, const FrameTransform& frame,
+                            int stride, double disparity_sigma_px) {
+  requireThat(stride >= 1 && stride <= 16, "map.pixel_stride", stride, "in [1, 16]");
+  requireThat(disparity.width() == g.width_px && disparity.height() == g.height_px, "disparity size",
+              fmt::format("{}x{}", disparity.width(), disparity.height()),
+              fmt::format("the calibration's {}x{}", g.width_px, g.height_px));
+  requireThat(g.focal_px > 0 && g.baseline_m > 0, "stereo geometry", g.focal_px, "a positive focal length and baseline");
+  noise_ = StereoNoise{disparity_sigma_px, g.baseline_m, g.focal_px, frame.camera_level_m};
+
+  // eq. 10-11 and 12 folded together: p_level = t + z * (R (u - cx, v - cy, f) / f), z = B f / (d + doffs).
+  const Eigen::Matrix3f R = frame.camera_to_level.linear().cast<float>();
+  const Eigen::Vector3f t = frame.camera_to_level.translation().cast<float>();
+  const float inv_f = static_cast<float>(1.0 / g.focal_px), bf = static_cast<float>(g.baseline_m * g.focal_px);
+  const float doffs = static_cast<float>(g.doffs_px), cx = static_cast<float>(g.cx_px);
+  const Eigen::Vector3f du = R.col(0) * inv_f;
+  const float x0 = static_cast<float>(geometry_.x_min_m), y0 = static_cast<float>(geometry_.y_min_m);
+  const float inv_cell = static_cast<float>(1.0 / geometry_.cell_m);
+  const int cols = geometry_.cols, rows = geometry_.rows;
+  int binned = 0;
+  for (int v = 0; v < disparity.height(); v += stride) {
+    const float* d = disparity.row(v);
+    const Eigen::Vector3f ray0 = R.col(2) + R.col(1) * ((static_cast<float>(v) - static_cast<float>(g.cy_px)) * inv_f);
+    for (int u = 0; u < disparity.width(); u += stride) {
+      const float dd = d[u] + doffs;
+      if (!(dd > 0.0f)) continue;  // NaN (invalid) or behind the camera
+      const float z = bf / dd;
+      const Eigen::Vector3f ray = ray0 + du * (static_cast<float>(u) - cx);
+      const float px = t.x() + z * ray.x(), py = t.y() + z * ray.y();
+      const float fi = (px - x0) * inv_cell, fj = (py - y0) * inv_cell;
+      if (!(fi >= 0.0f && fj >= 0.0f && fi < static_cast<float>(cols) && fj < static_cast<float>(rows))) continue;
+      bin(static_cast<int>(fj) * cols + static_cast<int>(fi), t.z() + z * ray.z());
+      ++binned;
+    }
+  }
+  return binned;
+}
+
+}  // namespace stereonav::mapping

@@ -1,0 +1,134 @@
+#include "stereonav/mapping/world_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::mapping {
+
+void WorldGridOptions::validate() const {
+  requireThat(cell_m >= 0.01 && cell_m <= 1.0, "world_grid.cell_m", cell_m, "in [0.01, 1] m");
+  requireThat(x_max_m > x_min_m && y_max_m > y_min_m, "world_grid bounds", fmt::format("[{}, {}] x [{}, {}]", x_min_m, x_max_m, y_min_m, y_max_m),
+              "non-empty (max above min)");
+  requireThat((x_max_m - x_min_m) * (y_max_m - y_min_m) / (cell_m * cell_m) <= 4e7, "world_grid area",
+              (x_max_m - x_min_m) * (y_max_m - y_min_m), "at most 4e7 cells: use larger cells or a smaller area");
+  requireThat(hit > 0 && miss < 0 && clamp > 0, "world_grid.hit/miss/clamp", fmt::format("{}/{}/{}", hit, miss, clamp),
+              "hit > 0, miss < 0, clamp > 0");
+  requireThat(free_threshold < obstacle_threshold, "world_grid.free_threshold", free_threshold,
+              "below world_grid.obstacle_threshold");
+}
+
+WorldGrid::WorldGrid(const WorldGridOptions& options) : options_(options) {
+  options_.validate();
+  cols_ = static_cast<int>(std::ceil((options_.x_max_m - options_.x_min_m) / options_.cell_m));
+  rows_ = static_cast<int>(std::ceil((options_.y_max_m - options_.y_min_m) / options_.cell_m));
+  const auto n = static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_);
+  log_odds_.assign(n, 0.0f);
+  top_m_.assign(n, 0.0f);
+  ground_m_.assign(n, std::numeric_limits<float>::quiet_NaN());
+  cause_.assign(n, ObstacleCause::kNone);
+}
+
+int WorldGrid::cellAt(double x_m, double y_m) const {
+  const double fi = std::floor((x_m - options_.x_min_m) / options_.cell_m);
+  const double fj = std::floor((y_m - options_.y_min_m) / options_.cell_m);
+  if (!(fi >= 0 && fj >= 0 && fi < cols_ && fj < rows_)) return -1;
+  return index(static_cast<int>(fi), static_cast<int>(fj));
+}
+
+CellClass WorldGrid::classify(int cell) const {
+  const float l = log_odds_[cell];
+  if (l > options_.obstacle_threshold) return CellClass::kObstacle;
+  if (l < options_.free_threshold) return CellClass::kPassable;
+  return CellClass::kUnknown;
+}
+
+CellClass WorldGrid::classAt(double x_m, double y_m) const {
+  const int cell = cellAt(x_m, y_m);
+  return cell < 0 ? CellClass::kUnknown : classify(cell);
+}
+
+void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m) {
+  const GridGeometry& g = local.geometry;
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  auto toWorld = [&](const Eigen::Vector2d& p) {
+    return Eigen::Vector2d(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y());
+  };
+  auto toLocal = [&](double x, double y) {
+    const double dx = x - robot.x_m, dy = y - robot.y_m;
+    return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+  };
+  // Every world cell under the window takes the local cell at its centre (inverse mapping: no holes
+  // and no double counts when the window is rotated).
+  Eigen::AlignedBox2d box;
+  for (int corner = 0; corner < 4; ++corner) {
+    box.extend(toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
+  }
+  const double cw = options_.cell_m;
+  const int i_lo = std::max(0, static_cast<int>(std::floor((box.min().x() - options_.x_min_m) / cw)));
+  const int j_lo = std::max(0, static_cast<int>(std::floor((box.min().y() - options_.y_min_m) / cw)));
+  const int i_hi = std::min(cols_ - 1, static_cast<int>(std::floor((box.max().x() - options_.x_min_m) / cw)));
+  const int j_hi = std::min(rows_ - 1, static_cast<int>(std::floor((box.max().y() - options_.y_min_m) / cw)));
+  const Eigen::Vector2d camera_world = toWorld(camera_level_m.head<2>());
+  for (int j = j_lo; j <= j_hi; ++j)
+    for (int i = i_lo; i <= i_hi; ++i) {
+      const double x = options_.x_min_m + (i + 0.5) * cw, y = options_.y_min_m + (j + 0.5) * cw;
+      const Eigen::Vector2d p = toLocal(x, y);
+      const auto lc = g.cellAt(p.x(), p.y());
+      if (!lc) continue;
+      const bool obstacle = local.cls[*lc] == CellClass::kObstacle;
+      const bool ground_seen = !obstacle && std::isfinite(local.ground_m[*lc]);
+      if (!obstacle && !ground_seen) continue;
+      const int cell = index(i, j);
+      if (obstacle) {
+        log_odds_[cell] = std::min(log_odds_[cell] + options_.hit, options_.clamp);
+        top_m_[cell] = std::max(top_m_[cell], local.top_m[*lc]);
+        cause_[cell] = local.cause[*lc];
+      } else {
+        log_odds_[cell] = std::max(log_odds_[cell] + options_.miss, -options_.clamp);
+        ground_m_[cell] = local.ground_m[*lc];
+        if (!options_.clear_along_rays) continue;
+        // The ray from the camera to this ground point passed over the cells between at a height
+        // falling from the camera's to the ground's: a remembered obstacle taller than the ray there
+        // would have hidden this point, so it is gone.
+        const Eigen::Vector2d end(x, y);
+        const double length = (end - camera_world).norm();
+        const int steps = static_cast<int>(length / (0.5 * cw));
+        for (int k = 1; k < steps - 1; ++k) {
+          const double t = static_cast<double>(k) / steps;
+          const Eigen::Vector2d q = camera_world + t * (end - camera_world);
+          const int other = cellAt(q.x(), q.y());
+          if (other < 0 || other == cell || log_odds_[other] <= 0.0f) continue;
+          const Eigen::Vector2d po = toLocal(options_.x_min_m + (other % cols_ + 0.5) * cw,
+                                             options_.y_min_m + (other / cols_ + 0.5) * cw);
+          const auto lo = g.cellAt(po.x(), po.y());
+          if (lo && local.cls[*lo] == CellClass::kObstacle) continue;  // seen there now: a grazing ray
+          const double ray_height = camera_level_m.z() + t * (local.ground_m[*lc] - camera_level_m.z());
+          const double other_ground = std::isfinite(ground_m_[other]) ? ground_m_[other] : local.ground_m[*lc];
+          if (ray_height - other_ground < top_m_[other]) {
+            log_odds_[other] = std::max(log_odds_[other] + options_.miss, -options_.clamp);
+          }
+        }
+      }
+    }
+}
+
+void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& out) const {
+  out.reset(g);
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  for (int cell = 0; cell < g.size(); ++cell) {
+    const Eigen::Vector2d p = g.centre(cell);
+    const int w = cellAt(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y());
+    if (w < 0) continue;
+    out.cls[cell] = classify(w);
+    if (out.cls[cell] == CellClass::kObstacle) {
+      out.cause[cell] = cause_[w];
+      out.top_m[cell] = top_m_[w];
+    }
+    if (out.cls[cell] == CellClass::kPassable) out.ground_m[cell] = ground_m_[w];
+  }
+}
+
+}  // namespace stereonav::mapping

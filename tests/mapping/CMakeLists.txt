@@ -1,0 +1,3 @@
+stereonav_add_test(mapping terrain_map stereonav::mapping)
+stereonav_add_test(mapping world_grid stereonav::mapping)
+stereonav_add_test(mapping transforms stereonav::mapping stereonav::sim)

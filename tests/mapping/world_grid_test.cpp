@@ -1,0 +1,96 @@
+// The world grid: fusion in world coordinates, memory of what left the view, forgetting what has gone.
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/mapping/world_grid.hpp"
+
+namespace stereonav::mapping {
+namespace {
+
+const GridGeometry kGrid = WindowOptions{}.geometry();
+
+/// A local map whose observed cells are the ones ahead from x_seen_from, with an obstacle at one cell.
+TerrainMap frame(std::optional<Eigen::Vector2d> obstacle_local, double x_seen_from = 0.5) {
+  TerrainMap m;
+  m.reset(kGrid);
+  for (int cell = 0; cell < kGrid.size(); ++cell) {
+    if (kGrid.centre(cell).x() < x_seen_from) continue;
+    m.cls[cell] = CellClass::kPassable;
+    m.ground_m[cell] = 0.0f;
+  }
+  if (obstacle_local) {
+    const int cell = *kGrid.cellAt(obstacle_local->x(), obstacle_local->y());
+    m.cls[cell] = CellClass::kObstacle;
+    m.cause[cell] = ObstacleCause::kObstacle;
+    m.ground_m[cell] = 0.0f;
+    m.top_m[cell] = 0.4f;
+  }
+  return m;
+}
+
+const Eigen::Vector3d kCamera(0.1, 0.06, 0.5);
+
+TEST(WorldGrid, FusesInWorldCoordinates) {
+  WorldGrid grid;
+  const Pose2 pose{1.0, 2.0, std::numbers::pi / 2};  // facing +y
+  for (int k = 0; k < 2; ++k) grid.integrate(frame(Eigen::Vector2d(1.55, 0.05)), pose, kCamera);
+  // Local (1.55, 0.05) facing +y is world (1 - 0.05, 2 + 1.55).
+  EXPECT_EQ(grid.classAt(0.95, 3.55), CellClass::kObstacle);
+  EXPECT_EQ(grid.classAt(1.0, 3.0), CellClass::kPassable);
+  EXPECT_EQ(grid.classAt(1.0, 1.0), CellClass::kUnknown);  // behind the robot: never seen
+  EXPECT_EQ(grid.classAt(-50, 0), CellClass::kUnknown);    // off the grid
+}
+
+TEST(WorldGrid, RemembersWhatLeftTheViewAndGivesItBackInAWindow) {
+  WorldGrid grid;
+  for (int k = 0; k < 2; ++k) grid.integrate(frame(Eigen::Vector2d(1.25, 0.05)), Pose2{0, 0, 0}, kCamera);
+  // The robot turns left by 90 degrees: the obstacle is now to its right, out of the camera's view.
+  TerrainMap window;
+  const Pose2 turned{0, 0, std::numbers::pi / 2};
+  grid.window(turned, kGrid, window);
+  const auto cell = kGrid.cellAt(0.05, -1.25);
+  ASSERT_TRUE(cell);
+  EXPECT_EQ(window.cls[*cell], CellClass::kObstacle);
+  EXPECT_EQ(window.cause[*cell], ObstacleCause::kObstacle);
+}
+
+TEST(WorldGrid, ForgetsAnObstacleThatHasGone) {
+  WorldGrid grid;
+  for (int k = 0; k < 3; ++k) grid.integrate(frame(Eigen::Vector2d(1.55, 0.05)), Pose2{}, kCamera);
+  ASSERT_EQ(grid.classAt(1.55, 0.05), CellClass::kObstacle);
+  int frames = 0;
+  while (grid.classAt(1.55, 0.05) != CellClass::kPassable && frames < 50) {
+    grid.integrate(frame(std::nullopt), Pose2{}, kCamera);
+    ++frames;
+  }
+  EXPECT_EQ(grid.classAt(1.55, 0.05), CellClass::kPassable);
+  EXPECT_LE(frames, 12);
+}
+
+TEST(WorldGrid, RaysThroughARememberedObstacleClearIt) {
+  WorldGridOptions with_rays, without;
+  without.clear_along_rays = false;
+  WorldGrid a(with_rays), b(without);
+  for (WorldGrid* g : {&a, &b}) {
+    for (int k = 0; k < 2; ++k) g->integrate(frame(Eigen::Vector2d(1.05, 0.05)), Pose2{}, kCamera);
+    // Now the cell itself is not seen (too few points, say) but the ground far behind it is.
+    TerrainMap later = frame(std::nullopt, 1.5);
+    g->integrate(later, Pose2{}, kCamera);
+  }
+  EXPECT_LT(a.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)),
+            b.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)));
+}
+
+TEST(WorldGrid, BadOptionsAreErrors) {
+  WorldGridOptions o;
+  o.x_max_m = o.x_min_m;
+  EXPECT_THROW(WorldGrid{o}, Error);
+  o = WorldGridOptions{};
+  o.free_threshold = 1.0f;
+  EXPECT_THROW(WorldGrid{o}, Error);
+}
+
+}  // namespace
+}  // namespace stereonav::mapping

@@ -1,0 +1,1 @@
+stereonav_add_test(planning arc_planner stereonav::planning)
