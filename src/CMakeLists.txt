@@ -12,6 +12,7 @@ stereonav_add_module(io
     io/colormap.cpp
     io/csv.cpp
     io/disparity_io.cpp
+    io/frame_io.cpp
     io/image_io.cpp
     io/pfm.cpp
     io/ply.cpp
@@ -60,6 +61,19 @@ stereonav_add_module(planning
   SOURCES
     planning/arc_planner.cpp
   PUBLIC_DEPS stereonav::core stereonav::mapping)
+
+# One perception cycle: stereo -> grid -> evaluation -> arcs (DESIGN.md data flow).
+stereonav_add_module(perception
+  SOURCES
+    perception/frame_pipeline.cpp
+  PUBLIC_DEPS stereonav::stereo stereonav::mapping stereonav::planning)
+
+# Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.
+stereonav_add_module(viz
+  SOURCES
+    viz/map_view.cpp
+  PUBLIC_DEPS stereonav::mapping stereonav::planning opencv_core
+  PRIVATE_DEPS opencv_imgproc)
 
 include(EmbedWorlds)
 stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp

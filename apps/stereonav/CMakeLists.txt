@@ -2,6 +2,9 @@ add_executable(stereonav
   cmd_calibrate.cpp
   cmd_calibrate_odometry.cpp
   cmd_demo.cpp
+  cmd_map.cpp
+  cmd_map_eval.cpp
+  map_setup.cpp
   cmd_positioning_eval.cpp
   cmd_sim.cpp
   cmd_sim_drive.cpp
@@ -12,4 +15,5 @@ add_executable(stereonav
   main.cpp
   stereo_pipeline.cpp)
 target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
+                      stereonav::perception stereonav::viz
                       CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -4,10 +4,12 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
+#include "stereonav/io/frame_io.hpp"
 #include "stereonav/io/image_io.hpp"
 #include "stereonav/io/pfm.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
@@ -22,21 +24,9 @@ struct RenderArgs {
   std::uint64_t seed = 1;
 };
 
-Pose2 parsePose(const std::string& text) {
-  std::istringstream in(text);
-  Pose2 p;
-  char c1 = 0, c2 = 0;
-  double yaw_deg = 0;
-  if (!(in >> p.x_m >> c1 >> p.y_m >> c2 >> yaw_deg) || c1 != ',' || c2 != ',' || !in.eof()) {
-    throw Error(fmt::format("--pose '{}': write x,y,yaw_deg in metres and degrees, e.g. 1.5,2,30", text));
-  }
-  p.yaw_rad = degToRad(yaw_deg);
-  return p;
-}
-
 void runRender(const RenderArgs& a) {
   const sim::World world = sim::loadWorld(a.world);
-  const Pose2 pose = a.pose.empty() ? world.start : parsePose(a.pose);
+  const Pose2 pose = a.pose.empty() ? world.start : parsePose(a.pose, "--pose");
   if (!world.inside(pose.x_m, pose.y_m)) {
     throw Error(fmt::format("--pose ({}, {}) lies outside world '{}' ([{}, {}] x [{}, {}])", pose.x_m, pose.y_m,
                             world.name, world.x_min_m, world.x_max_m, world.y_min_m, world.y_max_m));
@@ -46,8 +36,7 @@ void runRender(const RenderArgs& a) {
                             a.pan_deg, a.tilt_deg));
   }
   const geometry::CameraMount mount;
-  const double wheel_radius_m = 0.05;
-  Pose3 robot{pose.x_m, pose.y_m, world.groundHeight(pose.x_m, pose.y_m) + wheel_radius_m, pose.yaw_rad, 0.0, 0.0};
+  const Pose3 robot = sim::poseOnTerrain(world, sim::RobotGeometry{}, pose);
   const geometry::Transform cam =
       geometry::robotToWorld(robot) * geometry::cameraToRobot(mount, degToRad(a.pan_deg), degToRad(a.tilt_deg));
   const sim::StereoRenderer renderer(world, sim::StereoCameraModel{});
@@ -60,11 +49,12 @@ void runRender(const RenderArgs& a) {
   io::writePfm(dir / "disp_gt.pfm", r.disparity);
   io::writePfm(dir / "depth_gt.pfm", r.depth);
   io::writeColourisedPng(dir / "disp_gt.png", r.disparity, io::ColourScale{0.0f, 64.0f, "disparity px"});
+  io::writeFrameInfo(dir / "frame.yaml", io::FrameInfo{r.geometry, degToRad(a.pan_deg), degToRad(a.tilt_deg), robot});
   fmt::print("rendered world '{}' from ({:.2f}, {:.2f}, yaw {:.0f} deg), pan {} deg, tilt {} deg: "
              "{}x{}, baseline {} m, focal {:.1f} px\n",
              world.name, pose.x_m, pose.y_m, radToDeg(pose.yaw_rad), a.pan_deg, a.tilt_deg, r.geometry.width_px,
              r.geometry.height_px, r.geometry.baseline_m, r.geometry.focal_px);
-  fmt::print("wrote {}/{{left.png,right.png,disp_gt.pfm,depth_gt.pfm,disp_gt.png}}\n", a.out);
+  fmt::print("wrote {}/{{left.png,right.png,disp_gt.pfm,depth_gt.pfm,disp_gt.png,frame.yaml}}\n", a.out);
 }
 
 struct ShowArgs {

@@ -13,5 +13,7 @@ void registerSim(CLI::App& app);
 void registerSimDrive(CLI::App& sim);
 void registerPositioningEval(CLI::App& app);
 void registerCalibrateOdometry(CLI::App& app);
+void registerMap(CLI::App& app);
+void registerMapEval(CLI::App& app);
 
 }  // namespace stereonav::app

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   stereonav::app::registerSim(app);
   stereonav::app::registerPositioningEval(app);
   stereonav::app::registerCalibrateOdometry(app);
+  stereonav::app::registerMap(app);
+  stereonav::app::registerMapEval(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

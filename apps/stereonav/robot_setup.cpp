@@ -61,4 +61,27 @@ std::vector<WheelCommand> readWheelCommands(const std::string& path, const char*
   return out;
 }
 
+Pose2 parsePose(const std::string& text, const char* flag) {
+  std::istringstream in(text);
+  Pose2 p;
+  char c1 = 0, c2 = 0;
+  double yaw_deg = 0;
+  if (!(in >> p.x_m >> c1 >> p.y_m >> c2 >> yaw_deg) || c1 != ',' || c2 != ',' || !in.eof() || !std::isfinite(p.x_m) ||
+      !std::isfinite(p.y_m) || !std::isfinite(yaw_deg)) {
+    throw Error(fmt::format("{} '{}': write x,y,yaw_deg in metres and degrees, e.g. 1.5,2,30", flag, text));
+  }
+  p.yaw_rad = yaw_deg * std::numbers::pi / 180.0;
+  return p;
+}
+
+Eigen::Vector2d parsePoint(const std::string& text, const char* flag) {
+  std::istringstream in(text);
+  double x = 0, y = 0;
+  char c = 0;
+  if (!(in >> x >> c >> y) || c != ',' || !in.eof() || !std::isfinite(x) || !std::isfinite(y)) {
+    throw Error(fmt::format("{} '{}': write x,y in metres, e.g. 6.5,4", flag, text));
+  }
+  return {x, y};
+}
+
 }  // namespace stereonav::app

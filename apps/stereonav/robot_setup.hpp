@@ -18,6 +18,11 @@ void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& errors);
 /// The nominal encoder geometry of a robot (what its odometry believes before calibration).
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);
 
+/// "x,y,yaw_deg" (metres, degrees); `flag` names the option in errors.
+Pose2 parsePose(const std::string& text, const char* flag);
+/// "x,y" (metres).
+Eigen::Vector2d parsePoint(const std::string& text, const char* flag);
+
 struct WheelCommand {
   double duration_s = 0, left_mps = 0, right_mps = 0;
 };

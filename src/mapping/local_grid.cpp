@@ -70,6 +70,10 @@ inline void LocalGrid::bin(int cell, float z_m) {
   ++count_[cell];
   min_h_[cell] = std::min(min_h_[cell], z_m);
   max_h_[cell] = std::max(max_h_[cell], z_m);
+  histogramAdd(cell, z_m);
+}
+
+inline void LocalGrid::histogramAdd(int cell, float z_m) {
   const int b = std::clamp(static_cast<int>((z_m - static_cast<float>(kHistogramFloorM)) * (1.0f / kHistogramBinM)), 0,
                            kHistogramBins - 1);
   std::uint16_t& h = hist_[static_cast<std::size_t>(cell) * kHistogramBins + b];
@@ -102,21 +106,56 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   const float x0 = static_cast<float>(geometry_.x_min_m), y0 = static_cast<float>(geometry_.y_min_m);
   const float inv_cell = static_cast<float>(1.0 / geometry_.cell_m);
   const int cols = geometry_.cols, rows = geometry_.rows;
+  // Per row, first the arithmetic for every pixel (branch-free, so the compiler vectorises it), then
+  // the binning (a scatter) of those that land in the window.
+  const int n = (disparity.width() + stride - 1) / stride;
+  row_cell_.resize(static_cast<std::size_t>(n));
+  row_height_.resize(static_cast<std::size_t>(n));
+  int* cell_of = row_cell_.data();
+  float* height_of = row_height_.data();
+  const float fcols = static_cast<float>(cols), frows = static_cast<float>(rows);
   int binned = 0;
   for (int v = 0; v < disparity.height(); v += stride) {
     const float* d = disparity.row(v);
     const Eigen::Vector3f ray0 = R.col(2) + R.col(1) * ((static_cast<float>(v) - static_cast<float>(g.cy_px)) * inv_f);
-    for (int u = 0; u < disparity.width(); u += stride) {
+    for (int k = 0; k < n; ++k) {
+      const int u = k * stride;
       const float dd = d[u] + doffs;
-      if (!(dd > 0.0f)) continue;  // NaN (invalid) or behind the camera
-      const float z = bf / dd;
-      const Eigen::Vector3f ray = ray0 + du * (static_cast<float>(u) - cx);
-      const float px = t.x() + z * ray.x(), py = t.y() + z * ray.y();
-      const float fi = (px - x0) * inv_cell, fj = (py - y0) * inv_cell;
-      if (!(fi >= 0.0f && fj >= 0.0f && fi < static_cast<float>(cols) && fj < static_cast<float>(rows))) continue;
-      bin(static_cast<int>(fj) * cols + static_cast<int>(fi), t.z() + z * ray.z());
-      ++binned;
+      const bool valid = dd > 0.0f;  // false for NaN (invalid) and behind the camera
+      const float z = bf / (valid ? dd : 1.0f);
+      const float du_px = static_cast<float>(u) - cx;
+      const float rx = ray0.x() + du.x() * du_px, ry = ray0.y() + du.y() * du_px, rz = ray0.z() + du.z() * du_px;
+      const float fi = (t.x() + z * rx - x0) * inv_cell, fj = (t.y() + z * ry - y0) * inv_cell;
+      const bool inside = valid && fi >= 0.0f && fj >= 0.0f && fi < fcols && fj < frows;
+      cell_of[k] = inside ? static_cast<int>(fj) * cols + static_cast<int>(fi) : -1;
+      height_of[k] = t.z() + z * rz;
     }
+    // Neighbouring pixels mostly fall in the same cell: count, min and max are kept in registers
+    // along a run and written once, which breaks the store-to-load chain through memory.
+    int run_cell = -1;
+    std::uint32_t run_count = 0;
+    float run_min = 0, run_max = 0;
+    auto flush = [&] {
+      if (run_cell < 0) return;
+      count_[run_cell] += run_count;
+      min_h_[run_cell] = std::min(min_h_[run_cell], run_min);
+      max_h_[run_cell] = std::max(max_h_[run_cell], run_max);
+      binned += static_cast<int>(run_count);
+    };
+    for (int k = 0; k < n; ++k) {
+      const int cell = cell_of[k];
+      if (cell < 0) continue;
+      const float h = height_of[k];
+      if (cell != run_cell) {
+        flush();
+        run_cell = cell, run_count = 0, run_min = h, run_max = h;
+      }
+      ++run_count;
+      run_min = std::min(run_min, h);
+      run_max = std::max(run_max, h);
+      histogramAdd(cell, h);
+    }
+    flush();
   }
   return binned;
 }

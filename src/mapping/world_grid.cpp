@@ -50,7 +50,17 @@ CellClass WorldGrid::classAt(double x_m, double y_m) const {
   return cell < 0 ? CellClass::kUnknown : classify(cell);
 }
 
+namespace {
+void requireFinitePose(const Pose2& p) {
+  requireThat(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad), "world grid pose",
+              fmt::format("({}, {}, {})", p.x_m, p.y_m, p.yaw_rad), "finite");
+}
+}  // namespace
+
 void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m) {
+  requireFinitePose(robot);
+  requireThat(camera_level_m.allFinite(), "camera position",
+              fmt::format("({}, {}, {})", camera_level_m.x(), camera_level_m.y(), camera_level_m.z()), "finite");
   const GridGeometry& g = local.geometry;
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   auto toWorld = [&](const Eigen::Vector2d& p) {
@@ -67,10 +77,12 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
     box.extend(toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
   }
   const double cw = options_.cell_m;
-  const int i_lo = std::max(0, static_cast<int>(std::floor((box.min().x() - options_.x_min_m) / cw)));
-  const int j_lo = std::max(0, static_cast<int>(std::floor((box.min().y() - options_.y_min_m) / cw)));
-  const int i_hi = std::min(cols_ - 1, static_cast<int>(std::floor((box.max().x() - options_.x_min_m) / cw)));
-  const int j_hi = std::min(rows_ - 1, static_cast<int>(std::floor((box.max().y() - options_.y_min_m) / cw)));
+  // Clamped in double before the conversion, so a pose far outside the grid integrates nothing.
+  auto clampIndex = [](double v, int hi) { return static_cast<int>(std::clamp(std::floor(v), -1.0, static_cast<double>(hi))); };
+  const int i_lo = std::max(0, clampIndex((box.min().x() - options_.x_min_m) / cw, cols_));
+  const int j_lo = std::max(0, clampIndex((box.min().y() - options_.y_min_m) / cw, rows_));
+  const int i_hi = std::min(cols_ - 1, clampIndex((box.max().x() - options_.x_min_m) / cw, cols_));
+  const int j_hi = std::min(rows_ - 1, clampIndex((box.max().y() - options_.y_min_m) / cw, rows_));
   const Eigen::Vector2d camera_world = toWorld(camera_level_m.head<2>());
   for (int j = j_lo; j <= j_hi; ++j)
     for (int i = i_lo; i <= i_hi; ++i) {
@@ -116,6 +128,7 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
 }
 
 void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& out) const {
+  requireFinitePose(robot);
   out.reset(g);
   const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
   for (int cell = 0; cell < g.size(); ++cell) {

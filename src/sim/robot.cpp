@@ -69,17 +69,20 @@ SimRobot::SimRobot(const World& world, const RobotGeometry& geometry, const Robo
   followTerrain();
 }
 
-void SimRobot::followTerrain() {
-  const double c = std::cos(pose_.yaw_rad), s = std::sin(pose_.yaw_rad);
-  const double hl = 0.5 * geo_.body_length_m, hw = 0.5 * geo_.body_width_m;
+Pose3 poseOnTerrain(const World& world, const RobotGeometry& geo, const Pose2& where) {
+  const double c = std::cos(where.yaw_rad), s = std::sin(where.yaw_rad);
+  const double hl = 0.5 * geo.body_length_m, hw = 0.5 * geo.body_width_m;
   const auto ground = [&](double fwd, double left) {
-    return world_.groundHeight(pose_.x_m + fwd * c - left * s, pose_.y_m + fwd * s + left * c);
+    return world.groundHeight(where.x_m + fwd * c - left * s, where.y_m + fwd * s + left * c);
   };
   const double front = ground(hl, 0), back = ground(-hl, 0), left = ground(0, hw), right = ground(0, -hw);
-  pose_.z_m = 0.5 * (front + back) + geo_.wheel_radius_m;
-  pose_.pitch_rad = -std::atan2(front - back, geo_.body_length_m);  // nose up on the way up: pitch < 0
-  pose_.roll_rad = std::atan2(left - right, geo_.body_width_m);
+  Pose3 p{where.x_m, where.y_m, 0.5 * (front + back) + geo.wheel_radius_m, where.yaw_rad, 0.0, 0.0};
+  p.pitch_rad = -std::atan2(front - back, geo.body_length_m);  // nose up on the way up: pitch < 0
+  p.roll_rad = std::atan2(left - right, geo.body_width_m);
+  return p;
 }
+
+void SimRobot::followTerrain() { pose_ = poseOnTerrain(world_, geo_, pose_.planar()); }
 
 namespace {
 

@@ -102,6 +102,34 @@ expect_error "umbmark one direction" "needs runs in both directions" - -- calibr
 printf 'sideways,1,2\n' >"$work/umb_bad.csv"
 expect_error "umbmark bad row" "umb_bad.csv' line 1" - -- calibrate-odometry --recorded "$work/umb_bad.csv"
 
+# Mapping and planning: a simulated frame, then the same frame from the files sim render writes.
+if "$bin" map --world room --out "$work/map" >"$work/map.txt" 2>&1 && [ -s "$work/map/local_map.png" ] &&
+  [ -s "$work/map/world_map.png" ] && [ "$(wc -l <"$work/map/arcs.csv")" -eq 24 ] && grep -q "arcs: .* of 23 feasible" "$work/map.txt"; then
+  ok
+else
+  bad "map --world: $(tail -3 "$work/map.txt")"
+fi
+if "$bin" sim render --world table_ramp --tilt 30 --out "$work/frame" >/dev/null 2>&1 &&
+  "$bin" map --frame "$work/frame" --goal 8,3 --out "$work/mapf" >"$work/mapf.txt" 2>&1 && [ -s "$work/mapf/local_map.png" ]; then
+  ok
+else
+  bad "map --frame: $(tail -3 "$work/mapf.txt")"
+fi
+if "$bin" map-eval --world room --poses 2 --seeds 1 --out "$work/me" >"$work/me.txt" 2>&1 &&
+  grep -q '"obstacle_recall": 0\.[0-9]\|"obstacle_recall": 1\.0' "$work/me/summary.json" &&
+  grep -q '"false_obstacle_rate"' "$work/me/summary.json" && grep -q '"unknown_share"' "$work/me/summary.json"; then
+  ok
+else
+  bad "map-eval: $(tail -3 "$work/me.txt")"
+fi
+expect_error "map pose in obstacle" "inside an obstacle" "$work/mo1" -- map --world room --pose 3,2.2,0 --out "$work/mo1"
+expect_error "map pose outside" "lies outside world" "$work/mo2" -- map --world room --pose 30,2,0 --out "$work/mo2"
+expect_error "map limits crossed" "overhang_limit_m" "$work/mo3" -- map --world room --step-limit 0.8 --out "$work/mo3"
+expect_error "map negative cell" "map.cell_m = -1" "$work/mo4" -- map --world room --cell -1 --out "$work/mo4"
+expect_error "map no source" "give either --world" "$work/mo5" -- map --out "$work/mo5"
+expect_error "map bad frame" "frame file .* no such file" "$work/mo6" -- map --frame "$work/none" --goal 1,1 --out "$work/mo6"
+expect_error "map-eval poses" "--poses 0" - -- map-eval --poses 0
+
 # Bad input.
 img="$work/demo/left.png"
 head -c 100 "$img" >"$work/truncated.png"

@@ -83,6 +83,18 @@ TEST(WorldGrid, RaysThroughARememberedObstacleClearIt) {
             b.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)));
 }
 
+TEST(WorldGrid, PoseFarOutsideTheGridChangesNothingAndNaNPoseIsAnError) {
+  WorldGrid grid;
+  grid.integrate(frame(Eigen::Vector2d(1.25, 0.05)), Pose2{1e9, -1e9, 0.3}, kCamera);
+  for (int j = 0; j < grid.rows(); j += 7)
+    for (int i = 0; i < grid.cols(); i += 7) EXPECT_EQ(grid.logOdds(i, j), 0.0f);
+  TerrainMap window;
+  grid.window(Pose2{1e9, 0, 0}, kGrid, window);
+  EXPECT_EQ(window.countOf(CellClass::kUnknown), kGrid.size());
+  EXPECT_THROW(grid.integrate(frame(std::nullopt), Pose2{std::nan(""), 0, 0}, kCamera), Error);
+  EXPECT_THROW(grid.window(Pose2{0, 0, std::nan("")}, kGrid, window), Error);
+}
+
 TEST(WorldGrid, BadOptionsAreErrors) {
   WorldGridOptions o;
   o.x_max_m = o.x_min_m;

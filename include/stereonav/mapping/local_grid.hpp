@@ -69,12 +69,15 @@ class LocalGrid {
 
  private:
   void bin(int cell, float z_m);
+  void histogramAdd(int cell, float z_m);
 
   GridGeometry geometry_;
   std::vector<std::uint32_t> count_;
   std::vector<float> min_h_, max_h_;
   std::vector<std::uint16_t> hist_;
   std::optional<StereoNoise> noise_;
+  std::vector<int> row_cell_;  ///< addDisparity's per-row scratch
+  std::vector<float> row_height_;
 };
 
 }  // namespace stereonav::mapping

@@ -52,6 +52,9 @@ struct Collision {
   std::string what;  ///< the object's label
 };
 
+/// The robot standing at a planar pose: height, pitch and roll from the ground under its body.
+Pose3 poseOnTerrain(const World& world, const RobotGeometry& geometry, const Pose2& where);
+
 /// The earth field plus ferrous disturbances at a point, world frame [earth field units].
 Eigen::Vector3d magneticField(const World& world, double x_m, double y_m);
 

@@ -1,0 +1,184 @@
+// stereonav map-eval: local grids from rendered frames against the simulator's true traversability.
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "map_setup.hpp"
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
+#include "stereonav/core/rng.hpp"
+#include "stereonav/io/atomic_file.hpp"
+#include "stereonav/sim/ground_truth.hpp"
+
+namespace stereonav::app {
+namespace {
+
+struct EvalArgs {
+  std::vector<std::string> worlds;
+  int poses = 8, seeds = 3;
+  std::uint64_t first_seed = 1;
+  double tilt_deg = 30, max_pan_deg = 30;
+  std::string out;
+  perception::FramePipelineOptions pipeline;
+};
+
+/// Cell counts over the window's cells within range ahead and inside the world.
+struct Tally {
+  long frames = 0, cells = 0, unknown = 0, visible = 0, visible_unknown = 0;
+  long obstacles = 0, found = 0, found_exact = 0;  ///< visible true obstacle cells; made impassable; marked Obstacle
+  long free = 0, false_obstacles = 0, false_exact = 0;  ///< visible known free cells; Obstacle with no true obstacle near; at all
+  double ms[4] = {0, 0, 0, 0};
+  void add(const Tally& o) {
+    frames += o.frames, cells += o.cells, unknown += o.unknown, visible += o.visible, visible_unknown += o.visible_unknown;
+    obstacles += o.obstacles, found += o.found, found_exact += o.found_exact;
+    free += o.free, false_obstacles += o.false_obstacles, false_exact += o.false_exact;
+    for (int k = 0; k < 4; ++k) ms[k] += o.ms[k];
+  }
+  static double ratio(long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : NAN; }
+  double recall() const { return ratio(found, obstacles); }
+  double falseRate() const { return ratio(false_obstacles, free); }
+  double unknownShare() const { return ratio(unknown, cells); }
+};
+
+/// A random pose where the robot's body is clear of obstacles (the footprint's half diagonal), any heading.
+Pose2 randomFreePose(const sim::World& w, const sim::TraversabilityGrid& truth, Rng& rng) {
+  const double r = 0.25;
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    const Pose2 p{rng.uniform(w.x_min_m + r, w.x_max_m - r), rng.uniform(w.y_min_m + r, w.y_max_m - r),
+                  rng.uniform(-M_PI, M_PI)};
+    bool clear = true;
+    for (double dx = -r; dx <= r + 1e-9 && clear; dx += 0.05)
+      for (double dy = -r; dy <= r + 1e-9 && clear; dy += 0.05)
+        if (dx * dx + dy * dy <= r * r) clear = truth.at(p.x_m + dx, p.y_m + dy) == sim::TrueCell::kFree;
+    if (clear) return p;
+  }
+  throw Error(fmt::format("world '{}' has no free place for the robot", w.name));
+}
+
+Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
+  const sim::World world = sim::loadWorld(name);
+  const sim::TraversabilityGrid truth = sim::trueTraversability(world, sim::RobotGeometry{}, a.pipeline.window.cell_m);
+  const sim::TraversabilityGrid truth_fine = sim::trueTraversability(world, sim::RobotGeometry{}, 0.05);
+  const sim::StereoRenderer renderer(world, sim::StereoCameraModel{});
+  perception::FramePipeline pipe(a.pipeline);
+  mapping::LocalGrid seen(a.pipeline.window.geometry());  // the ground truth's points: what the camera saw
+  const mapping::GridGeometry& g = seen.geometry();
+  const double c = truth.cell_m;
+  auto trueObstacleNear = [&](const Eigen::Vector2d& p) {
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di)
+        if (truth.at(p.x() + di * c, p.y() + dj * c) == sim::TrueCell::kObstacle) return true;
+    return false;
+  };
+  Tally t;
+  sim::RenderedStereo r;
+  for (int s = 0; s < a.seeds; ++s) {
+    const std::uint64_t seed = a.first_seed + static_cast<std::uint64_t>(s);
+    Rng rng(seed * 7919 + 17);
+    for (int k = 0; k < a.poses; ++k) {
+      const Pose2 where = randomFreePose(world, truth_fine, rng);
+      const SimView view = viewFrom(world, where, degToRad(rng.uniform(-a.max_pan_deg, a.max_pan_deg)), degToRad(a.tilt_deg));
+      renderView(renderer, view, seed * 1000 + static_cast<std::uint64_t>(k), r);
+      const mapping::FrameTransform level = view.level();
+      pipe.process(r.left, r.right, r.geometry, level, Eigen::Vector2d(3.0, 0.0));
+      seen.clear();
+      seen.addDisparity(r.disparity, r.geometry, level);
+      const mapping::TerrainMap& m = pipe.terrain();
+      const double cy = std::cos(view.robot.yaw_rad), sy = std::sin(view.robot.yaw_rad);
+      ++t.frames;
+      const auto& times = pipe.times();
+      t.ms[0] += times.match_ms, t.ms[1] += times.grid_ms, t.ms[2] += times.evaluate_ms, t.ms[3] += times.plan_ms;
+      for (int cell = 0; cell < g.size(); ++cell) {
+        const Eigen::Vector2d l = g.centre(cell);
+        if (l.x() < 0.0 || l.x() > a.pipeline.window.range_m) continue;  // within the range ahead
+        const Eigen::Vector2d p(view.robot.x_m + cy * l.x() - sy * l.y(), view.robot.y_m + sy * l.x() + cy * l.y());
+        if (!world.inside(p.x(), p.y())) continue;
+        const mapping::CellClass cls = m.cls[cell];
+        ++t.cells;
+        t.unknown += cls == mapping::CellClass::kUnknown;
+        if (seen.count(cell) < a.pipeline.obstacles.min_points) continue;  // the camera did not see it
+        ++t.visible;
+        t.visible_unknown += cls == mapping::CellClass::kUnknown;
+        const bool impassable = cls == mapping::CellClass::kObstacle || cls == mapping::CellClass::kBlocked;
+        if (truth.at(p.x(), p.y()) == sim::TrueCell::kObstacle) {
+          ++t.obstacles;
+          t.found += impassable;
+          t.found_exact += cls == mapping::CellClass::kObstacle;
+        } else if (cls != mapping::CellClass::kUnknown) {
+          ++t.free;
+          const bool obstacle = cls == mapping::CellClass::kObstacle;
+          t.false_exact += obstacle;
+          t.false_obstacles += obstacle && !trueObstacleNear(p);
+        }
+      }
+    }
+  }
+  return t;
+}
+
+std::string tallyJson(const Tally& t) {
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.5f}", v) : std::string("null"); };
+  return fmt::format(
+      "{{\"frames\": {}, \"obstacle_recall\": {}, \"false_obstacle_rate\": {}, \"unknown_share\": {}, "
+      "\"obstacle_recall_exact_cell\": {}, \"false_obstacle_rate_exact_cell\": {}, \"unknown_share_of_visible\": {}, "
+      "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"mean_ms\": {{\"match\": {}, \"grid\": {}, "
+      "\"evaluate\": {}, \"plan\": {}}}}}",
+      t.frames, num(t.recall()), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_exact, t.obstacles)),
+      num(Tally::ratio(t.false_exact, t.free)), num(Tally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
+      t.cells, num(t.ms[0] / t.frames), num(t.ms[1] / t.frames), num(t.ms[2] / t.frames), num(t.ms[3] / t.frames));
+}
+
+void runMapEval(EvalArgs a) {
+  if (a.worlds.empty()) a.worlds = {"room", "corridor", "table_ramp", "ferrous"};
+  if (a.poses < 1 || a.seeds < 1) throw Error(fmt::format("--poses {} / --seeds {}: both must be >= 1", a.poses, a.seeds));
+  a.pipeline.validate();
+  for (const auto& w : a.worlds) (void)sim::loadWorld(w);  // every world readable before the long part
+  fmt::print("{} poses x {} seeds per world, tilt {:.0f} deg, pan within +-{:.0f} deg, cells of {:.0f} cm within {:.1f} m ahead\n",
+             a.poses, a.seeds, a.tilt_deg, a.max_pan_deg, 100 * a.pipeline.window.cell_m, a.pipeline.window.range_m);
+  fmt::print("{:<12} {:>6} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n", "world", "frames", "recall", "false", "unknown",
+             "recall=1c", "false=1c", "ms/frame");
+  Tally total;
+  std::string per_world;
+  auto line = [](const std::string& name, const Tally& t) {
+    fmt::print("{:<12} {:>6} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames, t.recall(),
+               t.falseRate(), t.unknownShare(), Tally::ratio(t.found_exact, t.obstacles), Tally::ratio(t.false_exact, t.free),
+               (t.ms[0] + t.ms[1] + t.ms[2] + t.ms[3]) / t.frames);
+  };
+  for (const auto& w : a.worlds) {
+    const Tally t = evaluateWorld(w, a);
+    line(w, t);
+    total.add(t);
+    per_world += fmt::format("{}\"{}\": {}", per_world.empty() ? "" : ", ", w, tallyJson(t));
+  }
+  line("all", total);
+  fmt::print("recall: visible true-obstacle cells the map makes impassable (Obstacle, or inside an obstacle's robot mask);\n"
+             "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c' columns: the same cell only\n");
+  if (!a.out.empty()) {
+    const std::filesystem::path dir(a.out);
+    io::ensureDirectory(dir);
+    std::string json = tallyJson(total);
+    json.pop_back();
+    json += fmt::format(", \"per_world\": {{{}}}}}\n", per_world);
+    io::writeFileAtomically(dir / "summary.json", json);
+    fmt::print("wrote {}/summary.json\n", a.out);
+  }
+}
+
+}  // namespace
+
+void registerMapEval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("map-eval", "local grids of rendered frames vs the true traversability (§III.C, §IV.A)");
+  cmd->add_option("--world", a->worlds, "world(s) to evaluate (default: the four shipped ones); repeatable");
+  cmd->add_option("--poses", a->poses, "random free poses per seed and world")->capture_default_str();
+  cmd->add_option("--seeds", a->seeds, "seeds (pose draws and sensor noise)")->capture_default_str();
+  cmd->add_option("--first-seed", a->first_seed, "the first seed")->capture_default_str();
+  cmd->add_option("--tilt", a->tilt_deg, "head tilt [deg]")->capture_default_str();
+  cmd->add_option("--max-pan", a->max_pan_deg, "head pan drawn within +- this [deg]")->capture_default_str();
+  cmd->add_option("--out", a->out, "write DIR/summary.json");
+  addPipelineFlags(*cmd, a->pipeline);
+  cmd->callback([a] { runMapEval(*a); });
+}
+
+}  // namespace stereonav::app

@@ -1,0 +1,38 @@
+#pragma once
+// What `map`, `map-eval` and the benchmarks share: the perception pipeline's flags, and a simulator
+// frame rendered from a robot standing on the terrain.
+#include <CLI/CLI.hpp>
+
+#include "stereonav/geometry/camera_mount.hpp"
+#include "stereonav/mapping/local_grid.hpp"
+#include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/sim/robot.hpp"
+#include "stereonav/sim/stereo_renderer.hpp"
+
+namespace stereonav::app {
+
+/// --cell --range --slope-limit --step-limit --overhang-limit --no-noise-widening --rule
+/// --unknown-passable --arc-length --speed --stride, bound to `options`.
+void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
+
+/// A view from the simulated robot: where it stands and where its head points.
+struct SimView {
+  Pose3 robot;
+  double pan_rad = 0, tilt_rad = 0;
+  mapping::FrameTransform level() const;  ///< camera -> level frame for this view (nominal mount)
+};
+
+/// The robot standing at `where` (height, pitch, roll from the terrain).
+SimView viewFrom(const sim::World& world, const Pose2& where, double pan_rad, double tilt_rad);
+
+/// Renders a view (nominal mount).
+void renderView(const sim::StereoRenderer& renderer, const SimView& view, std::uint64_t noise_seed,
+                sim::RenderedStereo& out);
+
+/// A goal in the world -> the level frame of a pose.
+Eigen::Vector2d toLevel(const Pose3& robot, const Eigen::Vector2d& world_m);
+
+/// Throws Error when the robot's body at `where` would stand in an obstacle or outside the world.
+void requireFreePose(const sim::World& world, const Pose2& where, const char* flag);
+
+}  // namespace stereonav::app

@@ -1,0 +1,71 @@
+#pragma once
+// One cycle of the paper's perception chain (DESIGN.md data flow): a rectified pair -> SAD disparity
+// (eq. 9) -> 3D points in the level robot frame (eq. 10-12) -> local grid -> obstacle evaluation and
+// the robot-size mask (§III.C, §IV.A) -> the arc fan and the chosen arc (§IV.B). Every buffer is kept
+// from cycle to cycle; each stage is timed (wall clock, for reports only).
+#include <optional>
+
+#include "stereonav/core/image.hpp"
+#include "stereonav/core/stereo_geometry.hpp"
+#include "stereonav/mapping/terrain_map.hpp"
+#include "stereonav/planning/arc_planner.hpp"
+#include "stereonav/stereo/sad_matcher.hpp"
+
+namespace stereonav::perception {
+
+inline stereo::SadMatcherOptions robotMatcher() {
+  stereo::SadMatcherOptions o;
+  o.num_disparities = 128;
+  return o.makeRobust();
+}
+
+struct FramePipelineOptions {
+  /// A robot runs the robust preset, over 128 disparities: at 30 degrees tilt the ground at the bottom
+  /// of the image is about 0.5 m away, d = B f / z = 118 px.
+  stereo::SadMatcherOptions matcher = robotMatcher();
+  mapping::WindowOptions window;
+  mapping::ObstacleOptions obstacles;
+  planning::ArcPlannerOptions planner;
+  int pixel_stride = 1;             ///< every n-th pixel in u and v goes into the grid
+  double disparity_sigma_px = 0.25; ///< the matcher's disparity noise, for the range-widened thresholds
+  void validate() const;
+};
+
+struct StageTimes {
+  double match_ms = 0, grid_ms = 0, evaluate_ms = 0, plan_ms = 0;
+  double total() const { return match_ms + grid_ms + evaluate_ms + plan_ms; }
+};
+
+class FramePipeline {
+ public:
+  explicit FramePipeline(const FramePipelineOptions& options = {});
+
+  /// From a rectified pair: matches, then mapAndPlan().
+  void process(const ImageU8& left, const ImageU8& right, const RectifiedGeometry& geometry,
+               const mapping::FrameTransform& frame, const Eigen::Vector2d& goal_level_m);
+  /// From a disparity image (the BM_MapAndPlan path): grid, evaluation, mask, arcs.
+  void mapAndPlan(const DisparityImage& disparity, const RectifiedGeometry& geometry,
+                  const mapping::FrameTransform& frame, const Eigen::Vector2d& goal_level_m);
+  /// Plans again on another map of the same window (e.g. the world grid's window, mask applied).
+  void planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m);
+
+  const DisparityImage& disparity() const { return disparity_; }
+  const mapping::LocalGrid& grid() const { return grid_; }
+  const mapping::TerrainMap& terrain() const { return terrain_; }
+  const planning::Plan& plan() const { return plan_; }
+  const planning::ArcPlanner& planner() const { return planner_; }
+  const StageTimes& times() const { return times_; }
+  const FramePipelineOptions& options() const { return options_; }
+
+ private:
+  FramePipelineOptions options_;
+  stereo::SadMatcher matcher_;
+  mapping::LocalGrid grid_;
+  planning::ArcPlanner planner_;
+  DisparityImage disparity_;
+  mapping::TerrainMap terrain_;
+  planning::Plan plan_;
+  StageTimes times_;
+};
+
+}  // namespace stereonav::perception

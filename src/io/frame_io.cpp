@@ -1,0 +1,74 @@
+#include "stereonav/io/frame_io.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/io/atomic_file.hpp"
+
+namespace stereonav::io {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+double readNumber(const cv::FileStorage& fs, const std::string& file, const char* key) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || (!node.isReal() && !node.isInt())) {
+    throw Error(fmt::format("frame file '{}': field '{}' is missing or not a number (see docs/formats.md)", file, key));
+  }
+  const double v = static_cast<double>(node);
+  if (!std::isfinite(v)) throw Error(fmt::format("frame file '{}': field '{}' is not finite", file, key));
+  return v;
+}
+
+}  // namespace
+
+void writeFrameInfo(const std::filesystem::path& path, const FrameInfo& f) {
+  const RectifiedGeometry& g = f.geometry;
+  writeFileAtomically(
+      path, fmt::format("%YAML:1.0\n---\n# stereonav frame: rectified geometry, head angles, robot pose (docs/formats.md)\n"
+                        "image_width: {}\nimage_height: {}\nfocal_px: {:.6f}\ncx_px: {:.6f}\ncy_px: {:.6f}\n"
+                        "baseline_m: {:.6f}\ndoffs_px: {:.6f}\npan_deg: {:.6f}\ntilt_deg: {:.6f}\n"
+                        "x_m: {:.6f}\ny_m: {:.6f}\nz_m: {:.6f}\nyaw_deg: {:.6f}\npitch_deg: {:.6f}\nroll_deg: {:.6f}\n",
+                        g.width_px, g.height_px, g.focal_px, g.cx_px, g.cy_px, g.baseline_m, g.doffs_px,
+                        f.pan_rad / kDeg, f.tilt_rad / kDeg, f.pose.x_m, f.pose.y_m, f.pose.z_m, f.pose.yaw_rad / kDeg,
+                        f.pose.pitch_rad / kDeg, f.pose.roll_rad / kDeg));
+}
+
+FrameInfo readFrameInfo(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  if (!std::filesystem::exists(path)) throw Error(fmt::format("cannot read frame file '{}': no such file", file));
+  cv::FileStorage fs;
+  try {
+    fs.open(file, cv::FileStorage::READ);
+  } catch (const cv::Exception&) {
+  }
+  if (!fs.isOpened()) throw Error(fmt::format("cannot parse frame file '{}': not an OpenCV YAML file", file));
+  FrameInfo f;
+  RectifiedGeometry& g = f.geometry;
+  g.width_px = static_cast<int>(readNumber(fs, file, "image_width"));
+  g.height_px = static_cast<int>(readNumber(fs, file, "image_height"));
+  g.focal_px = readNumber(fs, file, "focal_px");
+  g.cx_px = readNumber(fs, file, "cx_px");
+  g.cy_px = readNumber(fs, file, "cy_px");
+  g.baseline_m = readNumber(fs, file, "baseline_m");
+  g.doffs_px = fs["doffs_px"].empty() ? 0.0 : readNumber(fs, file, "doffs_px");
+  if (g.width_px <= 0 || g.height_px <= 0 || g.focal_px <= 0 || g.baseline_m <= 0) {
+    throw Error(fmt::format("frame file '{}': image size, focal_px and baseline_m must be positive", file));
+  }
+  f.pan_rad = readNumber(fs, file, "pan_deg") * kDeg;
+  f.tilt_rad = readNumber(fs, file, "tilt_deg") * kDeg;
+  f.pose.x_m = readNumber(fs, file, "x_m");
+  f.pose.y_m = readNumber(fs, file, "y_m");
+  f.pose.z_m = fs["z_m"].empty() ? 0.0 : readNumber(fs, file, "z_m");
+  f.pose.yaw_rad = readNumber(fs, file, "yaw_deg") * kDeg;
+  f.pose.pitch_rad = fs["pitch_deg"].empty() ? 0.0 : readNumber(fs, file, "pitch_deg") * kDeg;
+  f.pose.roll_rad = fs["roll_deg"].empty() ? 0.0 : readNumber(fs, file, "roll_deg") * kDeg;
+  return f;
+}
+
+}  // namespace stereonav::io

@@ -1,0 +1,59 @@
+#include "stereonav/perception/frame_pipeline.hpp"
+
+#include <chrono>
+
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::perception {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+void FramePipelineOptions::validate() const {
+  matcher.validate();
+  window.validate();
+  obstacles.validate();
+  planner.validate();
+  requireThat(pixel_stride >= 1 && pixel_stride <= 16, "map.pixel_stride", pixel_stride, "in [1, 16]");
+  requireThat(disparity_sigma_px >= 0 && disparity_sigma_px <= 5, "map.disparity_sigma_px", disparity_sigma_px,
+              "in [0, 5] px");
+}
+
+FramePipeline::FramePipeline(const FramePipelineOptions& options)
+    : options_((options.validate(), options)),
+      matcher_(options.matcher),
+      grid_(options.window.geometry()),
+      planner_(options.window.geometry(), options.planner) {}
+
+void FramePipeline::process(const ImageU8& left, const ImageU8& right, const RectifiedGeometry& geometry,
+                            const mapping::FrameTransform& frame, const Eigen::Vector2d& goal) {
+  const auto t0 = Clock::now();
+  matcher_.compute(left, right, disparity_);
+  const double match_ms = msSince(t0);
+  mapAndPlan(disparity_, geometry, frame, goal);
+  times_.match_ms = match_ms;
+}
+
+void FramePipeline::mapAndPlan(const DisparityImage& disparity, const RectifiedGeometry& geometry,
+                               const mapping::FrameTransform& frame, const Eigen::Vector2d& goal) {
+  times_ = StageTimes{};
+  auto t = Clock::now();
+  grid_.clear();
+  grid_.addDisparity(disparity, geometry, frame, options_.pixel_stride, options_.disparity_sigma_px);
+  times_.grid_ms = msSince(t);
+  t = Clock::now();
+  mapping::buildTerrainMap(grid_, options_.obstacles, terrain_);
+  times_.evaluate_ms = msSince(t);
+  planOn(terrain_, goal);
+}
+
+void FramePipeline::planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal) {
+  const auto t = Clock::now();
+  planner_.plan(map, goal, plan_);
+  times_.plan_ms = msSince(t);
+}
+
+}  // namespace stereonav::perception

@@ -1,0 +1,140 @@
+#include "stereonav/viz/map_view.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+namespace stereonav::viz {
+namespace {
+
+using mapping::CellClass;
+
+const cv::Scalar kPassable(60, 170, 40), kObstacle(20, 20, 190), kBlocked(90, 90, 235), kUnknown(40, 215, 235);
+const cv::Scalar kArcFeasible(120, 255, 120), kArcInfeasible(40, 40, 255), kArcChosen(255, 255, 255);
+
+cv::Scalar colourOf(CellClass c) {
+  switch (c) {
+    case CellClass::kPassable: return kPassable;
+    case CellClass::kObstacle: return kObstacle;
+    case CellClass::kBlocked: return kBlocked;
+    default: return kUnknown;
+  }
+}
+
+void legendEntry(cv::Mat& img, int& x, int y, const cv::Scalar& colour, const std::string& text) {
+  cv::rectangle(img, cv::Rect(x, y - 10, 12, 12), colour, cv::FILLED);
+  cv::putText(img, text, {x + 16, y}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {230, 230, 230}, 1, cv::LINE_AA);
+  x += 22 + static_cast<int>(text.size()) * 8;
+}
+
+}  // namespace
+
+cv::Mat drawLocalMap(const mapping::TerrainMap& map, const LocalMapPicture& what) {
+  const mapping::GridGeometry& g = map.geometry;
+  const int s = what.px_per_cell, legend = 44;
+  cv::Mat img(g.cols * s + legend, g.rows * s, CV_8UC3, cv::Scalar(30, 30, 30));
+  // Level-frame metres -> pixels: forward is up, left is left.
+  auto toPixel = [&](double x_m, double y_m) {
+    return cv::Point2d((g.y_min_m + g.rows * g.cell_m - y_m) / g.cell_m * s, (g.x_min_m + g.cols * g.cell_m - x_m) / g.cell_m * s);
+  };
+  for (int j = 0; j < g.rows; ++j)
+    for (int i = 0; i < g.cols; ++i) {
+      const cv::Rect r((g.rows - 1 - j) * s, (g.cols - 1 - i) * s, s, s);
+      const CellClass c = map.at(i, j);
+      cv::rectangle(img, r, colourOf(c), cv::FILLED);
+      cv::rectangle(img, r, cv::Scalar(25, 25, 25), 1);
+      if (c == CellClass::kObstacle) cv::circle(img, (r.tl() + r.br()) / 2, std::max(1, s / 6), {0, 0, 0}, cv::FILLED);
+    }
+  if (what.planner && what.plan) {
+    const auto& arcs = what.planner->arcs();
+    auto drawArc = [&](std::size_t a, const cv::Scalar& colour, int thickness) {
+      std::vector<cv::Point> pts;
+      for (double t = 0; t <= 1.0 + 1e-9; t += 0.02) {
+        const Pose2 p = arcs[a].poseAt(t * arcs[a].length_m);
+        const cv::Point2d q = toPixel(p.x_m, p.y_m);
+        pts.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+      }
+      cv::polylines(img, pts, false, colour, thickness, cv::LINE_AA);
+    };
+    for (std::size_t a = 0; a < arcs.size(); ++a)
+      if (static_cast<int>(a) != what.plan->chosen)
+        drawArc(a, what.plan->verdicts[a].feasible ? kArcFeasible : kArcInfeasible, 1);
+    if (what.plan->chosen >= 0) drawArc(static_cast<std::size_t>(what.plan->chosen), kArcChosen, 3);
+  }
+  // The robot's body (30 x 30 cm around the wheel axis) and its heading.
+  const cv::Point2d a = toPixel(0.15, 0.15), b = toPixel(-0.15, -0.15);
+  cv::rectangle(img, cv::Rect(cv::Point(a), cv::Point(b)), {255, 160, 40}, 2);
+  if (what.goal_level_m) {
+    const Eigen::Vector2d goal = *what.goal_level_m;
+    const cv::Point2d p = toPixel(goal.x(), goal.y());
+    const cv::Rect2d inside(0, 0, g.rows * s, g.cols * s);
+    if (inside.contains(p)) {
+      cv::drawMarker(img, cv::Point(p), {255, 0, 255}, cv::MARKER_STAR, 2 * s, 2);
+    } else {  // an arrow from the robot towards it, ending at the window's edge
+      const Eigen::Vector2d dir = goal.normalized();
+      const double reach = std::min(g.x_min_m + g.cols * g.cell_m - 0.1, std::abs(g.y_min_m) - 0.1);
+      cv::arrowedLine(img, cv::Point(toPixel(0, 0)), cv::Point(toPixel(reach * dir.x(), reach * dir.y())), {255, 0, 255}, 2,
+                      cv::LINE_AA, 0, 0.05);
+    }
+  }
+  int x = 6;
+  const int y = g.cols * s + 18;
+  legendEntry(img, x, y, kPassable, "passable");
+  legendEntry(img, x, y, kObstacle, "obstacle");
+  legendEntry(img, x, y, kBlocked, "mask");
+  legendEntry(img, x, y, kUnknown, "unknown");
+  x = 6;
+  legendEntry(img, x, y + 18, kArcFeasible, "feasible");
+  legendEntry(img, x, y + 18, kArcInfeasible, "infeasible");
+  legendEntry(img, x, y + 18, kArcChosen, "chosen");
+  cv::putText(img, fmt::format("{:.0f} cm cells", g.cell_m * 100), {x, y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              {230, 230, 230}, 1, cv::LINE_AA);
+  return img;
+}
+
+WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture pic) {
+  const auto& o = grid.options();
+  if (pic.base.empty()) {
+    pic.x0_m = o.x_min_m;
+    pic.y0_m = o.y_min_m;
+    pic.base = cv::Mat(static_cast<int>(std::ceil((o.y_max_m - o.y_min_m) * pic.px_per_m)),
+                       static_cast<int>(std::ceil((o.x_max_m - o.x_min_m) * pic.px_per_m)), CV_8UC3, cv::Scalar(90, 90, 90));
+  }
+  cv::Mat overlay = pic.base.clone();
+  for (int j = 0; j < grid.rows(); ++j)
+    for (int i = 0; i < grid.cols(); ++i) {
+      const double x = o.x_min_m + i * o.cell_m, y = o.y_min_m + j * o.cell_m;
+      const double l = grid.logOdds(i, j);
+      const CellClass c = grid.classAt(x + 0.5 * o.cell_m, y + 0.5 * o.cell_m);
+      if (c == CellClass::kUnknown && std::abs(l) < 1e-6) continue;  // never seen
+      const cv::Point p0(static_cast<int>(std::lround((x - pic.x0_m) * pic.px_per_m)),
+                         pic.base.rows - static_cast<int>(std::lround((y + o.cell_m - pic.y0_m) * pic.px_per_m)));
+      const cv::Point p1(static_cast<int>(std::lround((x + o.cell_m - pic.x0_m) * pic.px_per_m)),
+                         pic.base.rows - static_cast<int>(std::lround((y - pic.y0_m) * pic.px_per_m)));
+      cv::rectangle(overlay, cv::Rect(p0, p1), colourOf(c), cv::FILLED);
+    }
+  cv::addWeighted(overlay, 0.6, pic.base, 0.4, 0.0, pic.base);
+  return pic;
+}
+
+namespace {
+cv::Point toPicture(const WorldPicture& p, const Eigen::Vector2d& w) {
+  return {static_cast<int>(std::lround((w.x() - p.x0_m) * p.px_per_m)),
+          p.base.rows - static_cast<int>(std::lround((w.y() - p.y0_m) * p.px_per_m))};
+}
+}  // namespace
+
+void drawTrack(WorldPicture& picture, const std::vector<Eigen::Vector2d>& track, const cv::Scalar& colour, int thickness) {
+  std::vector<cv::Point> pts;
+  pts.reserve(track.size());
+  for (const auto& w : track) pts.push_back(toPicture(picture, w));
+  if (pts.size() >= 2) cv::polylines(picture.base, pts, false, colour, thickness, cv::LINE_AA);
+}
+
+void drawMarker(WorldPicture& picture, const Eigen::Vector2d& where, const cv::Scalar& colour, int size_px) {
+  cv::drawMarker(picture.base, toPicture(picture, where), colour, cv::MARKER_TILTED_CROSS, size_px, 2, cv::LINE_AA);
+}
+
+}  // namespace stereonav::viz
