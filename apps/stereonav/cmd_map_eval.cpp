@@ -26,13 +26,15 @@ struct EvalArgs {
 /// Cell counts over the window's cells within range ahead and inside the world.
 struct Tally {
   long frames = 0, cells = 0, unknown = 0, visible = 0, visible_unknown = 0;
-  long obstacles = 0, found = 0, found_exact = 0;  ///< visible true obstacle cells; made impassable; marked Obstacle
+  long obstacles = 0, found = 0, found_obstacle = 0, found_exact = 0;  ///< visible true obstacle cells; made
+                                                                     ///< impassable; by obstacle evidence; marked Obstacle
+  long missed_as_passable = 0;  ///< visible true obstacle cells the map calls Passable (the dangerous misses)
   long free = 0, false_obstacles = 0, false_exact = 0;  ///< visible known free cells; Obstacle with no true obstacle near; at all
   double ms[4] = {0, 0, 0, 0};
   void add(const Tally& o) {
     frames += o.frames, cells += o.cells, unknown += o.unknown, visible += o.visible, visible_unknown += o.visible_unknown;
-    obstacles += o.obstacles, found += o.found, found_exact += o.found_exact;
-    free += o.free, false_obstacles += o.false_obstacles, false_exact += o.false_exact;
+    obstacles += o.obstacles, found += o.found, found_obstacle += o.found_obstacle, found_exact += o.found_exact;
+    missed_as_passable += o.missed_as_passable, free += o.free, false_obstacles += o.false_obstacles, false_exact += o.false_exact;
     for (int k = 0; k < 4; ++k) ms[k] += o.ms[k];
   }
   static double ratio(long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : NAN; }
@@ -40,6 +42,17 @@ struct Tally {
   double falseRate() const { return ratio(false_obstacles, free); }
   double unknownShare() const { return ratio(unknown, cells); }
 };
+
+/// Points of a cell between two heights (from its 1 cm histogram).
+int bandPoints(const mapping::LocalGrid& grid, int cell, double lo_m, double hi_m) {
+  const std::uint16_t* h = grid.histogram(cell);
+  int n = 0;
+  for (int b = 0; b < mapping::kHistogramBins; ++b) {
+    const double centre = mapping::kHistogramFloorM + (b + 0.5) * mapping::kHistogramBinM;
+    if (centre > lo_m && centre < hi_m) n += h[b];
+  }
+  return n;
+}
 
 /// A random pose where the robot's body is clear of obstacles (the footprint's half diagonal), any heading.
 Pose2 randomFreePose(const sim::World& w, const sim::TraversabilityGrid& truth, Rng& rng) {
@@ -65,6 +78,7 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
   mapping::LocalGrid seen(a.pipeline.window.geometry());  // the ground truth's points: what the camera saw
   const mapping::GridGeometry& g = seen.geometry();
   const double c = truth.cell_m;
+  const double wheel_radius_m = sim::RobotGeometry{}.wheel_radius_m;
   auto trueObstacleNear = [&](const Eigen::Vector2d& p) {
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di)
@@ -100,10 +114,19 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
         if (seen.count(cell) < a.pipeline.obstacles.min_points) continue;  // the camera did not see it
         ++t.visible;
         t.visible_unknown += cls == mapping::CellClass::kUnknown;
-        const bool impassable = cls == mapping::CellClass::kObstacle || cls == mapping::CellClass::kBlocked;
+        const bool by_obstacle = cls == mapping::CellClass::kObstacle || cls == mapping::CellClass::kBlocked;
+        const bool impassable = by_obstacle || cls == mapping::CellClass::kFrontier;
         if (truth.at(p.x(), p.y()) == sim::TrueCell::kObstacle) {
+          // Counted only where the camera saw the obstacle itself: some of the ground truth's points in
+          // the cell lie in the body's height band. From afar, the floor under a low table top is in
+          // view while the top is not; no frame could map that cell.
+          const double ground = truth.ground_height(truth.index(p.x(), p.y())->first, truth.index(p.x(), p.y())->second) - (view.robot.z_m - wheel_radius_m);
+          if (bandPoints(seen, cell, ground + a.pipeline.obstacles.step_limit_m, ground + a.pipeline.obstacles.overhang_limit_m) < 3)
+            continue;
           ++t.obstacles;
           t.found += impassable;
+          t.found_obstacle += by_obstacle;
+          t.missed_as_passable += cls == mapping::CellClass::kPassable;
           t.found_exact += cls == mapping::CellClass::kObstacle;
         } else if (cls != mapping::CellClass::kUnknown) {
           ++t.free;
@@ -121,10 +144,12 @@ std::string tallyJson(const Tally& t) {
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.5f}", v) : std::string("null"); };
   return fmt::format(
       "{{\"frames\": {}, \"obstacle_recall\": {}, \"false_obstacle_rate\": {}, \"unknown_share\": {}, "
+      "\"obstacle_recall_by_obstacle_evidence\": {}, \"obstacle_missed_as_passable\": {}, "
       "\"obstacle_recall_exact_cell\": {}, \"false_obstacle_rate_exact_cell\": {}, \"unknown_share_of_visible\": {}, "
       "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"mean_ms\": {{\"match\": {}, \"grid\": {}, "
       "\"evaluate\": {}, \"plan\": {}}}}}",
-      t.frames, num(t.recall()), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_exact, t.obstacles)),
+      t.frames, num(t.recall()), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
+      num(Tally::ratio(t.missed_as_passable, t.obstacles)), num(Tally::ratio(t.found_exact, t.obstacles)),
       num(Tally::ratio(t.false_exact, t.free)), num(Tally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
       t.cells, num(t.ms[0] / t.frames), num(t.ms[1] / t.frames), num(t.ms[2] / t.frames), num(t.ms[3] / t.frames));
 }
@@ -136,12 +161,13 @@ void runMapEval(EvalArgs a) {
   for (const auto& w : a.worlds) (void)sim::loadWorld(w);  // every world readable before the long part
   fmt::print("{} poses x {} seeds per world, tilt {:.0f} deg, pan within +-{:.0f} deg, cells of {:.0f} cm within {:.1f} m ahead\n",
              a.poses, a.seeds, a.tilt_deg, a.max_pan_deg, 100 * a.pipeline.window.cell_m, a.pipeline.window.range_m);
-  fmt::print("{:<12} {:>6} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n", "world", "frames", "recall", "false", "unknown",
-             "recall=1c", "false=1c", "ms/frame");
+  fmt::print("{:<12} {:>6} {:>9} {:>11} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n", "world", "frames", "recall",
+             "recall-obst", "missed", "false", "unknown", "recall=1c", "false=1c", "ms/frame");
   Tally total;
   std::string per_world;
   auto line = [](const std::string& name, const Tally& t) {
-    fmt::print("{:<12} {:>6} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames, t.recall(),
+    fmt::print("{:<12} {:>6} {:>9.4f} {:>11.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames,
+               t.recall(), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
                t.falseRate(), t.unknownShare(), Tally::ratio(t.found_exact, t.obstacles), Tally::ratio(t.false_exact, t.free),
                (t.ms[0] + t.ms[1] + t.ms[2] + t.ms[3]) / t.frames);
   };
@@ -152,8 +178,9 @@ void runMapEval(EvalArgs a) {
     per_world += fmt::format("{}\"{}\": {}", per_world.empty() ? "" : ", ", w, tallyJson(t));
   }
   line("all", total);
-  fmt::print("recall: visible true-obstacle cells the map makes impassable (Obstacle, or inside an obstacle's robot mask);\n"
-             "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c' columns: the same cell only\n");
+  fmt::print("recall: visible true-obstacle cells the map makes impassable (Obstacle, an obstacle's robot mask, or a frontier);\n"
+             "recall-obst: by obstacle evidence only (Obstacle or its mask); missed: called Passable (the rest are Unknown);\n"
+             "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c': the same cell only\n");
   if (!a.out.empty()) {
     const std::filesystem::path dir(a.out);
     io::ensureDirectory(dir);

@@ -1,5 +1,7 @@
 #include "map_setup.hpp"
 
+#include "stereo_pipeline.hpp"
+
 #include <cmath>
 
 #include <fmt/format.h>
@@ -10,6 +12,7 @@
 namespace stereonav::app {
 
 void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& o) {
+  addMatcherFlags(cmd, o.matcher);
   cmd.add_option("--cell", o.window.cell_m, "grid cell size [m]")->capture_default_str();
   cmd.add_option("--range", o.window.range_m, "map window ahead of the robot [m]")->capture_default_str();
   cmd.add_option("--slope-limit", o.obstacles.slope_limit_deg, "steepest drivable slope [deg] (eq. 13)")->capture_default_str();

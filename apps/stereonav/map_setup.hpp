@@ -11,7 +11,7 @@
 
 namespace stereonav::app {
 
-/// --cell --range --slope-limit --step-limit --overhang-limit --no-noise-widening --rule
+/// The matcher's flags (robust preset, 128 disparities by default), then --cell --range --slope-limit --step-limit --overhang-limit --no-noise-widening --rule
 /// --unknown-passable --arc-length --speed --stride, bound to `options`.
 void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
 

@@ -15,6 +15,7 @@ std::string_view toString(CellClass c) {
     case CellClass::kPassable: return "passable";
     case CellClass::kObstacle: return "obstacle";
     case CellClass::kBlocked: return "blocked";
+    case CellClass::kFrontier: return "frontier";
   }
   return "?";
 }
@@ -201,6 +202,36 @@ void applyRobotMask(int mask_cells, TerrainMap& map) {
           map.blocked_by[other] = cell;
         }
     }
+}
+
+void markFrontiers(int mask_cells, const Eigen::Vector2d& viewpoint, TerrainMap& map) {
+  const GridGeometry& g = map.geometry;
+  const int r = mask_cells / 2;
+  const double margin = 0.5 * g.cell_m;
+  for (int j = 0; j < g.rows; ++j)
+    for (int i = 0; i < g.cols; ++i) {
+      const int cell = g.index(i, j);
+      if (map.cls[cell] != CellClass::kPassable) continue;
+      const double range = (g.centre(i, j) - viewpoint).norm();
+      for (int dj = -r; dj <= r && map.cls[cell] == CellClass::kPassable; ++dj)
+        for (int di = -r; di <= r; ++di) {
+          if (!g.contains(i + di, j + dj)) continue;
+          const int other = g.index(i + di, j + dj);
+          if (map.cls[other] != CellClass::kUnknown || (g.centre(other) - viewpoint).norm() < range + margin) continue;
+          map.cls[cell] = CellClass::kFrontier;
+          map.blocked_by[cell] = other;
+          break;
+        }
+    }
+}
+
+void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out) {
+  evaluateObstacles(grid, options, out);
+  applyRobotMask(options.mask_cells, out);
+  if (!options.frontiers) return;
+  const Eigen::Vector2d viewpoint = grid.noise() ? Eigen::Vector2d(grid.noise()->camera_level_m.head<2>())
+                                                 : Eigen::Vector2d::Zero();
+  markFrontiers(options.mask_cells, viewpoint, out);
 }
 
 }  // namespace stereonav::mapping

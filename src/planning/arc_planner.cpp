@@ -152,6 +152,8 @@ void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goa
       Rejection why = Rejection::kNone;
       if (cls == CellClass::kObstacle || cls == CellClass::kBlocked) {
         why = rejectionFor(map.impassableCause(cell));
+      } else if (cls == CellClass::kFrontier && !options_.unknown_is_passable) {
+        why = Rejection::kUnknown;  // the body would reach into unseen space
       } else if (cls == CellClass::kUnknown && !options_.unknown_is_passable) {
         if (arc.cell_s_m[c] >= options_.blind_zone_m) why = Rejection::kUnknown;
         if (first_unknown < 0) first_unknown = static_cast<int>(c);

@@ -12,6 +12,7 @@ namespace {
 using mapping::CellClass;
 
 const cv::Scalar kPassable(60, 170, 40), kObstacle(20, 20, 190), kBlocked(90, 90, 235), kUnknown(40, 215, 235);
+const cv::Scalar kFrontier(40, 150, 235);  // orange: seen free, unseen space right behind
 const cv::Scalar kArcFeasible(120, 255, 120), kArcInfeasible(40, 40, 255), kArcChosen(255, 255, 255);
 
 cv::Scalar colourOf(CellClass c) {
@@ -19,6 +20,7 @@ cv::Scalar colourOf(CellClass c) {
     case CellClass::kPassable: return kPassable;
     case CellClass::kObstacle: return kObstacle;
     case CellClass::kBlocked: return kBlocked;
+    case CellClass::kFrontier: return kFrontier;
     default: return kUnknown;
   }
 }
@@ -85,6 +87,7 @@ cv::Mat drawLocalMap(const mapping::TerrainMap& map, const LocalMapPicture& what
   legendEntry(img, x, y, kObstacle, "obstacle");
   legendEntry(img, x, y, kBlocked, "mask");
   legendEntry(img, x, y, kUnknown, "unknown");
+  legendEntry(img, x, y, kFrontier, "frontier");
   x = 6;
   legendEntry(img, x, y + 18, kArcFeasible, "feasible");
   legendEntry(img, x, y + 18, kArcInfeasible, "infeasible");

@@ -172,6 +172,23 @@ TEST(RobotMask, ClearsPassableAroundEachObstacleAndStaysCleared) {
   EXPECT_EQ(map.at(3, 3), CellClass::kBlocked);
 }
 
+TEST(Frontiers, SeenGroundWithUnseenSpaceBehindIsAFrontierButTheBlindZoneInFrontIsNot) {
+  // Ground seen from x = 0.5 to 1.5 m; nothing beyond (a plain wall the matcher cannot see, say) and
+  // nothing before (the camera cannot look under its own nose).
+  LocalGrid grid = sampleSurface([](double, double) { return 0.0; }, 0.5, 1.5);
+  TerrainMap map;
+  ObstacleOptions o;
+  o.frontiers = false;
+  buildTerrainMap(grid, o, map);
+  EXPECT_EQ(map.countOf(CellClass::kFrontier), 0);
+  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kPassable);
+  buildTerrainMap(grid, ObstacleOptions{}, map);  // viewpoint: the robot's origin (exact points)
+  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kFrontier);  // the last seen row
+  EXPECT_EQ(map.cls[cellAt(1.35, 0.05)], CellClass::kPassable);  // one row nearer: the mask's reach is one cell
+  EXPECT_EQ(map.cls[cellAt(0.55, 0.05)], CellClass::kPassable);  // the unknown before it is nearer the camera
+  EXPECT_EQ(map.cls[cellAt(0.15, 0.05)], CellClass::kUnknown);
+}
+
 TEST(TerrainMap, NonsensicalThresholdsAreErrorsNamingTheField) {
   const LocalGrid grid(kGrid);
   TerrainMap map;

@@ -65,7 +65,7 @@ TEST(Transforms, RenderedFrameGridMatchesTheTrueObstacles) {
   int seen = 0, agree = 0;
   for (int cell = 0; cell < map.geometry.size(); ++cell) {
     const CellClass c = map.cls[cell];
-    if (c != CellClass::kObstacle && c != CellClass::kPassable) continue;
+    if (c != CellClass::kObstacle && c != CellClass::kPassable && c != CellClass::kFrontier) continue;
     const Eigen::Vector2d p = map.geometry.centre(cell) + Eigen::Vector2d(v.robot.x_m, v.robot.y_m);
     ++seen;
     agree += (c == CellClass::kObstacle) == (truth.at(p.x(), p.y()) == sim::TrueCell::kObstacle);

@@ -107,6 +107,14 @@ TEST(ArcPlanner, UnknownIsImpassableBeyondTheBlindZoneUnlessAllowed) {
   EXPECT_EQ(ArcPlanner(kGrid, lax).plan(map, {3.0, 0.0}).status, PlanStatus::kOk);
 }
 
+TEST(ArcPlanner, FrontierCellsRejectAnArcAsUnknown) {
+  mapping::TerrainMap map = allOf(CellClass::kPassable);
+  map.cls[*kGrid.cellAt(1.05, 0.05)] = CellClass::kFrontier;
+  const Plan plan = ArcPlanner(kGrid).plan(map, {3.0, 0.0});
+  EXPECT_EQ(plan.verdicts[0].reason, Rejection::kUnknown);
+  EXPECT_EQ(plan.verdicts[0].failed_cell, *kGrid.cellAt(1.05, 0.05));
+}
+
 TEST(ArcPlanner, AllBlockedIsAStatusNotAnException) {
   const Plan plan = ArcPlanner(kGrid).plan(allOf(CellClass::kBlocked), {3.0, 0.0});
   EXPECT_EQ(plan.status, PlanStatus::kNoFeasibleArc);

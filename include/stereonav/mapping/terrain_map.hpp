@@ -25,6 +25,10 @@ enum class CellClass : std::uint8_t {
   kPassable = 1,
   kObstacle = 2,  ///< Obstacle_flag set
   kBlocked = 3,   ///< no obstacle here, but within the robot-size mask of one (Passable_flag cleared)
+  /// Beyond the paper: ground seen free, but the cell just behind it, seen from the camera, is
+  /// Unknown (an occlusion, or a surface the matcher could not match: a plain wall's foot, a box side
+  /// seen edge-on). The body centred here would reach into unseen space, so it is not Passable.
+  kFrontier = 4,
 };
 
 enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle };
@@ -46,6 +50,7 @@ struct ObstacleOptions {
   double ground_min_fraction = 0.02;    ///< the ground is the lowest height bin with this share
   double noise_k_sigma = 3.0;    ///< thresholds widen by this many height sigmas (0 = the paper's fixed ones)
   int mask_cells = 3;            ///< m of the m x m mask: the robot's width in cells, odd
+  bool frontiers = true;         ///< mark kFrontier cells (beyond the paper)
   void validate() const;
 };
 
@@ -69,10 +74,12 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& options, Te
 /// Steps 3 and 4: the m x m mask around every obstacle cell turns Passable and Unknown cells Blocked.
 void applyRobotMask(int mask_cells, TerrainMap& map);
 
-/// The whole of §III.C / §IV.A for one frame.
-inline void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out) {
-  evaluateObstacles(grid, options, out);
-  applyRobotMask(options.mask_cells, out);
-}
+/// Beyond the paper: Passable cells with an Unknown neighbour (within the mask's reach) farther from
+/// `viewpoint_level_m` (the camera's ground position) become kFrontier. Unknown cells nearer the
+/// camera (under and just in front of the robot, where it cannot look) do not count.
+void markFrontiers(int mask_cells, const Eigen::Vector2d& viewpoint_level_m, TerrainMap& map);
+
+/// The whole of §III.C / §IV.A for one frame (and the frontier step, with options.frontiers).
+void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out);
 
 }  // namespace stereonav::mapping
