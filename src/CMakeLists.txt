@@ -68,6 +68,13 @@ stereonav_add_module(perception
     perception/frame_pipeline.cpp
   PUBLIC_DEPS stereonav::stereo stereonav::mapping stereonav::planning)
 
+# §V: behaviour layers, the arbiter, the mission loop.
+stereonav_add_module(behavior
+  SOURCES
+    behavior/behaviours.cpp
+    behavior/mission.cpp
+  PUBLIC_DEPS stereonav::perception stereonav::positioning)
+
 # Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.
 stereonav_add_module(viz
   SOURCES

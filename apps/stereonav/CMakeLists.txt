@@ -6,6 +6,8 @@ add_executable(stereonav
   cmd_map_eval.cpp
   map_setup.cpp
   cmd_positioning_eval.cpp
+  cmd_run.cpp
+  mission_runner.cpp
   cmd_sim.cpp
   cmd_sim_drive.cpp
   cmd_stereo.cpp
@@ -15,5 +17,5 @@ add_executable(stereonav
   main.cpp
   stereo_pipeline.cpp)
 target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
-                      stereonav::perception stereonav::viz
+                      stereonav::perception stereonav::viz stereonav::behavior
                       CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -15,5 +15,7 @@ void registerPositioningEval(CLI::App& app);
 void registerCalibrateOdometry(CLI::App& app);
 void registerMap(CLI::App& app);
 void registerMapEval(CLI::App& app);
+void registerRun(CLI::App& app);
+void registerBenchNav(CLI::App& app);
 
 }  // namespace stereonav::app

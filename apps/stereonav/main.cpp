@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerCalibrateOdometry(app);
   stereonav::app::registerMap(app);
   stereonav::app::registerMapEval(app);
+  stereonav::app::registerRun(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

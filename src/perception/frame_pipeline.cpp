@@ -1,6 +1,7 @@
 #include "stereonav/perception/frame_pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "stereonav/core/validate.hpp"
 
@@ -11,6 +12,20 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 }  // namespace
+
+std::optional<Eigen::Vector3d> pixelToWorld(const DisparityImage& disparity, const RectifiedGeometry& g, int u, int v,
+                                            const mapping::FrameTransform& level, const Pose3& robot, double wheel_radius_m) {
+  if (!disparity.contains(u, v)) return std::nullopt;
+  const float d = disparity(u, v);
+  if (!std::isfinite(d)) return std::nullopt;
+  const double z = g.depthFromDisparity(d);  // eq. 10
+  if (!(z > 0)) return std::nullopt;
+  const Eigen::Vector3d cam(z * (u - g.cx_px) / g.focal_px, z * (v - g.cy_px) / g.focal_px, z);  // eq. 11
+  const Eigen::Vector3d p = level.camera_to_level * cam;  // eq. 12, levelled
+  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  return Eigen::Vector3d(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y(),
+                         robot.z_m - wheel_radius_m + p.z());
+}
 
 void FramePipelineOptions::validate() const {
   matcher.validate();

@@ -46,6 +46,7 @@ SensorFrame SimulatedRobotIO::advance(double dt_s, bool want_stereo) {
   frame.encoders = robot_.readEncoders();
   frame.pan_rad = robot_.pan();
   frame.tilt_rad = robot_.tilt();
+  frame.bumper = robot_.collision().has_value();
   if (want_stereo) {
     RenderedStereo r = renderer_.render(leftCameraToWorld(), options_.seed * 7919 + ++frames_);
     frame.stereo = StereoFrame{robot_.time(), std::move(r.left), std::move(r.right), r.geometry};

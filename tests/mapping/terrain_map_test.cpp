@@ -183,8 +183,10 @@ TEST(Frontiers, SeenGroundWithUnseenSpaceBehindIsAFrontierButTheBlindZoneInFront
   EXPECT_EQ(map.countOf(CellClass::kFrontier), 0);
   EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kPassable);
   buildTerrainMap(grid, ObstacleOptions{}, map);  // viewpoint: the robot's origin (exact points)
-  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kFrontier);  // the last seen row
-  EXPECT_EQ(map.cls[cellAt(1.35, 0.05)], CellClass::kPassable);  // one row nearer: the mask's reach is one cell
+  ASSERT_EQ(ObstacleOptions{}.mask_cells, 5);
+  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kFrontier);  // the last seen rows, as far as the mask reaches
+  EXPECT_EQ(map.cls[cellAt(1.35, 0.05)], CellClass::kFrontier);
+  EXPECT_EQ(map.cls[cellAt(1.25, 0.05)], CellClass::kPassable);
   EXPECT_EQ(map.cls[cellAt(0.55, 0.05)], CellClass::kPassable);  // the unknown before it is nearer the camera
   EXPECT_EQ(map.cls[cellAt(0.15, 0.05)], CellClass::kUnknown);
 }

@@ -22,6 +22,7 @@ struct SensorFrame {
   EncoderReading encoders;
   std::optional<CompassReading> compass;  ///< absent in cycles without a compass sample
   double pan_rad = 0, tilt_rad = 0;       ///< the head's measured angles
+  bool bumper = false;                    ///< the body's contact switch: a collision is felt
   std::optional<StereoFrame> stereo;      ///< when a pair was asked for and taken this cycle
 };
 

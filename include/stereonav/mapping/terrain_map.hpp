@@ -5,8 +5,8 @@
 //  2. Obstacle_flag from obstacle evaluation: a slope (eq. 13) or a step from the last drivable
 //     cell, or points between the climbable step and the overhang limit above the cell's ground
 //     (an obstacle standing there, or an overhang lower than the robot);
-//  3. the m x m robot-size mask around every obstacle cell clears Passable_flag (30 cm robot on 10 cm
-//     cells: 3 x 3);
+//  3. the m x m robot-size mask around every obstacle cell clears Passable_flag (the paper: 30 cm robot
+//     on 10 cm cells, 3 x 3; stereonav's default is 5 x 5, see ObstacleOptions::mask_cells);
 //  4. Passable_flag = last AND new, so a cleared flag stays cleared;
 //  5. cells with too few points (edges, occlusions, beyond range) are Unknown.
 // Beyond the paper: the step and slope thresholds widen with range by the stereo height error
@@ -49,7 +49,11 @@ struct ObstacleOptions {
   double obstacle_min_fraction = 0.04;  ///< ... and as a share of the cell's points
   double ground_min_fraction = 0.02;    ///< the ground is the lowest height bin with this share
   double noise_k_sigma = 3.0;    ///< thresholds widen by this many height sigmas (0 = the paper's fixed ones)
-  int mask_cells = 3;            ///< m of the m x m mask: the robot's width in cells, odd
+  /// m of the m x m mask, odd. The paper's 3 x 3 for a 30 cm robot on 10 cm cells leaves 10 cm between
+  /// an obstacle cell and the centre's cell, while the body reaches 15 cm (21 cm at its corners) from
+  /// a centre that may sit anywhere in its cell: in the simulator the robot grazed a box's corner with
+  /// 3 x 3. The default 5 x 5 keeps the centre 20-25 cm from any obstacle cell.
+  int mask_cells = 5;
   bool frontiers = true;         ///< mark kFrontier cells (beyond the paper)
   void validate() const;
 };

@@ -36,6 +36,12 @@ struct StageTimes {
   double total() const { return match_ms + grid_ms + evaluate_ms + plan_ms; }
 };
 
+/// Goal picking by pixel (the paper's way): the world point seen at left pixel (u, v) through its
+/// disparity (eq. 10-12, then the robot's pose); nullopt outside the image or on an invalid disparity.
+std::optional<Eigen::Vector3d> pixelToWorld(const DisparityImage& disparity, const RectifiedGeometry& geometry, int u_px,
+                                            int v_px, const mapping::FrameTransform& level, const Pose3& robot,
+                                            double wheel_radius_m);
+
 class FramePipeline {
  public:
   explicit FramePipeline(const FramePipelineOptions& options = {});

@@ -1,0 +1,150 @@
+#pragma once
+// §V, Fig. 7: behaviour layers arbitrated by priority (subsumption). Each layer looks at the same
+// Situation and either proposes a command or stays silent; the highest active layer wins:
+//   survive  >  goal reached  >  avoid + path planning (with recovery)  >  goal seeking.
+// Positioning (complex positioning) feeds every layer the estimated pose; goal picking sets the goal.
+// Each layer is a plain class with its own tests.
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "stereonav/core/pose.hpp"
+#include "stereonav/core/robot_io.hpp"
+#include "stereonav/mapping/terrain_map.hpp"
+#include "stereonav/planning/arc_planner.hpp"
+
+namespace stereonav::behavior {
+
+/// Why a mission ended (or kRunning).
+enum class MissionStatus { kRunning, kReached, kCollision, kSensorFault, kEmergencyStop, kTimeout, kUnreachable };
+std::string_view toString(MissionStatus s);
+
+/// What every layer sees in a cycle.
+struct Situation {
+  double time_s = 0;
+  Pose3 pose;                    ///< estimated (the positioning layer)
+  double distance_m = 0;         ///< estimated distance travelled
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< world
+  bool bumper = false;           ///< a collision was felt
+  bool emergency_stop = false;
+  double seconds_since_encoders = 0;  ///< age of the last good encoder reading
+  bool pose_valid = true;        ///< the estimator's pose is finite
+  /// The latest plan on the remembered map around the robot (nullopt before the first frame).
+  const planning::Plan* plan = nullptr;
+  const planning::ArcPlanner* planner = nullptr;
+  const mapping::TerrainMap* map = nullptr;  ///< level frame of the pose the plan was made from
+  bool direct_path_clear = false;  ///< the straight line to the goal crosses only Passable cells of the map
+  double goalDistance() const { return (goal_m - Eigen::Vector2d(pose.x_m, pose.y_m)).norm(); }
+  /// The goal in the robot's level frame.
+  Eigen::Vector2d goalLevel() const;
+};
+
+struct Proposal {
+  MotorCommand command;
+  std::string reason;  ///< for reports
+  MissionStatus ends = MissionStatus::kRunning;  ///< a layer that ends the mission says how
+};
+
+/// Survive: stop and hold on a collision, a sensor timeout or fault, an emergency stop, a time limit.
+struct SurviveOptions {
+  double sensor_timeout_s = 0.5;
+  double time_limit_s = 600.0;
+  void validate() const;
+};
+class Survive {
+ public:
+  explicit Survive(const SurviveOptions& o = {}) : o_(o) { o_.validate(); }
+  std::optional<Proposal> propose(const Situation& s) const;
+
+ private:
+  SurviveOptions o_;
+};
+
+/// Goal picking's end: stop inside the goal threshold. The robot drives on inside it while it still
+/// closes in (to its closest approach, or within `arrival_m`), so it stops nearer than the threshold.
+struct GoalOptions {
+  double threshold_m = 0.2;   ///< the paper's preset threshold
+  double arrival_m = 0.03;
+  double slow_radius_m = 0.6; ///< goal seeking slows down inside this
+  double speed_mps = 0.3;
+  double max_omega_radps = 1.0;
+  void validate() const;
+};
+class GoalSeek {
+ public:
+  explicit GoalSeek(const GoalOptions& o = {}) : o_(o) { o_.validate(); }
+  /// Stop, the mission done, once inside the threshold and no longer closing in (call every cycle).
+  std::optional<Proposal> reached(const Situation& s);
+  /// A heading controller straight to the goal (the avoid layer overrides it unless the way is clear).
+  std::optional<Proposal> propose(const Situation& s) const;
+
+ private:
+  GoalOptions o_;
+  double last_distance_m_ = 1e300;
+};
+
+/// Avoid + path planning: drives the planner's chosen arc; when no arc is feasible, recovers (turns in
+/// place towards the goal's side, then the other way, then backs up where the map behind is free), and
+/// gives up (unreachable) after `max_recoveries` without progress. Damps oscillation by keeping the
+/// previous arc while it stays feasible and within `keep_margin_m` of the best end distance.
+struct AvoidOptions {
+  double recovery_turn_rad = 0.6;   ///< per recovery step (replanned after each)
+  double recovery_omega_radps = 0.6;
+  double backup_m = 0.2;
+  double backup_speed_mps = 0.1;
+  int max_recoveries = 24;          ///< consecutive steps without a feasible arc before 'unreachable'
+  double keep_margin_m = 0.05;
+  double no_progress_s = 90.0;      ///< 'unreachable' when the goal distance has not improved by 0.2 m for this long
+  void validate() const;
+};
+class Avoid {
+ public:
+  explicit Avoid(const AvoidOptions& o = {}) : o_(o) { o_.validate(); }
+  /// Silent when the goal seeker may drive straight to the goal.
+  std::optional<Proposal> propose(const Situation& s);
+  /// Called when a new plan arrives (it changes what the layer does next).
+  void onNewPlan(const Situation& s);
+  int recoveries() const { return recoveries_total_; }
+  bool recovering() const { return recovery_step_ > 0; }
+
+ private:
+  AvoidOptions o_;
+  int chosen_ = -1;            ///< the arc being driven
+  int recovery_step_ = 0;      ///< consecutive plans without a feasible arc
+  int recoveries_total_ = 0;
+  double recovery_start_yaw_ = 0, recovery_goal_yaw_ = 0, backup_from_ = 0;
+  bool backing_up_ = false;
+  double best_goal_distance_ = 1e300, best_time_s_ = 0;
+};
+
+/// The subsumption arbiter with acceleration limits on its output.
+struct ArbiterOptions {
+  double max_accel_mps2 = 0.5;
+  double max_angular_accel_radps2 = 3.0;
+  void validate() const;
+};
+class Arbiter {
+ public:
+  explicit Arbiter(const ArbiterOptions& o = {}) : o_(o) { o_.validate(); }
+  struct Layer {
+    std::string_view name;
+    std::optional<Proposal> proposal;
+  };
+  /// The first active layer of `by_priority` wins (stop when all are silent); its speeds are limited
+  /// by the acceleration limits over dt, except a proposal that ends the mission, which stops at once.
+  /// `winner` gets the winning layer's name.
+  Proposal arbitrate(std::initializer_list<Layer> by_priority, double dt_s, std::string* winner = nullptr);
+
+ private:
+  ArbiterOptions o_;
+  MotorCommand last_;
+};
+
+/// Whether the goal lies on the map and the straight segment from the robot (level-frame origin) to
+/// it crosses only Passable cells (Unknown tolerated within the camera's blind zone).
+bool directPathClear(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level, double blind_zone_m);
+
+}  // namespace stereonav::behavior

@@ -1,0 +1,118 @@
+#pragma once
+// §V: the mission. Every control cycle: sense (RobotIO), position (complex positioning), and every
+// 20 cm pace a stereo frame is mapped, fused into the world grid and planned on (the arcs on the
+// remembered window around the robot); then the behaviour layers propose and the arbiter commands.
+// At the start the robot turns once in place: it calibrates the compass (hard and soft iron) and
+// looks all around (active sensing) before it drives.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stereonav/behavior/behaviours.hpp"
+#include "stereonav/core/robot_io.hpp"
+#include "stereonav/mapping/world_grid.hpp"
+#include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/positioning/compass_calibration.hpp"
+#include "stereonav/positioning/estimator.hpp"
+
+namespace stereonav::behavior {
+
+inline positioning::ComplexOptions trendFollowing() {
+  positioning::ComplexOptions o;
+  o.follow_trend = true;
+  return o;
+}
+
+struct MissionOptions {
+  perception::FramePipelineOptions perception;
+  double world_grid_half_size_m = 15.0;  ///< the world grid spans this far around the start
+  SurviveOptions survive;
+  GoalOptions goal;
+  AvoidOptions avoid;
+  ArbiterOptions arbiter;
+  positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
+  /// Complex positioning follows the corrections' trend: on a mission's mostly straight drive the
+  /// plain mean's lag behind the encoders' drift (Ed) adds up to ~3 % of the distance (README).
+  positioning::ComplexOptions complex = trendFollowing();
+  positioning::EkfOptions ekf;
+  positioning::OdometryGeometry odometry;  ///< what the robot believes of its wheels and encoders
+  geometry::CameraMount mount;
+  double wheel_radius_m = 0.05;
+  double control_dt_s = 0.1;
+  double pace_m = 0.2;             ///< the paper's pace: replan every 20 cm
+  double replan_period_s = 1.0;    ///< ... and at least this often when turning on the spot
+  double tilt_rad = 0.5235987755982988;  ///< the head looks 30 degrees down
+  bool calibrate_compass = true;
+  double declination_rad = 0.0;
+  void validate() const;
+};
+
+/// One control cycle, for trajectories and progress.
+struct CycleRecord {
+  double time_s = 0;
+  Pose3 estimated;
+  MotorCommand command;
+  std::string layer;  ///< which behaviour commanded
+};
+
+/// One mapped frame, for pictures.
+struct FrameRecord {
+  double time_s = 0;
+  const ImageU8* left = nullptr;
+  const DisparityImage* disparity = nullptr;
+  const mapping::TerrainMap* window = nullptr;  ///< the remembered window the arcs were checked on
+  const planning::Plan* plan = nullptr;
+  const planning::ArcPlanner* planner = nullptr;
+  Eigen::Vector2d goal_level = Eigen::Vector2d::Zero();
+};
+
+struct MissionResult {
+  MissionStatus status = MissionStatus::kRunning;
+  std::string reason;
+  double time_s = 0;
+  int cycles = 0, frames = 0, recoveries = 0;
+  double estimated_distance_m = 0;
+  Pose3 final_estimate;
+  bool compass_calibrated = false;
+  long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
+  double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
+  perception::StageTimes mean_frame;             ///< per mapped frame
+  double mean_fuse_ms = 0;                       ///< world grid fusion and window, per frame
+};
+
+class Mission {
+ public:
+  Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal_m);
+  ~Mission();
+  MissionResult run(const std::function<void(const CycleRecord&)>& on_cycle = {},
+                    const std::function<void(const FrameRecord&)>& on_frame = {});
+  const mapping::WorldGrid& worldGrid() const { return world_grid_; }
+
+ private:
+  void calibrationTurn(MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
+  void mapFrame(const SensorFrame& frame, MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
+  void feedPositioning(const SensorFrame& frame, bool use_compass);
+
+  RobotIO& io_;
+  MissionOptions o_;
+  Pose2 start_;
+  Eigen::Vector2d goal_;
+  std::unique_ptr<positioning::Estimator> estimator_;
+  std::optional<positioning::CompassCalibration> calibration_;
+  perception::FramePipeline pipeline_;
+  mapping::WorldGrid world_grid_;
+  mapping::TerrainMap window_;
+  bool have_plan_ = false, direct_clear_ = false;
+  double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
+  double fuse_ms_sum_ = 0;
+  perception::StageTimes frame_sum_;
+  Survive survive_;
+  GoalSeek goal_seek_;
+  Avoid avoid_;
+  Arbiter arbiter_;
+  MotorCommand command_;
+};
+
+}  // namespace stereonav::behavior

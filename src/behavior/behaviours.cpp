@@ -1,0 +1,188 @@
+#include "stereonav/behavior/behaviours.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::behavior {
+
+std::string_view toString(MissionStatus s) {
+  switch (s) {
+    case MissionStatus::kRunning: return "running";
+    case MissionStatus::kReached: return "reached";
+    case MissionStatus::kCollision: return "collision";
+    case MissionStatus::kSensorFault: return "sensor_fault";
+    case MissionStatus::kEmergencyStop: return "emergency_stop";
+    case MissionStatus::kTimeout: return "timeout";
+    case MissionStatus::kUnreachable: return "unreachable";
+  }
+  return "?";
+}
+
+Eigen::Vector2d Situation::goalLevel() const {
+  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
+  const double dx = goal_m.x() - pose.x_m, dy = goal_m.y() - pose.y_m;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+namespace {
+Proposal stop(std::string reason, MissionStatus ends = MissionStatus::kRunning) {
+  return Proposal{MotorCommand{}, std::move(reason), ends};
+}
+}  // namespace
+
+void SurviveOptions::validate() const {
+  requireThat(sensor_timeout_s > 0, "survive.sensor_timeout_s", sensor_timeout_s, "> 0");
+  requireThat(time_limit_s > 0, "survive.time_limit_s", time_limit_s, "> 0");
+}
+
+std::optional<Proposal> Survive::propose(const Situation& s) const {
+  if (s.bumper) return stop("collision felt: stop and hold", MissionStatus::kCollision);
+  if (s.emergency_stop) return stop("emergency stop", MissionStatus::kEmergencyStop);
+  if (!s.pose_valid) return stop("positioning fault: the pose is not finite", MissionStatus::kSensorFault);
+  if (s.seconds_since_encoders > o_.sensor_timeout_s) {
+    return stop("encoders silent for longer than the sensor timeout", MissionStatus::kSensorFault);
+  }
+  if (s.time_s > o_.time_limit_s) return stop("time limit", MissionStatus::kTimeout);
+  return std::nullopt;
+}
+
+void GoalOptions::validate() const {
+  requireThat(threshold_m > 0 && threshold_m < 10, "goal.threshold_m", threshold_m, "in (0, 10) m");
+  requireThat(arrival_m > 0 && arrival_m <= threshold_m, "goal.arrival_m", arrival_m, "in (0, goal.threshold_m]");
+  requireThat(slow_radius_m > 0, "goal.slow_radius_m", slow_radius_m, "> 0");
+  requireThat(speed_mps > 0 && speed_mps <= 2, "goal.speed_mps", speed_mps, "in (0, 2] m/s");
+  requireThat(max_omega_radps > 0, "goal.max_omega_radps", max_omega_radps, "> 0");
+}
+
+std::optional<Proposal> GoalSeek::reached(const Situation& s) {
+  const double d = s.goalDistance();
+  const bool closing = d < last_distance_m_ - 1e-4;
+  last_distance_m_ = d;
+  if (d <= o_.threshold_m && (d <= o_.arrival_m || !closing)) {
+    return stop("goal reached: inside the threshold, no longer closing in", MissionStatus::kReached);
+  }
+  return std::nullopt;
+}
+
+std::optional<Proposal> GoalSeek::propose(const Situation& s) const {
+  const double d = s.goalDistance();
+  const Eigen::Vector2d g = s.goalLevel();
+  const double bearing = std::atan2(g.y(), g.x());
+  MotorCommand c;
+  c.omega_radps = std::clamp(2.0 * bearing, -o_.max_omega_radps, o_.max_omega_radps);
+  // Turn on the spot when the goal is well off the heading, slow down near it.
+  const double along = std::max(0.0, std::cos(bearing));
+  c.v_mps = std::abs(bearing) > 0.5 ? 0.0 : o_.speed_mps * along * std::clamp(d / o_.slow_radius_m, 0.25, 1.0);
+  c.pan_target_rad = std::clamp(bearing, -0.7, 0.7);
+  return Proposal{c, "goal seeking: straight to the goal", MissionStatus::kRunning};
+}
+
+void AvoidOptions::validate() const {
+  requireThat(recovery_turn_rad > 0 && recovery_turn_rad < 3.2, "avoid.recovery_turn_rad", recovery_turn_rad, "in (0, pi]");
+  requireThat(recovery_omega_radps > 0, "avoid.recovery_omega_radps", recovery_omega_radps, "> 0");
+  requireThat(backup_m >= 0 && backup_speed_mps > 0, "avoid.backup", backup_m, "backup_m >= 0, backup_speed_mps > 0");
+  requireThat(max_recoveries >= 1, "avoid.max_recoveries", max_recoveries, ">= 1");
+  requireThat(no_progress_s > 0, "avoid.no_progress_s", no_progress_s, "> 0");
+}
+
+void Avoid::onNewPlan(const Situation& s) {
+  if (!s.plan || !s.planner) return;
+  const planning::Plan& p = *s.plan;
+  if (p.status == planning::PlanStatus::kOk) {
+    // Oscillation damping: keep the arc being driven while it is feasible and nearly as good.
+    const bool keep = chosen_ >= 0 && chosen_ < static_cast<int>(p.verdicts.size()) && p.verdicts[chosen_].feasible &&
+                      p.verdicts[chosen_].end_goal_distance_m <= p.verdicts[p.chosen].end_goal_distance_m + o_.keep_margin_m;
+    chosen_ = keep ? chosen_ : p.chosen;
+    recovery_step_ = 0;
+    backing_up_ = false;
+    return;
+  }
+  chosen_ = -1;
+  if (recovery_step_ == 0) recovery_start_yaw_ = s.pose.yaw_rad;
+  ++recovery_step_;
+  ++recoveries_total_;
+  // Turn towards the goal's side first; every third step, back up a little (where the map behind is free).
+  const double side = s.goalLevel().y() >= 0 ? 1.0 : -1.0;
+  recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + side * o_.recovery_turn_rad);
+  backing_up_ = recovery_step_ % 3 == 0 && o_.backup_m > 0;
+  backup_from_ = s.distance_m;
+}
+
+std::optional<Proposal> Avoid::propose(const Situation& s) {
+  const double d = s.goalDistance();
+  if (d < best_goal_distance_ - 0.2) {
+    best_goal_distance_ = d;
+    best_time_s_ = s.time_s;
+  } else if (s.time_s - best_time_s_ > o_.no_progress_s) {
+    return stop("no progress towards the goal", MissionStatus::kUnreachable);
+  }
+  if (recovery_step_ > o_.max_recoveries) return stop("no feasible arc after every recovery", MissionStatus::kUnreachable);
+  if (s.direct_path_clear && recovery_step_ == 0) return std::nullopt;  // goal seeking may drive straight there
+  if (!s.plan || !s.planner) return stop("waiting for the first map");
+  if (recovery_step_ > 0) {
+    MotorCommand c;
+    if (backing_up_ && s.distance_m - backup_from_ < o_.backup_m) {
+      c.v_mps = -o_.backup_speed_mps;
+      return Proposal{c, "recovery: backing up", MissionStatus::kRunning};
+    }
+    const double err = angleDifference(recovery_goal_yaw_, s.pose.yaw_rad);
+    if (std::abs(err) < 0.05) return stop("recovery: turned, waiting for a new map");
+    c.omega_radps = std::copysign(o_.recovery_omega_radps, err);
+    c.pan_target_rad = std::copysign(0.6, err);  // look where the robot turns
+    return Proposal{c, "recovery: turning in place", MissionStatus::kRunning};
+  }
+  const planning::Arc& arc = s.planner->arcs()[static_cast<std::size_t>(chosen_ >= 0 ? chosen_ : s.plan->chosen)];
+  MotorCommand c;
+  c.v_mps = s.plan->v_mps;
+  c.omega_radps = arc.omega_radps;
+  // Active sensing: look along the arc, towards where it ends.
+  c.pan_target_rad = std::clamp(std::atan2(arc.end.y_m, arc.end.x_m), -0.6, 0.6);
+  return Proposal{c, "avoid + path planning: following the chosen arc", MissionStatus::kRunning};
+}
+
+void ArbiterOptions::validate() const {
+  requireThat(max_accel_mps2 > 0, "arbiter.max_accel_mps2", max_accel_mps2, "> 0");
+  requireThat(max_angular_accel_radps2 > 0, "arbiter.max_angular_accel_radps2", max_angular_accel_radps2, "> 0");
+}
+
+Proposal Arbiter::arbitrate(std::initializer_list<Layer> by_priority, double dt_s, std::string* winner) {
+  Proposal p = stop("no layer active");
+  std::string_view name = "none";
+  for (const Layer& layer : by_priority) {
+    if (!layer.proposal) continue;
+    p = *layer.proposal;
+    name = layer.name;
+    break;
+  }
+  if (winner) *winner = std::string(name);
+  if (p.ends != MissionStatus::kRunning || name == "survive") {
+    last_ = p.command;  // stop at once: no ramp
+    return p;
+  }
+  const double dv = o_.max_accel_mps2 * dt_s, dw = o_.max_angular_accel_radps2 * dt_s;
+  p.command.v_mps = std::clamp(p.command.v_mps, last_.v_mps - dv, last_.v_mps + dv);
+  p.command.omega_radps = std::clamp(p.command.omega_radps, last_.omega_radps - dw, last_.omega_radps + dw);
+  last_ = p.command;
+  return p;
+}
+
+bool directPathClear(const mapping::TerrainMap& map, const Eigen::Vector2d& goal, double blind_zone_m) {
+  const mapping::GridGeometry& g = map.geometry;
+  if (!g.cellAt(goal.x(), goal.y())) return false;
+  const double length = goal.norm();
+  for (double t = 0.0; t <= length; t += 0.25 * g.cell_m) {
+    const Eigen::Vector2d p = goal * (length > 0 ? t / length : 0.0);
+    const auto cell = g.cellAt(p.x(), p.y());
+    if (!cell) return false;
+    const mapping::CellClass c = map.cls[*cell];
+    if (c == mapping::CellClass::kPassable) continue;
+    if (c == mapping::CellClass::kUnknown && t < blind_zone_m) continue;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace stereonav::behavior

@@ -1,0 +1,227 @@
+#include "stereonav/behavior/mission.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::behavior {
+namespace {
+
+using WallClock = std::chrono::steady_clock;
+double msSince(WallClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(WallClock::now() - t0).count();
+}
+
+bool finitePose(const Pose3& p) {
+  return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad) && std::isfinite(p.pitch_rad);
+}
+
+mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, double cell) {
+  mapping::WorldGridOptions o;
+  o.cell_m = cell;
+  o.x_min_m = start.x_m - half_size, o.x_max_m = start.x_m + half_size;
+  o.y_min_m = start.y_m - half_size, o.y_max_m = start.y_m + half_size;
+  return o;
+}
+
+}  // namespace
+
+void MissionOptions::validate() const {
+  perception.validate();
+  survive.validate();
+  goal.validate();
+  avoid.validate();
+  arbiter.validate();
+  odometry.validate();
+  complex.validate();
+  ekf.validate();
+  mount.validate();
+  requireThat(world_grid_half_size_m > 1 && world_grid_half_size_m <= 500, "mission.world_grid_half_size_m",
+              world_grid_half_size_m, "in (1, 500] m");
+  requireThat(control_dt_s > 0 && control_dt_s <= 1, "mission.control_dt_s", control_dt_s, "in (0, 1] s");
+  requireThat(pace_m > 0 && pace_m <= 3, "mission.pace_m", pace_m, "in (0, 3] m");
+  requireThat(replan_period_s > 0, "mission.replan_period_s", replan_period_s, "> 0");
+  requireThat(std::abs(tilt_rad) < 1.4, "mission.tilt_rad", tilt_rad, "within +-80 degrees");
+}
+
+Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal)
+    : io_(io),
+      o_((options.validate(), options)),
+      start_(start),
+      goal_(goal),
+      pipeline_(options.perception),
+      world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception.window.cell_m)),
+      survive_(options.survive),
+      goal_seek_(options.goal),
+      avoid_(options.avoid),
+      arbiter_(options.arbiter) {
+  requireThat(goal.allFinite(), "goal", fmt::format("({}, {})", goal.x(), goal.y()), "finite");
+  estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, start_, o_.complex, o_.ekf);
+  command_.tilt_target_rad = o_.tilt_rad;
+}
+
+Mission::~Mission() = default;
+
+void Mission::feedPositioning(const SensorFrame& frame, bool use_compass) {
+  if (estimator_->updateEncoders(frame.encoders) == positioning::ReadingStatus::kUsed) last_encoder_time_ = frame.time_s;
+  if (use_compass && frame.compass) {
+    estimator_->updateCompass(calibration_ ? calibration_->apply(*frame.compass) : *frame.compass);
+  }
+}
+
+void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
+                       const std::function<void(const FrameRecord&)>& on_frame) {
+  const StereoFrame& stereo = *frame.stereo;
+  const Pose3 pose = estimator_->pose();
+  const mapping::FrameTransform level =
+      mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
+  const Situation here{frame.time_s, pose, 0, goal_};
+  const Eigen::Vector2d goal_level = here.goalLevel();
+  pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, goal_level);
+  const auto t0 = WallClock::now();
+  world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
+  // Plan on the remembered window around the robot: what left the view is still there.
+  world_grid_.window(pose.planar(), pipeline_.terrain().geometry, window_);
+  mapping::applyRobotMask(o_.perception.obstacles.mask_cells, window_);
+  if (o_.perception.obstacles.frontiers) {
+    mapping::markFrontiers(o_.perception.obstacles.mask_cells, level.camera_level_m.head<2>(), window_);
+  }
+  const double fuse_ms = msSince(t0);
+  pipeline_.planOn(window_, goal_level);
+  direct_clear_ = directPathClear(window_, goal_level, o_.perception.planner.blind_zone_m);
+  have_plan_ = true;
+  ++result.frames;
+  fuse_ms_sum_ += fuse_ms;
+  const perception::StageTimes& t = pipeline_.times();
+  frame_sum_.match_ms += t.match_ms, frame_sum_.grid_ms += t.grid_ms, frame_sum_.evaluate_ms += t.evaluate_ms;
+  frame_sum_.plan_ms += t.plan_ms;
+  if (on_frame) {
+    on_frame(FrameRecord{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
+                         &pipeline_.planner(), goal_level});
+  }
+}
+
+void Mission::calibrationTurn(MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame) {
+  // One turn in place at a gentle rate; the compass's field traces the ellipse the calibration fits,
+  // and the head looks all around every 45 degrees.
+  const double omega = 0.6, dt = o_.control_dt_s;
+  const int steps = static_cast<int>(std::ceil(2.0 * std::numbers::pi / omega / dt)) + 2;
+  std::vector<CompassReading> turn;
+  MotorCommand c;
+  c.omega_radps = omega;
+  c.tilt_target_rad = o_.tilt_rad;
+  io_.command(c);
+  const int frame_every = std::max(1, static_cast<int>(std::lround(0.785 / omega / dt)));
+  for (int i = 0; i < steps; ++i) {
+    const SensorFrame f = io_.advance(dt, i % frame_every == 0);
+    feedPositioning(f, false);
+    if (f.compass) turn.push_back(*f.compass);
+    if (f.stereo) mapFrame(f, result, on_frame);
+    ++result.cycles;
+  }
+  c.omega_radps = 0;
+  io_.command(c);
+  std::vector<CompassReading> still;
+  for (int i = 0; i < 10; ++i) {
+    const SensorFrame f = io_.advance(dt, false);
+    feedPositioning(f, false);
+    if (f.compass && i >= 5) still.push_back(*f.compass);
+    ++result.cycles;
+  }
+  calibration_ = positioning::fitCompassCalibration(turn, o_.declination_rad);
+  result.compass_calibrated = calibration_.has_value();
+  // Start positioning afresh from here: the encoders' position, the calibrated compass's heading
+  // (circular mean of half a second standing still), which the encoders' turn has drifted from.
+  Pose2 here = estimator_->pose().planar();
+  if (calibration_ && !still.empty()) {
+    double sx = 0, sy = 0;
+    for (const auto& r : still) {
+      const CompassReading a = calibration_->apply(r);
+      sx += std::cos(a.yaw_rad), sy += std::sin(a.yaw_rad);
+    }
+    here.yaw_rad = std::atan2(sy, sx);
+  }
+  const EncoderReading last = io_.advance(dt, false).encoders;
+  estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, here, o_.complex, o_.ekf);
+  estimator_->updateEncoders(last);
+  last_encoder_time_ = last.time_s;
+}
+
+MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cycle,
+                           const std::function<void(const FrameRecord&)>& on_frame) {
+  MissionResult result;
+  if (o_.calibrate_compass) calibrationTurn(result, on_frame);
+  double cycle_ms_sum = 0;
+  int driving_cycles = 0;
+  for (;;) {
+    const Pose3 before = estimator_->pose();
+    const double travelled = result.estimated_distance_m;
+    const bool want_stereo = !have_plan_ || travelled - last_plan_distance_ >= o_.pace_m ||
+                             result.time_s - last_plan_time_ >= o_.replan_period_s;
+    const SensorFrame frame = io_.advance(o_.control_dt_s, want_stereo);
+    const auto t0 = WallClock::now();
+    feedPositioning(frame, true);
+    const Pose3 pose = estimator_->pose();
+    if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
+    result.time_s = frame.time_s;
+    if (frame.stereo && finitePose(pose)) {
+      mapFrame(frame, result, on_frame);
+      last_plan_distance_ = result.estimated_distance_m;
+      last_plan_time_ = frame.time_s;
+    }
+    Situation s;
+    s.time_s = frame.time_s;
+    s.pose = pose;
+    s.distance_m = result.estimated_distance_m;
+    s.goal_m = goal_;
+    s.bumper = frame.bumper;
+    s.seconds_since_encoders = frame.time_s - last_encoder_time_;
+    s.pose_valid = finitePose(pose);
+    if (have_plan_) {
+      s.plan = &pipeline_.plan();
+      s.planner = &pipeline_.planner();
+      s.map = &window_;
+      s.direct_path_clear = direct_clear_;
+      if (frame.stereo) avoid_.onNewPlan(s);
+    }
+    std::string layer;
+    const std::optional<Proposal> survive = survive_.propose(s);
+    const std::optional<Proposal> reached = s.pose_valid ? goal_seek_.reached(s) : std::nullopt;
+    const std::optional<Proposal> avoid = s.pose_valid ? avoid_.propose(s) : std::nullopt;
+    const std::optional<Proposal> seek = s.pose_valid ? goal_seek_.propose(s) : std::nullopt;
+    const Proposal p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}},
+                                          o_.control_dt_s, &layer);
+    command_ = p.command;
+    command_.tilt_target_rad = o_.tilt_rad;
+    io_.command(command_);
+    const double ms = msSince(t0);
+    cycle_ms_sum += ms;
+    ++driving_cycles;
+    result.worst_cycle_ms = std::max(result.worst_cycle_ms, ms);
+    ++result.cycles;
+    if (on_cycle) on_cycle(CycleRecord{frame.time_s, pose, command_, layer});
+    if (p.ends != MissionStatus::kRunning) {
+      result.status = p.ends;
+      result.reason = p.reason;
+      break;
+    }
+  }
+  io_.command(MotorCommand{});
+  result.final_estimate = estimator_->pose();
+  result.recoveries = avoid_.recoveries();
+  result.compass_used = estimator_->stats().compass_used;
+  result.compass_rejected = estimator_->stats().compass_rejected;
+  result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
+  if (result.frames > 0) {
+    const double n = result.frames;
+    result.mean_frame = perception::StageTimes{frame_sum_.match_ms / n, frame_sum_.grid_ms / n, frame_sum_.evaluate_ms / n,
+                                               frame_sum_.plan_ms / n};
+    result.mean_fuse_ms = fuse_ms_sum_ / n;
+  }
+  return result;
+}
+
+}  // namespace stereonav::behavior
