@@ -1,5 +1,6 @@
 add_executable(stereonav
   cmd_calibrate.cpp
+  cmd_bench_nav.cpp
   cmd_calibrate_odometry.cpp
   cmd_demo.cpp
   cmd_map.cpp

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -149,8 +150,8 @@ void runRun(const RunArgs& a) {
   };
   const auto on_frame = [&](const behavior::FrameRecord& f) {
     ++frame_index;
-    if (frame_index != 1 && frame_index % 12 != 0) return;
-    if (frame_files.size() >= 18) return;
+    if (frame_index != 1 && frame_index % (std::getenv("STEREONAV_ALL_FRAMES") ? 1 : 12) != 0) return;
+    if (frame_files.size() >= (std::getenv("STEREONAV_ALL_FRAMES") ? 999u : 18u)) return;
     const std::string stem = fmt::format("frames/{:03d}", frame_index);
     io::writePng(dir / (stem + "_left.png"), *f.left);
     io::writeColourisedPng(dir / (stem + "_disparity.png"), *f.disparity, io::ColourScale{0, 128, "disparity px"});

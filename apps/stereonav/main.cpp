@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerMap(app);
   stereonav::app::registerMapEval(app);
   stereonav::app::registerRun(app);
+  stereonav::app::registerBenchNav(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

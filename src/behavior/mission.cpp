@@ -42,9 +42,12 @@ void MissionOptions::validate() const {
   requireThat(world_grid_half_size_m > 1 && world_grid_half_size_m <= 500, "mission.world_grid_half_size_m",
               world_grid_half_size_m, "in (1, 500] m");
   requireThat(control_dt_s > 0 && control_dt_s <= 1, "mission.control_dt_s", control_dt_s, "in (0, 1] s");
+  requireThat(body_radius_m >= 0 && body_radius_m < 2, "mission.body_radius_m", body_radius_m, "in [0, 2) m");
   requireThat(pace_m > 0 && pace_m <= 3, "mission.pace_m", pace_m, "in (0, 3] m");
   requireThat(replan_period_s > 0, "mission.replan_period_s", replan_period_s, "> 0");
   requireThat(std::abs(tilt_rad) < 1.4, "mission.tilt_rad", tilt_rad, "within +-80 degrees");
+  requireThat(std::abs(look_up_tilt_rad) < 1.4, "mission.look_up_tilt_rad", look_up_tilt_rad, "within +-80 degrees");
+  requireThat(look_up_every >= 0, "mission.look_up_every", look_up_every, ">= 0 (0 = never)");
 }
 
 Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal)
@@ -83,17 +86,19 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, goal_level);
   const auto t0 = WallClock::now();
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
+  world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there.
   world_grid_.window(pose.planar(), pipeline_.terrain().geometry, window_);
   mapping::applyRobotMask(o_.perception.obstacles.mask_cells, window_);
   if (o_.perception.obstacles.frontiers) {
-    mapping::markFrontiers(o_.perception.obstacles.mask_cells, level.camera_level_m.head<2>(), window_);
+    mapping::markFrontiers(o_.perception.obstacles.frontier_cells, level.camera_level_m.head<2>(), window_);
   }
   const double fuse_ms = msSince(t0);
   pipeline_.planOn(window_, goal_level);
   direct_clear_ = directPathClear(window_, goal_level, o_.perception.planner.blind_zone_m);
   have_plan_ = true;
   ++result.frames;
+  ++frames_taken_;
   fuse_ms_sum_ += fuse_ms;
   const perception::StageTimes& t = pipeline_.times();
   frame_sum_.match_ms += t.match_ms, frame_sum_.grid_ms += t.grid_ms, frame_sum_.evaluate_ms += t.evaluate_ms;
@@ -150,6 +155,10 @@ void Mission::calibrationTurn(MissionResult& result, const std::function<void(co
   last_encoder_time_ = last.time_s;
 }
 
+double Mission::tiltForNextFrame() const {
+  return o_.look_up_every > 0 && (frames_taken_ + 1) % o_.look_up_every == 0 ? o_.look_up_tilt_rad : o_.tilt_rad;
+}
+
 MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cycle,
                            const std::function<void(const FrameRecord&)>& on_frame) {
   MissionResult result;
@@ -195,7 +204,7 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
     const Proposal p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}},
                                           o_.control_dt_s, &layer);
     command_ = p.command;
-    command_.tilt_target_rad = o_.tilt_rad;
+    command_.tilt_target_rad = tiltForNextFrame();
     io_.command(command_);
     const double ms = msSince(t0);
     cycle_ms_sum += ms;

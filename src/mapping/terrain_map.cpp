@@ -45,6 +45,8 @@ void ObstacleOptions::validate() const {
   requireInRange("obstacle.noise_k_sigma", noise_k_sigma, 0.0, 10.0);
   requireThat(mask_cells >= 1 && mask_cells % 2 == 1 && mask_cells <= 21, "obstacle.mask_cells", mask_cells,
               "odd, in [1, 21] (the robot's width in cells)");
+  requireThat(frontier_cells >= 1 && frontier_cells % 2 == 1 && frontier_cells <= 21, "obstacle.frontier_cells",
+              frontier_cells, "odd, in [1, 21]");
 }
 
 void TerrainMap::reset(const GridGeometry& g) {
@@ -231,7 +233,7 @@ void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, Terr
   if (!options.frontiers) return;
   const Eigen::Vector2d viewpoint = grid.noise() ? Eigen::Vector2d(grid.noise()->camera_level_m.head<2>())
                                                  : Eigen::Vector2d::Zero();
-  markFrontiers(options.mask_cells, viewpoint, out);
+  markFrontiers(options.frontier_cells, viewpoint, out);
 }
 
 }  // namespace stereonav::mapping

@@ -127,6 +127,18 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
     }
 }
 
+void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {
+  requireFinitePose(robot);
+  const double cw = options_.cell_m;
+  for (double dy = -radius_m; dy <= radius_m + 1e-9; dy += 0.5 * cw)
+    for (double dx = -radius_m; dx <= radius_m + 1e-9; dx += 0.5 * cw) {
+      if (dx * dx + dy * dy > radius_m * radius_m) continue;
+      const int cell = cellAt(robot.x_m + dx, robot.y_m + dy);
+      if (cell < 0 || log_odds_[cell] > options_.obstacle_threshold) continue;
+      log_odds_[cell] = std::min(log_odds_[cell], options_.free_threshold - 0.1f);
+    }
+}
+
 void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& out) const {
   requireFinitePose(robot);
   out.reset(g);

@@ -46,6 +46,7 @@ void ArcPlannerOptions::validate() const {
   requireThat(max_turn_rad > 0 && max_turn_rad <= 6.3, "planner.max_turn_rad", max_turn_rad, "in (0, 2 pi]");
   requireThat(speed_mps > 0 && speed_mps <= 5, "planner.speed_mps", speed_mps, "in (0, 5] m/s");
   requireThat(blind_zone_m >= 0, "planner.blind_zone_m", blind_zone_m, ">= 0");
+  requireThat(self_zone_m >= 0 && self_zone_m <= blind_zone_m, "planner.self_zone_m", self_zone_m, "in [0, blind_zone_m]");
   requireThat(weight_goal >= 0 && weight_clearance >= 0 && weight_heading >= 0, "planner weights",
               fmt::format("{}/{}/{}", weight_goal, weight_clearance, weight_heading), "non-negative");
 }
@@ -153,22 +154,24 @@ void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goa
       if (cls == CellClass::kObstacle || cls == CellClass::kBlocked) {
         why = rejectionFor(map.impassableCause(cell));
       } else if (cls == CellClass::kFrontier && !options_.unknown_is_passable) {
-        why = Rejection::kUnknown;  // the body would reach into unseen space
+        // The body would reach into unseen space (but not where it stands now: it is there).
+        if (arc.cell_s_m[c] >= options_.self_zone_m) why = Rejection::kUnknown;
       } else if (cls == CellClass::kUnknown && !options_.unknown_is_passable) {
         if (arc.cell_s_m[c] >= options_.blind_zone_m) why = Rejection::kUnknown;
         if (first_unknown < 0) first_unknown = static_cast<int>(c);
       }
-      seen_passable |= cls == CellClass::kPassable;
+      seen_passable |= cls == CellClass::kPassable && arc.cell_s_m[c] >= options_.blind_zone_m;
       if (why != Rejection::kNone) {
         v = ArcVerdict{false, why, cell, arc.cell_s_m[c], v.end_goal_distance_m, 0.0, 0.0};
         break;
       }
       if (scored) v.clearance_m = std::min(v.clearance_m, static_cast<double>(clearance[cell]));
     }
-    // The blind zone's unknown cells are tolerated only on an arc that reaches ground seen passable.
-    if (v.feasible && first_unknown >= 0 && !seen_passable) {
-      v = ArcVerdict{false, Rejection::kUnknown, arc.cells[first_unknown], arc.cell_s_m[first_unknown],
-                     v.end_goal_distance_m, 0, 0};
+    // Every arc must lead to ground seen passable beyond the blind zone (what the robot stands on and
+    // what it cannot see right in front of it are no evidence of a way on).
+    if (v.feasible && !seen_passable) {
+      const std::size_t at = first_unknown >= 0 ? static_cast<std::size_t>(first_unknown) : arc.cells.size() - 1;
+      v = ArcVerdict{false, Rejection::kUnknown, arc.cells[at], arc.cell_s_m[at], v.end_goal_distance_m, 0, 0};
     }
     if (v.feasible && arc.leaves_map) v = ArcVerdict{false, Rejection::kOffMap, -1, arc.length_m, v.end_goal_distance_m, 0, 0};
     if (!v.feasible) continue;

@@ -183,10 +183,11 @@ TEST(Frontiers, SeenGroundWithUnseenSpaceBehindIsAFrontierButTheBlindZoneInFront
   EXPECT_EQ(map.countOf(CellClass::kFrontier), 0);
   EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kPassable);
   buildTerrainMap(grid, ObstacleOptions{}, map);  // viewpoint: the robot's origin (exact points)
-  ASSERT_EQ(ObstacleOptions{}.mask_cells, 5);
-  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kFrontier);  // the last seen rows, as far as the mask reaches
+  ASSERT_EQ(ObstacleOptions{}.frontier_cells, 7);
+  EXPECT_EQ(map.cls[cellAt(1.45, 0.05)], CellClass::kFrontier);  // the last seen rows, three deep
   EXPECT_EQ(map.cls[cellAt(1.35, 0.05)], CellClass::kFrontier);
-  EXPECT_EQ(map.cls[cellAt(1.25, 0.05)], CellClass::kPassable);
+  EXPECT_EQ(map.cls[cellAt(1.25, 0.05)], CellClass::kFrontier);
+  EXPECT_EQ(map.cls[cellAt(1.15, 0.05)], CellClass::kPassable);
   EXPECT_EQ(map.cls[cellAt(0.55, 0.05)], CellClass::kPassable);  // the unknown before it is nearer the camera
   EXPECT_EQ(map.cls[cellAt(0.15, 0.05)], CellClass::kUnknown);
 }

@@ -40,10 +40,16 @@ struct MissionOptions {
   positioning::OdometryGeometry odometry;  ///< what the robot believes of its wheels and encoders
   geometry::CameraMount mount;
   double wheel_radius_m = 0.05;
+  double body_radius_m = 0.15;     ///< the cells the robot stands on are free (half its width)
   double control_dt_s = 0.1;
   double pace_m = 0.2;             ///< the paper's pace: replan every 20 cm
   double replan_period_s = 1.0;    ///< ... and at least this often when turning on the spot
-  double tilt_rad = 0.5235987755982988;  ///< the head looks 30 degrees down
+  double tilt_rad = 0.5235987755982988;  ///< the head looks 30 degrees down (the ground ahead) ...
+  /// ... and every `look_up_every`-th frame only this much (active sensing: at 30 degrees the view's top
+  /// edge passes below the robot's own height 0.8 m ahead, so a table top at 0.45 m would be seen
+  /// only when it is almost too late). 0 = never.
+  double look_up_tilt_rad = 0.20943951023931953;  ///< 12 degrees
+  int look_up_every = 2;
   bool calibrate_compass = true;
   double declination_rad = 0.0;
   void validate() const;
@@ -113,6 +119,8 @@ class Mission {
   Avoid avoid_;
   Arbiter arbiter_;
   MotorCommand command_;
+  int frames_taken_ = 0;
+  double tiltForNextFrame() const;
 };
 
 }  // namespace stereonav::behavior

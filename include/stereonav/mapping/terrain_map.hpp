@@ -54,7 +54,11 @@ struct ObstacleOptions {
   /// a centre that may sit anywhere in its cell: in the simulator the robot grazed a box's corner with
   /// 3 x 3. The default 5 x 5 keeps the centre 20-25 cm from any obstacle cell.
   int mask_cells = 5;
-  bool frontiers = true;         ///< mark kFrontier cells (beyond the paper)
+  bool frontiers = true;         ///< mark kFrontier cells (beyond the paper) ...
+  /// ... within this square of an unknown cell, odd: a cell wider than the obstacle mask, because an
+  /// unseen wall may stand right at the unknown region's edge, while an obstacle cell's own points
+  /// say where in it the obstacle is.
+  int frontier_cells = 7;
   void validate() const;
 };
 
@@ -78,10 +82,10 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& options, Te
 /// Steps 3 and 4: the m x m mask around every obstacle cell turns Passable and Unknown cells Blocked.
 void applyRobotMask(int mask_cells, TerrainMap& map);
 
-/// Beyond the paper: Passable cells with an Unknown neighbour (within the mask's reach) farther from
+/// Beyond the paper: Passable cells with an Unknown neighbour (within `cells` x `cells`) farther from
 /// `viewpoint_level_m` (the camera's ground position) become kFrontier. Unknown cells nearer the
 /// camera (under and just in front of the robot, where it cannot look) do not count.
-void markFrontiers(int mask_cells, const Eigen::Vector2d& viewpoint_level_m, TerrainMap& map);
+void markFrontiers(int cells, const Eigen::Vector2d& viewpoint_level_m, TerrainMap& map);
 
 /// The whole of §III.C / §IV.A for one frame (and the frontier step, with options.frontiers).
 void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out);

@@ -33,6 +33,10 @@ class WorldGrid {
   /// was taken from, `camera_level_m` the camera in that pose's level frame.
   void integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m);
 
+  /// The robot's own footprint is free: it stands there. Cells within `radius_m` of the pose that are
+  /// not remembered as obstacles are made Passable (the camera never sees under the robot).
+  void markFootprintFree(const Pose2& robot, double radius_m);
+
   /// The remembered cells around a pose, in that pose's level frame (Obstacle / Passable / Unknown;
   /// apply the robot mask before planning).
   void window(const Pose2& robot, const GridGeometry& geometry, TerrainMap& out) const;

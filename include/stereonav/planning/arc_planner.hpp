@@ -30,7 +30,9 @@ struct ArcPlannerOptions {
   int arc_count = 23;                ///< odd: the straight arc and (n - 1) / 2 on each side
   double robot_diameter_m = 0.30;    ///< D
   /// Diameters of the side arcs as multiples of D, tightest first; (arc_count - 1) / 2 of them.
-  std::vector<double> diameter_multiples = {1, 1.5, 2, 3, 4, 5, 6, 8, 11, 16, 24};
+  /// The tightest is 2 D (a 0.3 m radius): tighter arcs barely leave the robot's own place and the
+  /// blind zone, where nothing can be checked; turning on the spot is the recovery's job.
+  std::vector<double> diameter_multiples = {2, 3, 4, 5, 6, 8, 10, 13, 17, 24, 36};
   double arc_length_m = 2.0;         ///< how far along each arc the cells are checked
   double max_turn_rad = 1.9;         ///< tight arcs end once they have turned this much (~110 degrees)
   double speed_mps = 0.3;            ///< the common forward speed
@@ -38,6 +40,9 @@ struct ArcPlannerOptions {
   /// ground right in front of the robot (at 30 degrees tilt, about the first 0.4 m), and a robot
   /// that has been driving saw those cells from farther back (the world grid remembers them).
   double blind_zone_m = 0.45;
+  /// Frontier cells (seen free, unseen space right behind) reject an arc from this far along it; the
+  /// robot's own place (its half diagonal) is exempt: the body already is there.
+  double self_zone_m = 0.2;
   bool unknown_is_passable = false;
   SelectionRule rule = SelectionRule::kNearest;
   double weight_goal = 1.0;          ///< scored rule: per metre of end-to-goal distance

@@ -1,0 +1,2 @@
+stereonav_add_test(behavior behaviours stereonav::behavior)
+stereonav_add_test(behavior mission stereonav::behavior stereonav::sim)

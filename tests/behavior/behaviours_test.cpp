@@ -1,0 +1,174 @@
+// §V: each behaviour layer alone, and the arbitration between them.
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/behavior/behaviours.hpp"
+#include "stereonav/core/error.hpp"
+
+namespace stereonav::behavior {
+namespace {
+
+const mapping::GridGeometry kGrid = mapping::WindowOptions{}.geometry();
+
+Situation at(double x, double y, double yaw, Eigen::Vector2d goal) {
+  Situation s;
+  s.pose = Pose3{x, y, 0.05, yaw, 0, 0};
+  s.goal_m = goal;
+  return s;
+}
+
+TEST(Survive, SilentWhenAllIsWell) { EXPECT_FALSE(Survive().propose(at(0, 0, 0, {5, 0}))); }
+
+TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
+  const Survive survive(SurviveOptions{0.5, 100.0});
+  auto check = [&](Situation s, MissionStatus expected) {
+    const auto p = survive.propose(s);
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->ends, expected);
+    EXPECT_EQ(p->command.v_mps, 0.0);
+    EXPECT_EQ(p->command.omega_radps, 0.0);
+  };
+  Situation s = at(0, 0, 0, {5, 0});
+  s.bumper = true;
+  check(s, MissionStatus::kCollision);
+  s = at(0, 0, 0, {5, 0});
+  s.emergency_stop = true;
+  check(s, MissionStatus::kEmergencyStop);
+  s = at(0, 0, 0, {5, 0});
+  s.seconds_since_encoders = 0.8;
+  check(s, MissionStatus::kSensorFault);
+  s = at(0, 0, 0, {5, 0});
+  s.pose_valid = false;
+  check(s, MissionStatus::kSensorFault);
+  s = at(0, 0, 0, {5, 0});
+  s.time_s = 101;
+  check(s, MissionStatus::kTimeout);
+}
+
+TEST(GoalSeek, SteersTowardsTheGoalAndTurnsOnTheSpotWhenItIsBehind) {
+  const GoalSeek seek;
+  const auto left = seek.propose(at(0, 0, 0, {2, 1}));
+  ASSERT_TRUE(left);
+  EXPECT_GT(left->command.omega_radps, 0);
+  EXPECT_GT(left->command.v_mps, 0);
+  const auto behind = seek.propose(at(0, 0, 0, {-2, -0.1}));
+  ASSERT_TRUE(behind);
+  EXPECT_EQ(behind->command.v_mps, 0.0);
+  EXPECT_LT(behind->command.omega_radps, 0);  // the shorter way round
+  const auto near = seek.propose(at(0, 0, 0, {0.3, 0}));
+  EXPECT_LT(near->command.v_mps, left->command.v_mps);  // slows down near the goal
+}
+
+TEST(GoalSeek, StopsInsideTheThresholdOnceNoLongerClosingIn) {
+  GoalSeek seek(GoalOptions{.threshold_m = 0.2, .arrival_m = 0.03});
+  EXPECT_FALSE(seek.reached(at(0, 0, 0, {0.5, 0})));
+  EXPECT_FALSE(seek.reached(at(0.35, 0, 0, {0.5, 0})));  // inside, still closing in: drive on
+  EXPECT_FALSE(seek.reached(at(0.42, 0, 0, {0.5, 0})));
+  const auto r = seek.reached(at(0.42, 0.0, 0, {0.5, 0}));  // no longer closer
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->ends, MissionStatus::kReached);
+  GoalSeek fresh;
+  EXPECT_TRUE(fresh.reached(at(0.49, 0, 0, {0.5, 0})));  // within the arrival distance at once
+}
+
+planning::Plan planOn(const planning::ArcPlanner& planner, const mapping::TerrainMap& map, const Eigen::Vector2d& goal) {
+  return planner.plan(map, goal);
+}
+
+TEST(Avoid, FollowsTheChosenArcAndStaysSilentWhenTheWayIsClear) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map;
+  map.reset(kGrid);
+  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kPassable);
+  const planning::Plan plan = planOn(planner, map, {1.0, 1.2});
+  Avoid avoid;
+  Situation s = at(0, 0, 0, {1.0, 1.2});
+  s.plan = &plan;
+  s.planner = &planner;
+  s.map = &map;
+  avoid.onNewPlan(s);
+  const auto p = avoid.propose(s);
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->command.omega_radps, planner.arcs()[plan.chosen].omega_radps, 1e-12);
+  EXPECT_NEAR(p->command.v_mps, plan.v_mps, 1e-12);
+  s.direct_path_clear = true;
+  EXPECT_FALSE(avoid.propose(s));
+  EXPECT_TRUE(directPathClear(map, {1.0, 1.2}, 0.45));
+  map.cls[*kGrid.cellAt(0.5, 0.6)] = mapping::CellClass::kObstacle;
+  EXPECT_FALSE(directPathClear(map, {1.0, 1.2}, 0.45));
+  EXPECT_FALSE(directPathClear(map, {10.0, 0.0}, 0.45));  // off the map: not known to be clear
+}
+
+TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map;
+  map.reset(kGrid);
+  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  ASSERT_EQ(plan.status, planning::PlanStatus::kNoFeasibleArc);
+  AvoidOptions o;
+  o.max_recoveries = 4;
+  Avoid avoid(o);
+  Situation s = at(0, 0, 0, {2.0, 0.5});
+  s.plan = &plan;
+  s.planner = &planner;
+  avoid.onNewPlan(s);
+  const auto turn = avoid.propose(s);
+  ASSERT_TRUE(turn);
+  EXPECT_GT(turn->command.omega_radps, 0);  // towards the goal's side (left)
+  EXPECT_EQ(turn->ends, MissionStatus::kRunning);
+  EXPECT_TRUE(avoid.recovering());
+  for (int k = 0; k < 4; ++k) avoid.onNewPlan(s);
+  const auto done = avoid.propose(s);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
+}
+
+TEST(Avoid, NoProgressForTooLongIsUnreachable) {
+  AvoidOptions o;
+  o.no_progress_s = 10;
+  Avoid avoid(o);
+  Situation s = at(0, 0, 0, {5, 0});
+  s.direct_path_clear = true;
+  EXPECT_FALSE(avoid.propose(s));
+  s.time_s = 11;
+  const auto p = avoid.propose(s);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->ends, MissionStatus::kUnreachable);
+}
+
+TEST(Arbiter, SurviveOverridesEverythingAndAvoidOverridesGoalSeeking) {
+  Arbiter arbiter;
+  Proposal survive{MotorCommand{}, "stop", MissionStatus::kCollision};
+  Proposal avoid{MotorCommand{0.3, 0.2, 0, 0}, "arc", MissionStatus::kRunning};
+  Proposal goal{MotorCommand{0.3, -0.5, 0, 0}, "goal", MissionStatus::kRunning};
+  std::string winner;
+  Proposal p = arbiter.arbitrate({{"survive", survive}, {"avoid", avoid}, {"goal", goal}}, 1.0, &winner);
+  EXPECT_EQ(winner, "survive");
+  EXPECT_EQ(p.ends, MissionStatus::kCollision);
+  EXPECT_EQ(p.command.v_mps, 0.0);
+  p = arbiter.arbitrate({{"survive", std::nullopt}, {"avoid", avoid}, {"goal", goal}}, 1.0, &winner);
+  EXPECT_EQ(winner, "avoid");
+  EXPECT_NEAR(p.command.omega_radps, 0.2, 1e-12);
+  p = arbiter.arbitrate({{"survive", std::nullopt}, {"avoid", std::nullopt}, {"goal", goal}}, 1.0, &winner);
+  EXPECT_EQ(winner, "goal");
+  p = arbiter.arbitrate({{"survive", std::nullopt}, {"avoid", std::nullopt}, {"goal", std::nullopt}}, 1.0, &winner);
+  EXPECT_EQ(winner, "none");
+  EXPECT_EQ(p.command.v_mps, 0.0);
+}
+
+TEST(Arbiter, LimitsAcceleration) {
+  Arbiter arbiter(ArbiterOptions{0.5, 3.0});
+  const Proposal go{MotorCommand{0.3, 1.0, 0, 0}, "go", MissionStatus::kRunning};
+  Proposal p = arbiter.arbitrate({{"avoid", go}}, 0.1);
+  EXPECT_NEAR(p.command.v_mps, 0.05, 1e-12);  // 0.5 m/s^2 over 0.1 s
+  EXPECT_NEAR(p.command.omega_radps, 0.3, 1e-12);
+  p = arbiter.arbitrate({{"avoid", go}}, 0.1);
+  EXPECT_NEAR(p.command.v_mps, 0.10, 1e-12);
+  EXPECT_THROW(Arbiter(ArbiterOptions{-1, 3}), Error);
+}
+
+}  // namespace
+}  // namespace stereonav::behavior

@@ -1,0 +1,105 @@
+// Whole missions in the simulator: the stack sees only RobotIO; the test reads the ground truth.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/behavior/mission.hpp"
+#include "stereonav/core/angles.hpp"
+#include "stereonav/sim/simulated_robot_io.hpp"
+
+namespace stereonav::behavior {
+namespace {
+
+struct Outcome {
+  MissionResult result;
+  double goal_error_m;
+  double driven_m;
+  bool collided;
+};
+
+Outcome runMission(const std::string& yaml, MissionOptions o = {}, std::uint64_t seed = 3) {
+  const sim::World w = sim::parseWorld(yaml, "test");
+  sim::SimulationOptions so;
+  so.seed = seed;
+  sim::SimulatedRobotIO io(w, so);
+  Mission mission(io, o, w.start, w.goal);
+  const MissionResult r = mission.run();
+  const Pose3& t = io.robot().truePose();
+  return Outcome{r, std::hypot(t.x_m - w.goal.x(), t.y_m - w.goal.y()), io.robot().distanceTravelled(),
+                 io.robot().collision().has_value()};
+}
+
+TEST(Mission, ShortMissionInAnEmptyWorldReachesTheGoal) {
+  const Outcome o = runMission("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 4, y: 2.5}\n");
+  EXPECT_EQ(o.result.status, MissionStatus::kReached) << o.result.reason;
+  EXPECT_LT(o.goal_error_m, 0.2);
+  EXPECT_FALSE(o.collided);
+  EXPECT_TRUE(o.result.compass_calibrated);
+  EXPECT_GT(o.result.frames, 5);
+}
+
+TEST(Mission, WallAcrossTheDirectLineIsGoneRound) {
+  const Outcome o = runMission(
+      "bounds: [0, 0, 7, 5]\nstart: {x: 1, y: 2.5, yaw_deg: 0}\ngoal: {x: 5.5, y: 2.5}\n"
+      "objects:\n  - wall: {from: [3, 1.2], to: [3, 3.8], thickness: 0.2, height: 1.0}\n");
+  EXPECT_EQ(o.result.status, MissionStatus::kReached) << o.result.reason;
+  EXPECT_LT(o.goal_error_m, 0.2);
+  EXPECT_FALSE(o.collided);
+  EXPECT_GT(o.driven_m, 4.5 + 0.3);  // longer than the blocked straight line
+}
+
+TEST(Mission, UnreachableGoalEndsAsUnreachableInBoundedTime) {
+  // The goal inside a closed pen.
+  MissionOptions opt;
+  opt.avoid.no_progress_s = 30;
+  opt.survive.time_limit_s = 200;
+  const Outcome o = runMission(
+      "bounds: [0, 0, 7, 5]\nstart: {x: 1, y: 2.5, yaw_deg: 0}\ngoal: {x: 5, y: 2.5}\n"
+      "objects:\n"
+      "  - wall: {from: [4.2, 1.7], to: [5.8, 1.7], thickness: 0.15, height: 1.0}\n"
+      "  - wall: {from: [4.2, 3.3], to: [5.8, 3.3], thickness: 0.15, height: 1.0}\n"
+      "  - wall: {from: [4.2, 1.7], to: [4.2, 3.3], thickness: 0.15, height: 1.0}\n"
+      "  - wall: {from: [5.8, 1.7], to: [5.8, 3.3], thickness: 0.15, height: 1.0}\n",
+      opt);
+  EXPECT_EQ(o.result.status, MissionStatus::kUnreachable) << o.result.reason;
+  EXPECT_LT(o.result.time_s, 200);
+  EXPECT_FALSE(o.collided);
+}
+
+TEST(Mission, GoalPickedByPixelLandsOnTheTruePointOfThatPixel) {
+  const sim::World w = sim::loadWorld("room");
+  const Pose3 robot{w.start.x_m, w.start.y_m, 0.05, w.start.yaw_rad, 0, 0};
+  const double tilt = degToRad(30);
+  const sim::RenderedStereo r = sim::StereoRenderer(w, sim::StereoCameraModel{}).render(
+      geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, tilt), 1);
+  stereo::SadMatcher matcher(perception::robotMatcher());
+  const DisparityImage d = matcher.compute(r.left, r.right);
+  const mapping::FrameTransform level = mapping::cameraToLevel({}, 0.0, tilt, 0, 0, 0.05);
+  const geometry::Transform cam_to_world = geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, tilt);
+  int checked = 0;
+  for (const auto& [u, v] : {std::pair{320, 300}, {200, 400}, {450, 250}, {100, 330}}) {
+    const auto p = perception::pixelToWorld(d, r.geometry, u, v, level, robot, 0.05);
+    if (!p) continue;
+    const double z = r.depth(u, v);  // the ground truth's point of that pixel
+    const Eigen::Vector3d truth = cam_to_world * Eigen::Vector3d(z * (u - r.geometry.cx_px) / r.geometry.focal_px,
+                                                                 z * (v - r.geometry.cy_px) / r.geometry.focal_px, z);
+    EXPECT_LT((*p - truth).norm(), 0.1) << "pixel " << u << "," << v;
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+  EXPECT_FALSE(perception::pixelToWorld(d, r.geometry, -1, 5, level, robot, 0.05));
+  EXPECT_FALSE(perception::pixelToWorld(d, r.geometry, 700, 5, level, robot, 0.05));
+}
+
+TEST(Mission, BadOptionsAreErrorsBeforeAnythingMoves) {
+  const sim::World w = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2}\ngoal: {x: 4, y: 2}\n", "t");
+  sim::SimulatedRobotIO io(w, sim::SimulationOptions{});
+  MissionOptions o;
+  o.pace_m = 0;
+  EXPECT_THROW(Mission(io, o, w.start, w.goal), Error);
+  EXPECT_THROW(Mission(io, MissionOptions{}, w.start, Eigen::Vector2d(std::nan(""), 0)), Error);
+  EXPECT_EQ(io.robot().distanceTravelled(), 0.0);
+}
+
+}  // namespace
+}  // namespace stereonav::behavior
