@@ -88,6 +88,20 @@ void AvoidOptions::validate() const {
   requireThat(no_progress_s > 0, "avoid.no_progress_s", no_progress_s, "> 0");
 }
 
+namespace {
+/// Whether the strip the body would sweep when backing up `distance_m` is seen free on the map (the
+/// camera looks forward: usually it is not known, and the robot does not back up blind).
+bool clearBehind(const mapping::TerrainMap& map, double distance_m) {
+  const mapping::GridGeometry& g = map.geometry;
+  for (double x = -0.15 - distance_m; x <= 0.0; x += 0.5 * g.cell_m)
+    for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.5 * g.cell_m) {
+      const auto cell = g.cellAt(x, y);
+      if (!cell || map.cls[*cell] != mapping::CellClass::kPassable) return false;
+    }
+  return true;
+}
+}  // namespace
+
 void Avoid::onNewPlan(const Situation& s) {
   if (!s.plan || !s.planner) return;
   const planning::Plan& p = *s.plan;
@@ -101,13 +115,13 @@ void Avoid::onNewPlan(const Situation& s) {
     return;
   }
   chosen_ = -1;
-  if (recovery_step_ == 0) recovery_start_yaw_ = s.pose.yaw_rad;
+  // One recovery episode turns one way, first towards the goal's side, in steps, looking for a
+  // feasible arc; every third step it backs up a little where the map behind is seen free.
+  if (recovery_step_ == 0) recovery_side_ = s.goalLevel().y() >= 0 ? 1.0 : -1.0;
   ++recovery_step_;
   ++recoveries_total_;
-  // Turn towards the goal's side first; every third step, back up a little (where the map behind is free).
-  const double side = s.goalLevel().y() >= 0 ? 1.0 : -1.0;
-  recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + side * o_.recovery_turn_rad);
-  backing_up_ = recovery_step_ % 3 == 0 && o_.backup_m > 0;
+  recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
+  backing_up_ = recovery_step_ % 3 == 0 && o_.backup_m > 0 && s.map && clearBehind(*s.map, o_.backup_m);
   backup_from_ = s.distance_m;
 }
 
@@ -139,7 +153,7 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
   c.v_mps = s.plan->v_mps;
   c.omega_radps = arc.omega_radps;
   // Active sensing: look along the arc, towards where it ends.
-  c.pan_target_rad = std::clamp(std::atan2(arc.end.y_m, arc.end.x_m), -0.6, 0.6);
+  c.pan_target_rad = std::clamp(std::atan2(arc.end.y_m, arc.end.x_m), -0.35, 0.35);  // straight ahead stays in view
   return Proposal{c, "avoid + path planning: following the chosen arc", MissionStatus::kRunning};
 }
 

@@ -91,7 +91,9 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   world_grid_.window(pose.planar(), pipeline_.terrain().geometry, window_);
   mapping::applyRobotMask(o_.perception.obstacles.mask_cells, window_);
   if (o_.perception.obstacles.frontiers) {
-    mapping::markFrontiers(o_.perception.obstacles.frontier_cells, level.camera_level_m.head<2>(), window_);
+    mapping::markFrontiers(o_.perception.obstacles.frontier_cells, level.camera_level_m.head<2>(),
+                           level.camera_to_level.linear().col(2).head<2>().normalized(), window_,
+                           o_.body_radius_m + 0.5 * o_.perception.window.cell_m);
   }
   const double fuse_ms = msSince(t0);
   pipeline_.planOn(window_, goal_level);

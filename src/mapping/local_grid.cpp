@@ -95,7 +95,8 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
               fmt::format("{}x{}", disparity.width(), disparity.height()),
               fmt::format("the calibration's {}x{}", g.width_px, g.height_px));
   requireThat(g.focal_px > 0 && g.baseline_m > 0, "stereo geometry", g.focal_px, "a positive focal length and baseline");
-  noise_ = StereoNoise{disparity_sigma_px, g.baseline_m, g.focal_px, frame.camera_level_m};
+  noise_ = StereoNoise{disparity_sigma_px, g.baseline_m, g.focal_px, frame.camera_level_m,
+                       frame.camera_to_level.linear().col(2).head<2>().normalized()};
 
   // eq. 10-11 and 12 folded together: p_level = t + z * (R (u - cx, v - cy, f) / f), z = B f / (d + doffs).
   const Eigen::Matrix3f R = frame.camera_to_level.linear().cast<float>();

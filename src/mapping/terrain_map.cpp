@@ -206,20 +206,24 @@ void applyRobotMask(int mask_cells, TerrainMap& map) {
     }
 }
 
-void markFrontiers(int mask_cells, const Eigen::Vector2d& viewpoint, TerrainMap& map) {
+void markFrontiers(int cells, const Eigen::Vector2d& viewpoint, const Eigen::Vector2d& view_direction, TerrainMap& map,
+                   double own_radius_m) {
   const GridGeometry& g = map.geometry;
-  const int r = mask_cells / 2;
+  const int r = cells / 2;
   const double margin = 0.5 * g.cell_m;
   for (int j = 0; j < g.rows; ++j)
     for (int i = 0; i < g.cols; ++i) {
       const int cell = g.index(i, j);
-      if (map.cls[cell] != CellClass::kPassable) continue;
+      if (map.cls[cell] != CellClass::kPassable || g.centre(i, j).norm() < own_radius_m) continue;
       const double range = (g.centre(i, j) - viewpoint).norm();
       for (int dj = -r; dj <= r && map.cls[cell] == CellClass::kPassable; ++dj)
         for (int di = -r; di <= r; ++di) {
           if (!g.contains(i + di, j + dj)) continue;
           const int other = g.index(i + di, j + dj);
-          if (map.cls[other] != CellClass::kUnknown || (g.centre(other) - viewpoint).norm() < range + margin) continue;
+          const Eigen::Vector2d to_other = g.centre(other) - viewpoint;
+          if (map.cls[other] != CellClass::kUnknown || to_other.norm() < range + margin || to_other.dot(view_direction) <= 0) {
+            continue;
+          }
           map.cls[cell] = CellClass::kFrontier;
           map.blocked_by[cell] = other;
           break;
@@ -233,7 +237,8 @@ void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, Terr
   if (!options.frontiers) return;
   const Eigen::Vector2d viewpoint = grid.noise() ? Eigen::Vector2d(grid.noise()->camera_level_m.head<2>())
                                                  : Eigen::Vector2d::Zero();
-  markFrontiers(options.frontier_cells, viewpoint, out);
+  const Eigen::Vector2d direction = grid.noise() ? grid.noise()->view_direction : Eigen::Vector2d::UnitX();
+  markFrontiers(options.frontier_cells, viewpoint, direction, out);
 }
 
 }  // namespace stereonav::mapping

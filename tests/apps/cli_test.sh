@@ -130,6 +130,32 @@ expect_error "map no source" "give either --world" "$work/mo5" -- map --out "$wo
 expect_error "map bad frame" "frame file .* no such file" "$work/mo6" -- map --frame "$work/none" --goal 1,1 --out "$work/mo6"
 expect_error "map-eval poses" "--poses 0" - -- map-eval --poses 0
 
+# The mission: a short one in a small world, its report, and bad input caught before anything is written.
+printf 'bounds: [0, 0, 5, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 3.5, y: 2}\n' >"$work/small_world.yaml"
+if "$bin" run --world "$work/small_world.yaml" --out "$work/run" >"$work/run.txt" 2>&1 &&
+  grep -q '"success": true' "$work/run/report.json" && grep -q '"goal_error_m"' "$work/run/report.json" &&
+  [ -s "$work/run/map.png" ] && [ -s "$work/run/report.md" ] && [ -s "$work/run/frames/001_local_map.png" ] &&
+  head -1 "$work/run/trajectory.csv" | grep -q '^t,true_x,true_y,true_yaw,est_x,est_y,est_yaw'; then
+  ok
+else
+  bad "run: $(tail -5 "$work/run.txt")"
+fi
+if "$bin" bench-nav --worlds "$work/small_world.yaml,$work/small_world.yaml" --jobs 2 --out "$work/bn" >"$work/bn.txt" 2>&1 &&
+  grep -q '"missions": 2' "$work/bn/summary.json" && grep -q '"success_rate": 1.0000' "$work/bn/summary.json" &&
+  [ "$(wc -l <"$work/bn/results.csv")" -eq 3 ]; then
+  ok
+else
+  bad "bench-nav: $(tail -5 "$work/bn.txt")"
+fi
+expect_error "run goal outside" "lies outside world" "$work/ro1" -- run --goal 50,50 --out "$work/ro1"
+expect_error "run goal in obstacle" "inside an obstacle" "$work/ro2" -- run --goal 3,2.2 --out "$work/ro2"
+expect_error "run pixel outside" "outside the 640x480 left image" "$work/ro3" -- run --goal-pixel 700,10 --out "$work/ro3"
+expect_error "run pixel no disparity" "no valid disparity" "$work/ro4" -- run --goal-pixel 5,5 --out "$work/ro4"
+expect_error "run pixel malformed" "write u,v" "$work/ro5" -- run --goal-pixel 5 --out "$work/ro5"
+expect_error "run world unreadable" "no such file" "$work/ro6" -- run --world "$work/nope.yaml" --out "$work/ro6"
+expect_error "run bad threshold" "goal.threshold_m" "$work/ro7" -- run --goal-threshold -1 --out "$work/ro7"
+expect_error "bench-nav bad range" "random:FIRST..LAST" "$work/bo1" -- bench-nav --worlds random:5..x --out "$work/bo1"
+
 # Bad input.
 img="$work/demo/left.png"
 head -c 100 "$img" >"$work/truncated.png"

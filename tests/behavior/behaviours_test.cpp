@@ -30,21 +30,19 @@ TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
     EXPECT_EQ(p->command.v_mps, 0.0);
     EXPECT_EQ(p->command.omega_radps, 0.0);
   };
-  Situation s = at(0, 0, 0, {5, 0});
-  s.bumper = true;
-  check(s, MissionStatus::kCollision);
-  s = at(0, 0, 0, {5, 0});
-  s.emergency_stop = true;
-  check(s, MissionStatus::kEmergencyStop);
-  s = at(0, 0, 0, {5, 0});
-  s.seconds_since_encoders = 0.8;
-  check(s, MissionStatus::kSensorFault);
-  s = at(0, 0, 0, {5, 0});
-  s.pose_valid = false;
-  check(s, MissionStatus::kSensorFault);
-  s = at(0, 0, 0, {5, 0});
-  s.time_s = 101;
-  check(s, MissionStatus::kTimeout);
+  // One fault at a time, each on an otherwise healthy situation.
+  const std::pair<void (*)(Situation&), MissionStatus> faults[] = {
+      {[](Situation& s) { s.bumper = true; }, MissionStatus::kCollision},
+      {[](Situation& s) { s.emergency_stop = true; }, MissionStatus::kEmergencyStop},
+      {[](Situation& s) { s.seconds_since_encoders = 0.8; }, MissionStatus::kSensorFault},
+      {[](Situation& s) { s.pose_valid = false; }, MissionStatus::kSensorFault},
+      {[](Situation& s) { s.time_s = 101; }, MissionStatus::kTimeout},
+  };
+  for (const auto& [inject, expected] : faults) {
+    Situation s = at(0, 0, 0, {5, 0});
+    inject(s);
+    check(s, expected);
+  }
 }
 
 TEST(GoalSeek, SteersTowardsTheGoalAndTurnsOnTheSpotWhenItIsBehind) {

@@ -188,6 +188,19 @@ TEST(Frontiers, SeenGroundWithUnseenSpaceBehindIsAFrontierButTheBlindZoneInFront
   EXPECT_EQ(map.cls[cellAt(1.35, 0.05)], CellClass::kFrontier);
   EXPECT_EQ(map.cls[cellAt(1.25, 0.05)], CellClass::kFrontier);
   EXPECT_EQ(map.cls[cellAt(1.15, 0.05)], CellClass::kPassable);
+  // Unknown space behind the camera was never looked at: it makes no frontier.
+  TerrainMap behind;
+  behind.reset(kGrid);
+  for (int c = 0; c < kGrid.size(); ++c)
+    behind.cls[c] = kGrid.centre(c).x() > -0.05 ? CellClass::kPassable : CellClass::kUnknown;
+  markFrontiers(7, Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d::UnitX(), behind);
+  EXPECT_EQ(behind.countOf(CellClass::kFrontier), 0);
+  // ... and the robot's own place is never a frontier.
+  for (int c = 0; c < kGrid.size(); ++c)
+    behind.cls[c] = kGrid.centre(c).x() < 0.4 ? CellClass::kPassable : CellClass::kUnknown;
+  markFrontiers(7, Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d::UnitX(), behind, 0.2);
+  EXPECT_EQ(behind.cls[cellAt(0.05, 0.05)], CellClass::kPassable);
+  EXPECT_EQ(behind.cls[cellAt(0.25, 0.05)], CellClass::kFrontier);
   EXPECT_EQ(map.cls[cellAt(0.55, 0.05)], CellClass::kPassable);  // the unknown before it is nearer the camera
   EXPECT_EQ(map.cls[cellAt(0.15, 0.05)], CellClass::kUnknown);
 }

@@ -115,7 +115,7 @@ class Avoid {
   int chosen_ = -1;            ///< the arc being driven
   int recovery_step_ = 0;      ///< consecutive plans without a feasible arc
   int recoveries_total_ = 0;
-  double recovery_start_yaw_ = 0, recovery_goal_yaw_ = 0, backup_from_ = 0;
+  double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0;
   bool backing_up_ = false;
   double best_goal_distance_ = 1e300, best_time_s_ = 0;
 };

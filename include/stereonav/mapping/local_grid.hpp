@@ -30,6 +30,7 @@ struct StereoNoise {
   double baseline_m = 0.12;
   double focal_px = 490.0;
   Eigen::Vector3d camera_level_m = Eigen::Vector3d(0.1, 0.0, 0.5);  ///< the camera in the level frame
+  Eigen::Vector2d view_direction = Eigen::Vector2d::UnitX();        ///< its optical axis on the ground
   double heightSigmaAt(double x_m, double y_m) const;
 };
 

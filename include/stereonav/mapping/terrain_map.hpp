@@ -55,10 +55,7 @@ struct ObstacleOptions {
   /// 3 x 3. The default 5 x 5 keeps the centre 20-25 cm from any obstacle cell.
   int mask_cells = 5;
   bool frontiers = true;         ///< mark kFrontier cells (beyond the paper) ...
-  /// ... within this square of an unknown cell, odd: a cell wider than the obstacle mask, because an
-  /// unseen wall may stand right at the unknown region's edge, while an obstacle cell's own points
-  /// say where in it the obstacle is.
-  int frontier_cells = 7;
+  int frontier_cells = 7;        ///< ... within this square of an unknown cell, odd
   void validate() const;
 };
 
@@ -83,9 +80,12 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& options, Te
 void applyRobotMask(int mask_cells, TerrainMap& map);
 
 /// Beyond the paper: Passable cells with an Unknown neighbour (within `cells` x `cells`) farther from
-/// `viewpoint_level_m` (the camera's ground position) become kFrontier. Unknown cells nearer the
-/// camera (under and just in front of the robot, where it cannot look) do not count.
-void markFrontiers(int cells, const Eigen::Vector2d& viewpoint_level_m, TerrainMap& map);
+/// `viewpoint_level_m` (the camera's ground position) and in front of it (along `view_direction`)
+/// become kFrontier. Unknown cells nearer the camera (under and just in front of the robot, where it
+/// cannot look) or behind it (never looked at, not hidden) do not count. Cells within `own_radius_m`
+/// of the level frame's origin are never marked: the robot stands there.
+void markFrontiers(int cells, const Eigen::Vector2d& viewpoint_level_m, const Eigen::Vector2d& view_direction,
+                   TerrainMap& map, double own_radius_m = 0.0);
 
 /// The whole of §III.C / §IV.A for one frame (and the frontier step, with options.frontiers).
 void buildTerrainMap(const LocalGrid& grid, const ObstacleOptions& options, TerrainMap& out);

@@ -40,9 +40,8 @@ struct ArcPlannerOptions {
   /// ground right in front of the robot (at 30 degrees tilt, about the first 0.4 m), and a robot
   /// that has been driving saw those cells from farther back (the world grid remembers them).
   double blind_zone_m = 0.45;
-  /// Frontier cells (seen free, unseen space right behind) reject an arc from this far along it; the
-  /// robot's own place (its half diagonal) is exempt: the body already is there.
-  double self_zone_m = 0.2;
+  /// Frontier cells (seen free, unseen space right behind) reject an arc from this far along it.
+  double self_zone_m = 0.0;
   bool unknown_is_passable = false;
   SelectionRule rule = SelectionRule::kNearest;
   double weight_goal = 1.0;          ///< scored rule: per metre of end-to-goal distance
