@@ -18,6 +18,7 @@ namespace {
 struct BenchArgs {
   std::string worlds = "random:1..20", out = "stereonav-bench-nav";
   int jobs = 0;
+  std::string estimator = "complex";
 };
 
 /// "random:A..B[:difficulty]" -> random:A ... random:B; or a comma-separated list of world names.
@@ -74,7 +75,10 @@ void runBenchNav(const BenchArgs& a) {
   for (const auto& n : names) worlds.push_back(sim::loadWorld(n));  // every world readable before any mission
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (a.jobs < 0 || a.jobs > 256) throw Error(fmt::format("--jobs {}: must be in [0, 256] (0 = one per core)", a.jobs));
-  const behavior::MissionOptions options = defaultMissionOptions();
+  behavior::MissionOptions options = defaultMissionOptions();
+  const auto kind = positioning::estimatorKindFromString(a.estimator);
+  if (!kind) throw Error(fmt::format("--estimator '{}': use dead_reckoning, compass, complex or ekf", a.estimator));
+  options.estimator = *kind;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions on {} thread{}\n", worlds.size(), jobs, jobs == 1 ? "" : "s");
@@ -130,10 +134,10 @@ void runBenchNav(const BenchArgs& a) {
   io::writeFileAtomically(dir / "results.csv", csv);
   io::writeFileAtomically(
       dir / "summary.json",
-      fmt::format("{{\n  \"worlds\": \"{}\",\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
+      fmt::format("{{\n  \"worlds\": \"{}\",\n  \"estimator\": \"{}\",\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
-                  a.worlds, rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
+                  a.worlds, a.estimator, rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
                   worst_ms));
   fmt::print("\n{:<26} {}\n{:<26} {:.1f} %\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
              "{:<26} {:.2f} ms / {:.2f} ms\n",
@@ -151,6 +155,8 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard], or worlds separated by commas")
       ->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
+  cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runBenchNav(*a); });
 }

@@ -39,6 +39,7 @@ void ObstacleOptions::validate() const {
                           step_limit_m));
   requireThat(overhang_gap_m >= 0, "obstacle.overhang_gap_m", overhang_gap_m, ">= 0");
   requireThat(min_points >= 1, "obstacle.min_points", min_points, ">= 1");
+  requireInRange("obstacle.min_coverage", min_coverage, 0.0, 1.0);
   requireThat(obstacle_min_points >= 1, "obstacle.obstacle_min_points", obstacle_min_points, ">= 1");
   requireInRange("obstacle.obstacle_min_fraction", obstacle_min_fraction, 0.0, 1.0);
   requireInRange("obstacle.ground_min_fraction", ground_min_fraction, 0.0, 0.5);
@@ -88,6 +89,13 @@ CellReading readCell(const LocalGrid& grid, int cell, const ObstacleOptions& o) 
   CellReading r;
   const int total = grid.count(cell);
   if (total < o.min_points) return r;
+  if (const auto& noise = grid.noise(); noise && o.min_coverage > 0) {
+    const Eigen::Vector2d centre = grid.geometry().centre(cell);
+    const double range = std::max((centre - noise->camera_level_m.head<2>()).norm(), 0.3);
+    const double fc = noise->focal_px * grid.geometry().cell_m;
+    const double expected = fc * fc * std::max(noise->camera_level_m.z(), 0.1) / (range * range * range);
+    if (total < o.min_coverage * expected) return r;
+  }
   r.has_data = true;
   const std::uint16_t* h = grid.histogram(cell);
   // The ground: a low quantile (robust to a few stray points below it), refined as the mean of the

@@ -155,6 +155,8 @@ class CompassEstimator final : public Estimator {
 /// from the running value by more than the gate, or whose field magnitude or inclination is off, are
 /// rejected; and (follow_trend) the corrections' linear trend over distance is fitted, removing the
 /// plain mean's lag behind a drifting encoder heading.
+constexpr double kMaxTrendExtrapolationM = 0.5;
+
 class ComplexEstimator final : public Estimator {
  public:
   ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o)
@@ -222,7 +224,9 @@ class ComplexEstimator final : public Estimator {
     const double det = s0_ * s2_ - s1_ * s1_;
     if (det <= 1e-9 * s0_ * s0_ || s2_ < 0.5 * s0_) return mean;  // too little spread for a slope yet
     const double a = (s2_ * sc_ - s1_ * sxc_) / det, b = std::clamp((s0_ * sxc_ - s1_ * sc_) / det, -0.1, 0.1);
-    return a + b * (since_reading_m_ + pending_m_);  // extrapolated over the distance since the last fix
+    // Extrapolated over the distance since the last accepted reading, but not far: across a long run
+    // of rejected readings (iron nearby) a slope would otherwise run the heading away.
+    return a + b * std::min(since_reading_m_ + pending_m_, kMaxTrendExtrapolationM);
   }
   double headingRec() const { return wrapAngle(dr_.pose().yaw_rad + correctionHere()); }  // eq. 6
 

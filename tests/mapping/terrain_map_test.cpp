@@ -142,6 +142,18 @@ TEST(TerrainMap, ThresholdsWidenWithStereoNoise) {
   EXPECT_EQ(evaluate(grid).countOf(CellClass::kObstacle), 0);
 }
 
+TEST(TerrainMap, CoverageRuleTurnsThinlySeenStereoCellsUnknown) {
+  // Ten points in a cell 1.5 m from a camera 0.5 m up: far fewer than the ~360 pixels a floor cell
+  // covers there (f = 490 px, 10 cm cells). Counted without the rule, Unknown with it.
+  LocalGrid grid(kGrid);
+  for (int k = 0; k < 10; ++k) grid.addPoint(1.52 + 0.005 * k, 0.05, 0.0);
+  grid.setNoise(StereoNoise{0.25, 0.12, 490.0, Eigen::Vector3d(0.0, 0, 0.5)});
+  EXPECT_EQ(evaluate(grid).cls[cellAt(1.55, 0.05)], CellClass::kPassable);
+  ObstacleOptions strict;
+  strict.min_coverage = 0.15;
+  EXPECT_EQ(evaluate(grid, strict).cls[cellAt(1.55, 0.05)], CellClass::kUnknown);
+}
+
 TEST(RobotMask, ClearsPassableAroundEachObstacleAndStaysCleared) {
   GridGeometry g{0.1, 0.0, 0.0, 7, 7};
   TerrainMap map;

@@ -44,7 +44,12 @@ struct ObstacleOptions {
   /// robot's height.
   double overhang_limit_m = 0.50;
   double overhang_gap_m = 0.10;  ///< free space under an obstacle that makes it an overhang (for reports)
-  int min_points = 6;            ///< a cell with fewer points is Unknown
+  int min_points = 6;            ///< a cell with fewer points is Unknown ...
+  /// ... and, from stereo, one with fewer than this share of the pixels a floor cell at its range
+  /// covers (about f^2 c^2 H / r^3), so that a few stray matches on a plain wall cannot pass for seen
+  /// floor. Off by default: at 0.15 it did not stop the painted-wall collision it was meant for and
+  /// lowered bench-nav's success from 88 % to 82 % (README).
+  double min_coverage = 0.0;
   int obstacle_min_points = 4;   ///< points in the obstacle band needed for Obstacle_flag ...
   double obstacle_min_fraction = 0.04;  ///< ... and as a share of the cell's points
   double ground_min_fraction = 0.02;    ///< the ground is the lowest height bin with this share
