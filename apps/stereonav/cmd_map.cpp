@@ -150,7 +150,7 @@ void runMap(const MapArgs& a) {
     wo.x_max_m = view.robot.x_m + 6, wo.y_max_m = view.robot.y_m + 6;
   }
   mapping::WorldGrid world_grid(wo);
-  const Eigen::Vector2d goal_level = toLevel(view.robot, goal);
+  const Eigen::Vector2d goal_level = PlanarFrame(view.robot.planar()).toLocal(goal);
   sim::RenderedStereo rendered;
   for (double pan_deg : scan) {
     SimView v = view;

@@ -99,14 +99,14 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
       seen.clear();
       seen.addDisparity(r.disparity, r.geometry, level);
       const mapping::TerrainMap& m = pipe.terrain();
-      const double cy = std::cos(view.robot.yaw_rad), sy = std::sin(view.robot.yaw_rad);
+      const PlanarFrame frame(view.robot.planar());
       ++t.frames;
       const auto& times = pipe.times();
       t.ms[0] += times.match_ms, t.ms[1] += times.grid_ms, t.ms[2] += times.evaluate_ms, t.ms[3] += times.plan_ms;
       for (int cell = 0; cell < g.size(); ++cell) {
         const Eigen::Vector2d l = g.centre(cell);
         if (l.x() < 0.0 || l.x() > a.pipeline.window.range_m) continue;  // within the range ahead
-        const Eigen::Vector2d p(view.robot.x_m + cy * l.x() - sy * l.y(), view.robot.y_m + sy * l.x() + cy * l.y());
+        const Eigen::Vector2d p = frame.toWorld(l);
         if (!world.inside(p.x(), p.y())) continue;
         const mapping::CellClass cls = m.cls[cell];
         ++t.cells;

@@ -51,12 +51,6 @@ void renderView(const sim::StereoRenderer& renderer, const SimView& v, std::uint
                   noise_seed, out);
 }
 
-Eigen::Vector2d toLevel(const Pose3& robot, const Eigen::Vector2d& w) {
-  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
-  const double dx = w.x() - robot.x_m, dy = w.y() - robot.y_m;
-  return {c * dx + s * dy, -s * dx + c * dy};
-}
-
 void requireFreePose(const sim::World& world, const Pose2& where, const char* flag) {
   if (!world.inside(where.x_m, where.y_m)) {
     throw Error(fmt::format("{} ({}, {}) lies outside world '{}' ([{}, {}] x [{}, {}])", flag, where.x_m, where.y_m,

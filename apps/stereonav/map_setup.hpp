@@ -29,9 +29,6 @@ SimView viewFrom(const sim::World& world, const Pose2& where, double pan_rad, do
 void renderView(const sim::StereoRenderer& renderer, const SimView& view, std::uint64_t noise_seed,
                 sim::RenderedStereo& out);
 
-/// A goal in the world -> the level frame of a pose.
-Eigen::Vector2d toLevel(const Pose3& robot, const Eigen::Vector2d& world_m);
-
 /// Throws Error when the robot's body at `where` would stand in an obstacle or outside the world.
 void requireFreePose(const sim::World& world, const Pose2& where, const char* flag);
 

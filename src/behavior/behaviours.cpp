@@ -21,11 +21,7 @@ std::string_view toString(MissionStatus s) {
   return "?";
 }
 
-Eigen::Vector2d Situation::goalLevel() const {
-  const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
-  const double dx = goal_m.x() - pose.x_m, dy = goal_m.y() - pose.y_m;
-  return {c * dx + s * dy, -s * dx + c * dy};
-}
+Eigen::Vector2d Situation::goalLevel() const { return PlanarFrame(pose.planar()).toLocal(goal_m); }
 
 namespace {
 Proposal stop(std::string reason, MissionStatus ends = MissionStatus::kRunning) {

@@ -81,8 +81,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   const Pose3 pose = estimator_->pose();
   const mapping::FrameTransform level =
       mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
-  const Situation here{frame.time_s, pose, 0, goal_};
-  const Eigen::Vector2d goal_level = here.goalLevel();
+  const Eigen::Vector2d goal_level = PlanarFrame(pose.planar()).toLocal(goal_);
   pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, goal_level);
   const auto t0 = WallClock::now();
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);

@@ -62,19 +62,12 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
   requireThat(camera_level_m.allFinite(), "camera position",
               fmt::format("({}, {}, {})", camera_level_m.x(), camera_level_m.y(), camera_level_m.z()), "finite");
   const GridGeometry& g = local.geometry;
-  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
-  auto toWorld = [&](const Eigen::Vector2d& p) {
-    return Eigen::Vector2d(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y());
-  };
-  auto toLocal = [&](double x, double y) {
-    const double dx = x - robot.x_m, dy = y - robot.y_m;
-    return Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
-  };
+  const PlanarFrame frame(robot);
   // Every world cell under the window takes the local cell at its centre (inverse mapping: no holes
   // and no double counts when the window is rotated).
   Eigen::AlignedBox2d box;
   for (int corner = 0; corner < 4; ++corner) {
-    box.extend(toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
+    box.extend(frame.toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
   }
   const double cw = options_.cell_m;
   // Clamped in double before the conversion, so a pose far outside the grid integrates nothing.
@@ -83,11 +76,11 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
   const int j_lo = std::max(0, clampIndex((box.min().y() - options_.y_min_m) / cw, rows_));
   const int i_hi = std::min(cols_ - 1, clampIndex((box.max().x() - options_.x_min_m) / cw, cols_));
   const int j_hi = std::min(rows_ - 1, clampIndex((box.max().y() - options_.y_min_m) / cw, rows_));
-  const Eigen::Vector2d camera_world = toWorld(camera_level_m.head<2>());
+  const Eigen::Vector2d camera_world = frame.toWorld(camera_level_m.head<2>());
   for (int j = j_lo; j <= j_hi; ++j)
     for (int i = i_lo; i <= i_hi; ++i) {
       const double x = options_.x_min_m + (i + 0.5) * cw, y = options_.y_min_m + (j + 0.5) * cw;
-      const Eigen::Vector2d p = toLocal(x, y);
+      const Eigen::Vector2d p = frame.toLocal({x, y});
       const auto lc = g.cellAt(p.x(), p.y());
       if (!lc) continue;
       const bool obstacle = local.cls[*lc] == CellClass::kObstacle;
@@ -113,8 +106,8 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
           const Eigen::Vector2d q = camera_world + t * (end - camera_world);
           const int other = cellAt(q.x(), q.y());
           if (other < 0 || other == cell || log_odds_[other] <= 0.0f) continue;
-          const Eigen::Vector2d po = toLocal(options_.x_min_m + (other % cols_ + 0.5) * cw,
-                                             options_.y_min_m + (other / cols_ + 0.5) * cw);
+          const Eigen::Vector2d po = frame.toLocal({options_.x_min_m + (other % cols_ + 0.5) * cw,
+                                                    options_.y_min_m + (other / cols_ + 0.5) * cw});
           const auto lo = g.cellAt(po.x(), po.y());
           if (lo && local.cls[*lo] == CellClass::kObstacle) continue;  // seen there now: a grazing ray
           const double ray_height = camera_level_m.z() + t * (local.ground_m[*lc] - camera_level_m.z());
@@ -142,10 +135,10 @@ void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {
 void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& out) const {
   requireFinitePose(robot);
   out.reset(g);
-  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
+  const PlanarFrame frame(robot);
   for (int cell = 0; cell < g.size(); ++cell) {
-    const Eigen::Vector2d p = g.centre(cell);
-    const int w = cellAt(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y());
+    const Eigen::Vector2d p = frame.toWorld(g.centre(cell));
+    const int w = cellAt(p.x(), p.y());
     if (w < 0) continue;
     out.cls[cell] = classify(w);
     if (out.cls[cell] == CellClass::kObstacle) {

@@ -22,9 +22,8 @@ std::optional<Eigen::Vector3d> pixelToWorld(const DisparityImage& disparity, con
   if (!(z > 0)) return std::nullopt;
   const Eigen::Vector3d cam(z * (u - g.cx_px) / g.focal_px, z * (v - g.cy_px) / g.focal_px, z);  // eq. 11
   const Eigen::Vector3d p = level.camera_to_level * cam;  // eq. 12, levelled
-  const double c = std::cos(robot.yaw_rad), s = std::sin(robot.yaw_rad);
-  return Eigen::Vector3d(robot.x_m + c * p.x() - s * p.y(), robot.y_m + s * p.x() + c * p.y(),
-                         robot.z_m - wheel_radius_m + p.z());
+  const Eigen::Vector2d w = PlanarFrame(robot.planar()).toWorld(p.head<2>());
+  return Eigen::Vector3d(w.x(), w.y(), robot.z_m - wheel_radius_m + p.z());
 }
 
 void FramePipelineOptions::validate() const {

@@ -1,5 +1,7 @@
 #pragma once
 // Poses in the world frame (x east, y north, z up; yaw counter-clockwise from x), metres and radians.
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -26,6 +28,21 @@ struct Pose3 {
         .toRotationMatrix();
   }
   Eigen::Vector3d position() const { return {x_m, y_m, z_m}; }
+};
+
+/// A planar pose as a frame on the ground: points of its frame (x forward, y left; the level robot
+/// frame's ground plane) to the world and back. cos and sin are taken once.
+struct PlanarFrame {
+  explicit PlanarFrame(const Pose2& p) : origin(p.x_m, p.y_m), c(std::cos(p.yaw_rad)), s(std::sin(p.yaw_rad)) {}
+  Eigen::Vector2d toWorld(const Eigen::Vector2d& local) const {
+    return {origin.x() + c * local.x() - s * local.y(), origin.y() + s * local.x() + c * local.y()};
+  }
+  Eigen::Vector2d toLocal(const Eigen::Vector2d& world) const {
+    const double dx = world.x() - origin.x(), dy = world.y() - origin.y();
+    return {c * dx + s * dy, -s * dx + c * dy};
+  }
+  Eigen::Vector2d origin;
+  double c, s;
 };
 
 }  // namespace stereonav
