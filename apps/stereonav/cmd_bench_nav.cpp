@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "map_setup.hpp"
 #include "mission_runner.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -76,9 +77,7 @@ void runBenchNav(const BenchArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (a.jobs < 0 || a.jobs > 256) throw Error(fmt::format("--jobs {}: must be in [0, 256] (0 = one per core)", a.jobs));
   behavior::MissionOptions options = defaultMissionOptions();
-  const auto kind = positioning::estimatorKindFromString(a.estimator);
-  if (!kind) throw Error(fmt::format("--estimator '{}': use dead_reckoning, compass, complex or ekf", a.estimator));
-  options.estimator = *kind;
+  options.estimator = parseEstimatorKind(a.estimator);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions on {} thread{}\n", worlds.size(), jobs, jobs == 1 ? "" : "s");

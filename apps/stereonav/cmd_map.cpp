@@ -128,7 +128,7 @@ void runMap(const MapArgs& a) {
   } else {
     world = sim::loadWorld(a.world);
     const Pose2 where = a.pose.empty() ? world->start : parsePose(a.pose, "--pose");
-    requireFreePose(*world, where, "--pose");
+    requireFreeSpot(*world, {where.x_m, where.y_m}, "--pose");
     goal = a.goal.empty() ? world->goal : parsePoint(a.goal, "--goal");
     renderer.emplace(*world, sim::StereoCameraModel{});
     view = viewFrom(*world, where, degToRad(a.pan_deg), degToRad(a.tilt_deg));

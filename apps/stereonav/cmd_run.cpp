@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -116,9 +115,7 @@ void runRun(const RunArgs& a) {
   o.goal.arrival_m = std::min(o.goal.arrival_m, a.goal_threshold_m);
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = world.magnetic_declination_rad;
-  const auto kind = positioning::estimatorKindFromString(a.estimator);
-  if (!kind) throw Error(fmt::format("--estimator '{}': use dead_reckoning, compass, complex or ekf", a.estimator));
-  o.estimator = *kind;
+  o.estimator = parseEstimatorKind(a.estimator);
   o.complex = a.complex;
   o.validate();
   if (!a.goal.empty() && !a.goal_pixel.empty()) throw Error("give --goal or --goal-pixel, not both");
@@ -129,7 +126,7 @@ void runRun(const RunArgs& a) {
     goal = goalFromPixel(world, o, u, v, a.seed);
     fmt::print("goal from pixel ({}, {}): world ({:.2f}, {:.2f})\n", u, v, goal.x(), goal.y());
   }
-  requireReachableSpot(world, goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
+  requireFreeSpot(world, goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir / "frames");
 
@@ -150,8 +147,8 @@ void runRun(const RunArgs& a) {
   };
   const auto on_frame = [&](const behavior::FrameRecord& f) {
     ++frame_index;
-    if (frame_index != 1 && frame_index % (std::getenv("STEREONAV_ALL_FRAMES") ? 1 : 12) != 0) return;
-    if (frame_files.size() >= (std::getenv("STEREONAV_ALL_FRAMES") ? 999u : 18u)) return;
+    if (frame_index != 1 && frame_index % 12 != 0) return;
+    if (frame_files.size() >= 18) return;
     const std::string stem = fmt::format("frames/{:03d}", frame_index);
     io::writePng(dir / (stem + "_left.png"), *f.left);
     io::writeColourisedPng(dir / (stem + "_disparity.png"), *f.disparity, io::ColourScale{0, 128, "disparity px"});

@@ -51,16 +51,22 @@ void renderView(const sim::StereoRenderer& renderer, const SimView& v, std::uint
                   noise_seed, out);
 }
 
-void requireFreePose(const sim::World& world, const Pose2& where, const char* flag) {
-  if (!world.inside(where.x_m, where.y_m)) {
-    throw Error(fmt::format("{} ({}, {}) lies outside world '{}' ([{}, {}] x [{}, {}])", flag, where.x_m, where.y_m,
+void requireFreeSpot(const sim::World& world, const Eigen::Vector2d& where, const char* flag) {
+  if (!world.inside(where.x(), where.y())) {
+    throw Error(fmt::format("{} ({}, {}) lies outside world '{}' ([{}, {}] x [{}, {}])", flag, where.x(), where.y(),
                             world.name, world.x_min_m, world.x_max_m, world.y_min_m, world.y_max_m));
   }
   const sim::TraversabilityGrid truth = sim::trueTraversability(world, sim::RobotGeometry{}, 0.05);
-  if (truth.at(where.x_m, where.y_m) == sim::TrueCell::kObstacle) {
+  if (truth.at(where.x(), where.y()) == sim::TrueCell::kObstacle) {
     throw Error(fmt::format("{} ({}, {}) is inside an obstacle of world '{}': pick a free spot (stereonav sim show)",
-                            flag, where.x_m, where.y_m, world.name));
+                            flag, where.x(), where.y(), world.name));
   }
+}
+
+positioning::EstimatorKind parseEstimatorKind(const std::string& name) {
+  const auto kind = positioning::estimatorKindFromString(name);
+  if (!kind) throw Error(fmt::format("--estimator '{}': use dead_reckoning, compass, complex or ekf", name));
+  return *kind;
 }
 
 }  // namespace stereonav::app

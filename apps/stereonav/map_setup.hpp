@@ -6,6 +6,7 @@
 #include "stereonav/geometry/camera_mount.hpp"
 #include "stereonav/mapping/local_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
 
@@ -29,7 +30,11 @@ SimView viewFrom(const sim::World& world, const Pose2& where, double pan_rad, do
 void renderView(const sim::StereoRenderer& renderer, const SimView& view, std::uint64_t noise_seed,
                 sim::RenderedStereo& out);
 
-/// Throws Error when the robot's body at `where` would stand in an obstacle or outside the world.
-void requireFreePose(const sim::World& world, const Pose2& where, const char* flag);
+/// Throws Error when the robot (a start pose, a goal) at `where` would stand in an obstacle or
+/// outside the world; `flag` names the option in the message.
+void requireFreeSpot(const sim::World& world, const Eigen::Vector2d& where, const char* flag);
+
+/// --estimator's value; throws Error naming the choices.
+positioning::EstimatorKind parseEstimatorKind(const std::string& name);
 
 }  // namespace stereonav::app

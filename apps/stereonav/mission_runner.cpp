@@ -25,18 +25,6 @@ behavior::MissionOptions defaultMissionOptions() {
   return o;
 }
 
-void requireReachableSpot(const sim::World& world, const Eigen::Vector2d& goal, const char* flag) {
-  if (!world.inside(goal.x(), goal.y())) {
-    throw Error(fmt::format("{} ({}, {}) lies outside world '{}' ([{}, {}] x [{}, {}])", flag, goal.x(), goal.y(), world.name,
-                            world.x_min_m, world.x_max_m, world.y_min_m, world.y_max_m));
-  }
-  const sim::TraversabilityGrid truth = sim::trueTraversability(world, sim::RobotGeometry{}, 0.05);
-  if (truth.at(goal.x(), goal.y()) == sim::TrueCell::kObstacle) {
-    throw Error(fmt::format("{} ({}, {}) is inside an obstacle of world '{}': pick a free spot (stereonav sim show)", flag,
-                            goal.x(), goal.y(), world.name));
-  }
-}
-
 Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOptions& o, int u, int v, std::uint64_t seed) {
   const SimView view = viewFrom(world, world.start, 0.0, o.tilt_rad);
   const sim::StereoRenderer renderer(world, sim::StereoCameraModel{});

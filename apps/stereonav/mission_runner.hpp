@@ -33,9 +33,6 @@ struct MissionOutcome {
 /// The stack's options for the simulator's nominal robot.
 behavior::MissionOptions defaultMissionOptions();
 
-/// Throws Error when the goal is outside the world or inside an obstacle.
-void requireReachableSpot(const sim::World& world, const Eigen::Vector2d& goal, const char* flag);
-
 /// Goal picking by pixel: the world point under left pixel (u, v) of the start view (head at the
 /// mission's tilt). Throws Error outside the image or on an invalid disparity.
 Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOptions& options, int u, int v,
