@@ -91,9 +91,11 @@ bool LocalGrid::addPoint(double x_m, double y_m, double z_m) {
 int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeometry& g, const FrameTransform& frame,
                             int stride, double disparity_sigma_px) {
   requireThat(stride >= 1 && stride <= 16, "map.pixel_stride", stride, "in [1, 16]");
-  requireThat(disparity.width() == g.width_px && disparity.height() == g.height_px, "disparity size",
-              fmt::format("{}x{}", disparity.width(), disparity.height()),
-              fmt::format("the calibration's {}x{}", g.width_px, g.height_px));
+  // Every frame passes here: the message is formatted only when the size is wrong.
+  if (disparity.width() != g.width_px || disparity.height() != g.height_px) {
+    requireThat(false, "disparity size", fmt::format("{}x{}", disparity.width(), disparity.height()),
+                fmt::format("the calibration's {}x{}", g.width_px, g.height_px));
+  }
   requireThat(g.focal_px > 0 && g.baseline_m > 0, "stereo geometry", g.focal_px, "a positive focal length and baseline");
   noise_ = StereoNoise{disparity_sigma_px, g.baseline_m, g.focal_px, frame.camera_level_m,
                        frame.camera_to_level.linear().col(2).head<2>().normalized()};

@@ -51,16 +51,20 @@ CellClass WorldGrid::classAt(double x_m, double y_m) const {
 }
 
 namespace {
+// These run every frame: the message is formatted only when the check fails.
 void requireFinitePose(const Pose2& p) {
-  requireThat(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad), "world grid pose",
-              fmt::format("({}, {}, {})", p.x_m, p.y_m, p.yaw_rad), "finite");
+  if (std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad)) return;
+  requireThat(false, "world grid pose", fmt::format("({}, {}, {})", p.x_m, p.y_m, p.yaw_rad), "finite");
+}
+void requireFiniteCamera(const Eigen::Vector3d& c) {
+  if (c.allFinite()) return;
+  requireThat(false, "camera position", fmt::format("({}, {}, {})", c.x(), c.y(), c.z()), "finite");
 }
 }  // namespace
 
 void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m) {
   requireFinitePose(robot);
-  requireThat(camera_level_m.allFinite(), "camera position",
-              fmt::format("({}, {}, {})", camera_level_m.x(), camera_level_m.y(), camera_level_m.z()), "finite");
+  requireFiniteCamera(camera_level_m);
   const GridGeometry& g = local.geometry;
   const PlanarFrame frame(robot);
   // Every world cell under the window takes the local cell at its centre (inverse mapping: no holes

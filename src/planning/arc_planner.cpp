@@ -133,7 +133,8 @@ void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goa
                       map.geometry.cell_m == grid_.cell_m && map.geometry.x_min_m == grid_.x_min_m &&
                       map.geometry.y_min_m == grid_.y_min_m,
                   "the map's grid differs from the planner's");
-  requireThat(goal.allFinite(), "goal", fmt::format("({}, {})", goal.x(), goal.y()), "finite");
+  // Formatted only when wrong (every plan passes here).
+  if (!goal.allFinite()) requireThat(false, "goal", fmt::format("({}, {})", goal.x(), goal.y()), "finite");
   const bool scored = options_.rule == SelectionRule::kScored;
   const std::vector<float> clearance = scored ? clearanceField(map, options_.clearance_wanted_m) : std::vector<float>{};
   out.verdicts.assign(arcs_.size(), ArcVerdict{});
