@@ -97,6 +97,15 @@ cv::Mat drawLocalMap(const mapping::TerrainMap& map, const LocalMapPicture& what
   return img;
 }
 
+namespace {
+/// World metres -> picture pixels, as sim::TopView::toPixel has it (the bottom row is y0), so the
+/// grid and tracks land on the top view they are drawn over.
+cv::Point toPicture(const WorldPicture& p, const Eigen::Vector2d& w) {
+  return {static_cast<int>(std::lround((w.x() - p.x0_m) * p.px_per_m)),
+          p.base.rows - 1 - static_cast<int>(std::lround((w.y() - p.y0_m) * p.px_per_m))};
+}
+}  // namespace
+
 WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture pic) {
   const auto& o = grid.options();
   if (pic.base.empty()) {
@@ -112,22 +121,12 @@ WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture pic) {
       const double l = grid.logOdds(i, j);
       const CellClass c = grid.classAt(x + 0.5 * o.cell_m, y + 0.5 * o.cell_m);
       if (c == CellClass::kUnknown && std::abs(l) < 1e-6) continue;  // never seen
-      const cv::Point p0(static_cast<int>(std::lround((x - pic.x0_m) * pic.px_per_m)),
-                         pic.base.rows - static_cast<int>(std::lround((y + o.cell_m - pic.y0_m) * pic.px_per_m)));
-      const cv::Point p1(static_cast<int>(std::lround((x + o.cell_m - pic.x0_m) * pic.px_per_m)),
-                         pic.base.rows - static_cast<int>(std::lround((y - pic.y0_m) * pic.px_per_m)));
-      cv::rectangle(overlay, cv::Rect(p0, p1), colourOf(c), cv::FILLED);
+      cv::rectangle(overlay, cv::Rect(toPicture(pic, {x, y + o.cell_m}), toPicture(pic, {x + o.cell_m, y})), colourOf(c),
+                    cv::FILLED);
     }
   cv::addWeighted(overlay, 0.6, pic.base, 0.4, 0.0, pic.base);
   return pic;
 }
-
-namespace {
-cv::Point toPicture(const WorldPicture& p, const Eigen::Vector2d& w) {
-  return {static_cast<int>(std::lround((w.x() - p.x0_m) * p.px_per_m)),
-          p.base.rows - static_cast<int>(std::lround((w.y() - p.y0_m) * p.px_per_m))};
-}
-}  // namespace
 
 void drawTrack(WorldPicture& picture, const std::vector<Eigen::Vector2d>& track, const cv::Scalar& colour, int thickness) {
   std::vector<cv::Point> pts;
