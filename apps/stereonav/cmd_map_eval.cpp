@@ -30,12 +30,12 @@ struct Tally {
                                                                      ///< impassable; by obstacle evidence; marked Obstacle
   long missed_as_passable = 0;  ///< visible true obstacle cells the map calls Passable (the dangerous misses)
   long free = 0, false_obstacles = 0, false_exact = 0;  ///< visible known free cells; Obstacle with no true obstacle near; at all
-  double ms[4] = {0, 0, 0, 0};
+  perception::StageTimes time_sum;
   void add(const Tally& o) {
     frames += o.frames, cells += o.cells, unknown += o.unknown, visible += o.visible, visible_unknown += o.visible_unknown;
     obstacles += o.obstacles, found += o.found, found_obstacle += o.found_obstacle, found_exact += o.found_exact;
     missed_as_passable += o.missed_as_passable, free += o.free, false_obstacles += o.false_obstacles, false_exact += o.false_exact;
-    for (int k = 0; k < 4; ++k) ms[k] += o.ms[k];
+    time_sum += o.time_sum;
   }
   static double ratio(long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : NAN; }
   double recall() const { return ratio(found, obstacles); }
@@ -102,7 +102,7 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
       const PlanarFrame frame(view.robot.planar());
       ++t.frames;
       const auto& times = pipe.times();
-      t.ms[0] += times.match_ms, t.ms[1] += times.grid_ms, t.ms[2] += times.evaluate_ms, t.ms[3] += times.plan_ms;
+      t.time_sum += times;
       for (int cell = 0; cell < g.size(); ++cell) {
         const Eigen::Vector2d l = g.centre(cell);
         if (l.x() < 0.0 || l.x() > a.pipeline.window.range_m) continue;  // within the range ahead
@@ -141,6 +141,7 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
 }
 
 std::string tallyJson(const Tally& t) {
+  const perception::StageTimes mean = t.time_sum.per(static_cast<double>(t.frames));
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.5f}", v) : std::string("null"); };
   return fmt::format(
       "{{\"frames\": {}, \"obstacle_recall\": {}, \"false_obstacle_rate\": {}, \"unknown_share\": {}, "
@@ -151,7 +152,7 @@ std::string tallyJson(const Tally& t) {
       t.frames, num(t.recall()), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
       num(Tally::ratio(t.missed_as_passable, t.obstacles)), num(Tally::ratio(t.found_exact, t.obstacles)),
       num(Tally::ratio(t.false_exact, t.free)), num(Tally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
-      t.cells, num(t.ms[0] / t.frames), num(t.ms[1] / t.frames), num(t.ms[2] / t.frames), num(t.ms[3] / t.frames));
+      t.cells, num(mean.match_ms), num(mean.grid_ms), num(mean.evaluate_ms), num(mean.plan_ms));
 }
 
 void runMapEval(EvalArgs a) {
@@ -169,7 +170,7 @@ void runMapEval(EvalArgs a) {
     fmt::print("{:<12} {:>6} {:>9.4f} {:>11.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames,
                t.recall(), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
                t.falseRate(), t.unknownShare(), Tally::ratio(t.found_exact, t.obstacles), Tally::ratio(t.false_exact, t.free),
-               (t.ms[0] + t.ms[1] + t.ms[2] + t.ms[3]) / t.frames);
+               t.time_sum.total() / t.frames);
   };
   for (const auto& w : a.worlds) {
     const Tally t = evaluateWorld(w, a);

@@ -102,8 +102,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   ++frames_taken_;
   fuse_ms_sum_ += fuse_ms;
   const perception::StageTimes& t = pipeline_.times();
-  frame_sum_.match_ms += t.match_ms, frame_sum_.grid_ms += t.grid_ms, frame_sum_.evaluate_ms += t.evaluate_ms;
-  frame_sum_.plan_ms += t.plan_ms;
+  frame_sum_ += t;
   if (on_frame) {
     on_frame(FrameRecord{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
                          &pipeline_.planner(), goal_level});
@@ -227,8 +226,7 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
   if (result.frames > 0) {
     const double n = result.frames;
-    result.mean_frame = perception::StageTimes{frame_sum_.match_ms / n, frame_sum_.grid_ms / n, frame_sum_.evaluate_ms / n,
-                                               frame_sum_.plan_ms / n};
+    result.mean_frame = frame_sum_.per(n);
     result.mean_fuse_ms = fuse_ms_sum_ / n;
   }
   return result;

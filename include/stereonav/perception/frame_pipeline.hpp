@@ -34,6 +34,12 @@ struct FramePipelineOptions {
 struct StageTimes {
   double match_ms = 0, grid_ms = 0, evaluate_ms = 0, plan_ms = 0;
   double total() const { return match_ms + grid_ms + evaluate_ms + plan_ms; }
+  StageTimes& operator+=(const StageTimes& o) {
+    match_ms += o.match_ms, grid_ms += o.grid_ms, evaluate_ms += o.evaluate_ms, plan_ms += o.plan_ms;
+    return *this;
+  }
+  /// The mean of a sum over n frames.
+  StageTimes per(double n) const { return {match_ms / n, grid_ms / n, evaluate_ms / n, plan_ms / n}; }
 };
 
 /// Goal picking by pixel (the paper's way): the world point seen at left pixel (u, v) through its
