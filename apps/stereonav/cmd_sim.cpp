@@ -39,13 +39,14 @@ void runRender(const RenderArgs& a) {
   const Pose3 robot = sim::poseOnTerrain(world, sim::RobotGeometry{}, pose);
   const geometry::Transform cam =
       geometry::robotToWorld(robot) * geometry::cameraToRobot(mount, degToRad(a.pan_deg), degToRad(a.tilt_deg));
-  const sim::StereoRenderer renderer(world, sim::StereoCameraModel{});
+  const sim::StereoRenderer renderer(world, sim::StereoCameraModel{}, sim::RenderOptions{.colour = true});
   const sim::RenderedStereo r = renderer.render(cam, a.seed);
 
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   io::writePng(dir / "left.png", r.left);
   io::writePng(dir / "right.png", r.right);
+  io::writePng(dir / "left_colour.png", r.left_colour);
   io::writePfm(dir / "disp_gt.pfm", r.disparity);
   io::writePfm(dir / "depth_gt.pfm", r.depth);
   io::writeColourisedPng(dir / "disp_gt.png", r.disparity, io::ColourScale{0.0f, 64.0f, "disparity px"});
@@ -54,7 +55,7 @@ void runRender(const RenderArgs& a) {
              "{}x{}, baseline {} m, focal {:.1f} px\n",
              world.name, pose.x_m, pose.y_m, radToDeg(pose.yaw_rad), a.pan_deg, a.tilt_deg, r.geometry.width_px,
              r.geometry.height_px, r.geometry.baseline_m, r.geometry.focal_px);
-  fmt::print("wrote {}/{{left.png,right.png,disp_gt.pfm,depth_gt.pfm,disp_gt.png,frame.yaml}}\n", a.out);
+  fmt::print("wrote {}/{{left.png,right.png,left_colour.png,disp_gt.pfm,depth_gt.pfm,disp_gt.png,frame.yaml}}\n", a.out);
 }
 
 struct ShowArgs {

@@ -48,6 +48,18 @@ FrameTransform cameraToLevel(const geometry::CameraMount& mount, double pan_rad,
   return f;
 }
 
+void OcclusionOptions::validate() const {
+  requireThat(floor_tolerance_m > 0 && floor_tolerance_m < 0.5, "occlusion.floor_tolerance_m", floor_tolerance_m,
+              "in (0, 0.5) m");
+  requireInRange("occlusion.min_floor_px", min_floor_px, 1, 1000);
+  requireInRange("occlusion.min_gap_px", min_gap_px, 1, 1000);
+}
+
+void LocalGrid::setOcclusion(const OcclusionOptions& options) {
+  options.validate();
+  occlusion_ = options;
+}
+
 LocalGrid::LocalGrid(const GridGeometry& geometry) : geometry_(geometry) {
   STEREONAV_CHECK(geometry.cols > 0 && geometry.rows > 0 && geometry.cell_m > 0, "empty grid geometry");
   const auto n = static_cast<std::size_t>(geometry.size());
@@ -55,6 +67,7 @@ LocalGrid::LocalGrid(const GridGeometry& geometry) : geometry_(geometry) {
   min_h_.resize(n);
   max_h_.resize(n);
   hist_.resize(n * kHistogramBins);
+  occluders_.resize(n);
   clear();
 }
 
@@ -63,6 +76,7 @@ void LocalGrid::clear() {
   std::fill(min_h_.begin(), min_h_.end(), std::numeric_limits<float>::infinity());
   std::fill(max_h_.begin(), max_h_.end(), -std::numeric_limits<float>::infinity());
   std::fill(hist_.begin(), hist_.end(), std::uint16_t{0});
+  std::fill(occluders_.begin(), occluders_.end(), std::uint16_t{0});
   noise_.reset();
 }
 
@@ -117,8 +131,11 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   int* cell_of = row_cell_.data();
   float* height_of = row_height_.data();
   const float fcols = static_cast<float>(cols), frows = static_cast<float>(rows);
+  if (occlusion_.enabled) startColumns(n, stride);
   int binned = 0;
-  for (int v = 0; v < disparity.height(); v += stride) {
+  // Bottom-up (the order does not matter to the bins; the occlusion scan walks up each column).
+  const int last_row = (disparity.height() - 1) / stride * stride;
+  for (int v = last_row; v >= 0; v -= stride) {
     const float* d = disparity.row(v);
     const Eigen::Vector3f ray0 = R.col(2) + R.col(1) * ((static_cast<float>(v) - static_cast<float>(g.cy_px)) * inv_f);
     for (int k = 0; k < n; ++k) {
@@ -133,6 +150,7 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
       cell_of[k] = inside ? static_cast<int>(fj) * cols + static_cast<int>(fi) : -1;
       height_of[k] = t.z() + z * rz;
     }
+    if (occlusion_.enabled) scanColumnsUp(d, doffs, height_of, v, stride, frame, g);
     // Neighbouring pixels mostly fall in the same cell: count, min and max are kept in registers
     // along a run and written once, which breaks the store-to-load chain through memory.
     int run_cell = -1;
@@ -160,7 +178,54 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
     }
     flush();
   }
+  if (occlusion_.enabled) {
+    for (int k = 0; k < n; ++k) {
+      const ColumnScan& c = columns_[static_cast<std::size_t>(k)];
+      if (!c.done && c.gap >= min_gap_rows_ && c.floor_run >= min_floor_rows_) voteOccluder(k * stride, c.gap_row, frame, g);
+    }
+  }
   return binned;
+}
+
+void LocalGrid::startColumns(int n, int stride) {
+  columns_.assign(static_cast<std::size_t>(n), ColumnScan{});
+  min_floor_rows_ = (occlusion_.min_floor_px + stride - 1) / stride;
+  min_gap_rows_ = (occlusion_.min_gap_px + stride - 1) / stride;
+}
+
+// Up each column from the bottom of the image: a floor run, then a hole of no matches that ends in
+// something not floor or at the top of the image (then something hides the floor beyond the run).
+// Where the floor resumes above a hole, the hole was a matching dropout, or something so low that
+// the floor shows over it: one run goes on.
+void LocalGrid::scanColumnsUp(const float* d, float doffs, const float* height_of, int v, int stride,
+                              const FrameTransform& frame, const RectifiedGeometry& g) {
+  const float tolerance = static_cast<float>(occlusion_.floor_tolerance_m);
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    ColumnScan& c = columns_[k];
+    if (c.done) continue;
+    if (!(d[k * static_cast<std::size_t>(stride)] + doffs > 0.0f)) {  // no match
+      if (c.floor_run > 0 && c.gap++ == 0) c.gap_row = v;
+    } else if (std::abs(height_of[k]) > tolerance) {  // not floor: seen directly, or over a hole
+      if (c.gap >= min_gap_rows_ && c.floor_run >= min_floor_rows_) voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
+      c.done = true;
+    } else {
+      ++c.floor_run;
+      c.gap = 0;
+    }
+  }
+}
+
+void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& g) {
+  // Where the floor seen through pixel (u, v) would be: its ray meets the ground plane.
+  const Eigen::Matrix3d& R = frame.camera_to_level.linear();
+  const Eigen::Vector3d& t = frame.camera_to_level.translation();
+  const Eigen::Vector3d ray = R * Eigen::Vector3d((u - g.cx_px) / g.focal_px, (v - g.cy_px) / g.focal_px, 1.0);
+  if (ray.z() >= -1e-6 || t.z() <= 0) return;  // at or above the horizon: no floor to hide
+  const double s = -t.z() / ray.z();
+  if (const auto cell = geometry_.cellAt(t.x() + s * ray.x(), t.y() + s * ray.y())) {
+    std::uint16_t& count = occluders_[static_cast<std::size_t>(*cell)];
+    if (count != 0xFFFF) ++count;
+  }
 }
 
 }  // namespace stereonav::mapping

@@ -27,6 +27,7 @@ std::string_view toString(ObstacleCause c) {
     case ObstacleCause::kStep: return "step";
     case ObstacleCause::kOverhang: return "overhang";
     case ObstacleCause::kObstacle: return "obstacle";
+    case ObstacleCause::kHidden: return "hidden";
   }
   return "?";
 }
@@ -46,6 +47,7 @@ void ObstacleOptions::validate() const {
   requireInRange("obstacle.noise_k_sigma", noise_k_sigma, 0.0, 10.0);
   requireThat(mask_cells >= 1 && mask_cells % 2 == 1 && mask_cells <= 21, "obstacle.mask_cells", mask_cells,
               "odd, in [1, 21] (the robot's width in cells)");
+  requireInRange("obstacle.occluder_min_columns", occluder_min_columns, 0, 10000);
   requireThat(frontier_cells >= 1 && frontier_cells % 2 == 1 && frontier_cells <= 21, "obstacle.frontier_cells",
               frontier_cells, "odd, in [1, 21]");
 }
@@ -191,6 +193,14 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainM
   for (int j = 0; j < g.rows; ++j) {
     scan(j, i0, g.cols, +1);
     scan(j, i0 - 1, -1, -1);
+  }
+  // Beyond the paper: what hides the floor is there even where the matcher found nothing on it.
+  if (o.occluder_min_columns > 0) {
+    for (int cell = 0; cell < g.size(); ++cell) {
+      if (out.cls[cell] == CellClass::kObstacle || grid.occluders(cell) < o.occluder_min_columns) continue;
+      out.cls[cell] = CellClass::kObstacle;
+      out.cause[cell] = ObstacleCause::kHidden;
+    }
   }
 }
 

@@ -30,6 +30,7 @@ void FramePipelineOptions::validate() const {
   matcher.validate();
   window.validate();
   obstacles.validate();
+  occlusion.validate();
   planner.validate();
   requireThat(pixel_stride >= 1 && pixel_stride <= 16, "map.pixel_stride", pixel_stride, "in [1, 16]");
   requireThat(disparity_sigma_px >= 0 && disparity_sigma_px <= 5, "map.disparity_sigma_px", disparity_sigma_px,
@@ -40,7 +41,9 @@ FramePipeline::FramePipeline(const FramePipelineOptions& options)
     : options_((options.validate(), options)),
       matcher_(options.matcher),
       grid_(options.window.geometry()),
-      planner_(options.window.geometry(), options.planner) {}
+      planner_(options.window.geometry(), options.planner) {
+  grid_.setOcclusion(options_.occlusion);
+}
 
 void FramePipeline::process(const ImageU8& left, const ImageU8& right, const RectifiedGeometry& geometry,
                             const mapping::FrameTransform& frame, const Eigen::Vector2d& goal) {

@@ -38,40 +38,67 @@ namespace {
 constexpr int kTile = 16;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// What shading needs of a face, worked out once: the texture's horizontal axis on a vertical face,
+/// and the Lambert light on it.
+struct FaceLook {
+  Eigen::Vector3d tangent = Eigen::Vector3d::UnitX();
+  bool horizontal = true;  ///< textured in (x, y) instead of (along the face, z)
+  double light = 1.0;      ///< ambient + (1 - ambient) max(0, n . light direction)
+};
+
+FaceLook faceLook(const Eigen::Vector3d& normal, const World& world) {
+  FaceLook look;
+  look.horizontal = std::abs(normal.z()) > 0.7;
+  if (!look.horizontal) look.tangent = Eigen::Vector3d(-normal.y(), normal.x(), 0.0).normalized();
+  look.light = world.ambient + (1.0 - world.ambient) * std::max(0.0, normal.dot(world.light_direction));
+  return look;
+}
+
 struct Hit {
   double t = kInf;
+  const FaceLook* look = nullptr;  ///< null for a cylinder's side: `normal` then says which way it faces
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   Material material = Material::kConcrete;
 };
 
-/// Ray o + t d against a convex solid (Cyrus-Beck clipping against its planes).
-void intersectSolid(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Solid& s, Hit& hit) {
-  double t_in = 0.0, t_out = hit.t;
-  int entering = -1;
-  for (std::size_t i = 0; i < s.planes.size(); ++i) {
+/// The left and the right ray (the same direction d from two origins) against a convex solid:
+/// Cyrus-Beck clipping against its planes, sharing each plane's 1 / (n . d) between the two rays.
+/// dist_*[i]: plane i's offset from each origin, d_i - n_i . o, worked out once a frame.
+void intersectSolidStereo(const Eigen::Vector3d& d, const Solid& s, const double* dist_l, const double* dist_r,
+                          const FaceLook* looks, Hit& hit_l, Hit& hit_r) {
+  double in_l = 0.0, out_l = hit_l.t, in_r = 0.0, out_r = hit_r.t;
+  int enter_l = -1, enter_r = -1;
+  bool alive_l = true, alive_r = true;
+  for (std::size_t i = 0; i < s.planes.size() && (alive_l || alive_r); ++i) {
     const Eigen::Vector4d& p = s.planes[i];
     const double denom = p[0] * d.x() + p[1] * d.y() + p[2] * d.z();
-    const double dist = p[3] - (p[0] * o.x() + p[1] * o.y() + p[2] * o.z());
-    if (std::abs(denom) < 1e-12) {
-      if (dist < 0) return;
+    if (std::abs(denom) < 1e-12) {  // parallel: outside this plane means a miss
+      alive_l &= dist_l[i] >= 0;
+      alive_r &= dist_r[i] >= 0;
       continue;
     }
-    const double t = dist / denom;
+    const double inv = 1.0 / denom, t_l = dist_l[i] * inv, t_r = dist_r[i] * inv;
     if (denom < 0) {
-      if (t > t_in) {
-        t_in = t;
-        entering = static_cast<int>(i);
-      }
+      if (t_l > in_l) in_l = t_l, enter_l = static_cast<int>(i);
+      if (t_r > in_r) in_r = t_r, enter_r = static_cast<int>(i);
     } else {
-      t_out = std::min(t_out, t);
+      out_l = std::min(out_l, t_l);
+      out_r = std::min(out_r, t_r);
     }
-    if (t_in > t_out) return;
+    alive_l &= in_l <= out_l;
+    alive_r &= in_r <= out_r;
   }
-  if (entering < 0 || t_in >= hit.t) return;  // starting inside, or farther than what is already hit
-  hit.t = t_in;
-  const Eigen::Vector4d& p = s.planes[static_cast<std::size_t>(entering)];
-  hit.normal = Eigen::Vector3d(p[0], p[1], p[2]);
-  hit.material = s.material;
+  // A hit needs an entering plane (not starting inside) nearer than what is already hit.
+  const auto accept = [&](bool alive, int enter, double t, Hit& hit) {
+    if (!alive || enter < 0 || t >= hit.t) return;
+    const auto k = static_cast<std::size_t>(enter);
+    hit.t = t;
+    hit.look = &looks[k];
+    hit.normal = s.planes[k].head<3>();
+    hit.material = s.material;
+  };
+  accept(alive_l, enter_l, in_l, hit_l);
+  accept(alive_r, enter_r, in_r, hit_r);
 }
 
 void intersectCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const CylinderSolid& c, Hit& hit) {
@@ -80,6 +107,7 @@ void intersectCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const
   const auto accept = [&](double t, Eigen::Vector3d n) {
     if (t > 1e-9 && t < hit.t) {
       hit.t = t;
+      hit.look = nullptr;
       hit.normal = n;
       hit.material = c.material;
     }
@@ -120,7 +148,8 @@ constexpr std::array<MaterialLook, 6> kLooks = {{
 
 }  // namespace
 
-StereoRenderer::StereoRenderer(const World& world, const StereoCameraModel& camera) : world_(world), camera_(camera) {
+StereoRenderer::StereoRenderer(const World& world, const StereoCameraModel& camera, RenderOptions options)
+    : world_(world), camera_(camera), options_(options) {
   camera_.validate();
   for (std::size_t m = 0; m < kLooks.size(); ++m)
     textures_.emplace_back(world_.texture_seed * 131 + m, kLooks[m].feature_m, kLooks[m].octaves);
@@ -187,61 +216,99 @@ void StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64
     cull(box, static_cast<int>(i), tile_cylinders);
   }
 
+  // Per frame, what every pixel would otherwise recompute: each face's look, and each solid plane's
+  // offset from the two camera centres (d_i - n_i . o).
+  std::vector<std::size_t> plane_base(world_.solids.size() + 1, 0);
+  for (std::size_t i = 0; i < world_.solids.size(); ++i) plane_base[i + 1] = plane_base[i] + world_.solids[i].planes.size();
+  std::vector<FaceLook> looks(plane_base.back());
+  std::vector<double> dist_l(plane_base.back()), dist_r(plane_base.back());
+  for (std::size_t i = 0; i < world_.solids.size(); ++i) {
+    for (std::size_t k = 0; k < world_.solids[i].planes.size(); ++k) {
+      const Eigen::Vector4d& p = world_.solids[i].planes[k];
+      looks[plane_base[i] + k] = faceLook(p.head<3>(), world_);
+      dist_l[plane_base[i] + k] = p[3] - p.head<3>().dot(origin_left);
+      dist_r[plane_base[i] + k] = p[3] - p.head<3>().dot(origin_right);
+    }
+  }
+  std::array<FaceLook, 6> room_looks;  // axis a, leaving through its low (2a) or high (2a + 1) face
+  for (int a = 0; a < 3; ++a) {
+    for (int side = 0; side < 2; ++side) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[a] = side == 1 ? -1.0 : 1.0;
+      room_looks[static_cast<std::size_t>(2 * a + side)] = faceLook(n, world_);
+    }
+  }
+
   const Eigen::Vector3d room_lo(world_.x_min_m, world_.y_min_m, 0.0), room_hi(world_.x_max_m, world_.y_max_m, world_.wall_height_m);
-  const auto trace = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d, std::size_t tile) {
-    Hit hit;
-    // Inside the room box, the ray leaves it through the nearest face ahead: floor, a wall or the ceiling.
+  // Both cameras' rays through one pixel: the same direction from two centres.
+  const auto traceStereo = [&](const Eigen::Vector3d& d, std::size_t tile, Hit& hit_l, Hit& hit_r) {
+    // Inside the room box, a ray leaves it through the nearest face ahead: floor, a wall or the ceiling.
     for (int a = 0; a < 3; ++a) {
       if (std::abs(d[a]) < 1e-12) continue;
-      const double t = ((d[a] > 0 ? room_hi[a] : room_lo[a]) - o[a]) / d[a];
-      if (t > 0 && t < hit.t) {
-        hit.t = t;
-        hit.normal = Eigen::Vector3d::Zero();
-        hit.normal[a] = d[a] > 0 ? -1.0 : 1.0;
-        hit.material = a == 2 && d[a] < 0 ? Material::kConcrete : Material::kPaint;
+      const double inv = 1.0 / d[a], bound = d[a] > 0 ? room_hi[a] : room_lo[a];
+      const FaceLook* look = &room_looks[static_cast<std::size_t>(2 * a + (d[a] > 0 ? 1 : 0))];
+      const Material material = a == 2 && d[a] < 0 ? Material::kConcrete : Material::kPaint;
+      for (const auto& [o, hit] : {std::pair<const Eigen::Vector3d&, Hit&>{origin_left, hit_l},
+                                   std::pair<const Eigen::Vector3d&, Hit&>{origin_right, hit_r}}) {
+        const double t = (bound - o[a]) * inv;
+        if (t > 0 && t < hit.t) {
+          hit.t = t;
+          hit.look = look;
+          hit.normal = Eigen::Vector3d::Zero();
+          hit.normal[a] = d[a] > 0 ? -1.0 : 1.0;
+          hit.material = material;
+        }
       }
     }
-    for (int i : tile_solids[tile]) intersectSolid(o, d, world_.solids[static_cast<std::size_t>(i)], hit);
-    for (int i : tile_cylinders[tile]) intersectCylinder(o, d, world_.cylinders[static_cast<std::size_t>(i)], hit);
-    return hit;
-  };
-  // Brightness of a surface point seen at distance z (for band-limiting its texture).
-  const auto shade = [&](const Hit& hit, const Eigen::Vector3d& p, double z) {
-    const auto m = static_cast<std::size_t>(hit.material);
-    double s, q;
-    if (std::abs(hit.normal.z()) > 0.7) {
-      s = p.x();
-      q = p.y();
-    } else {
-      const Eigen::Vector3d tangent = Eigen::Vector3d(-hit.normal.y(), hit.normal.x(), 0.0).normalized();
-      s = p.dot(tangent);
-      q = p.z();
+    for (int i : tile_solids[tile]) {
+      const auto k = static_cast<std::size_t>(i);
+      intersectSolidStereo(d, world_.solids[k], &dist_l[plane_base[k]], &dist_r[plane_base[k]], &looks[plane_base[k]],
+                           hit_l, hit_r);
     }
-    const double footprint = 1.5 * z / g.focal_px;
-    double value = textures[m].at(s, q, footprint);
-    if (hit.material == Material::kWood) value = 0.65 * value + 0.35 * (0.5 + 0.5 * std::sin(30.0 * s + 6.0 * value));
-    if (hit.material == Material::kTile) {
-      const double js = std::abs(s - std::round(s / 0.3) * 0.3), jq = std::abs(q - std::round(q / 0.3) * 0.3);
-      if (std::min(js, jq) < 0.006 && footprint < 0.02) value *= 0.6;
+    for (int i : tile_cylinders[tile]) {
+      intersectCylinder(origin_left, d, world_.cylinders[static_cast<std::size_t>(i)], hit_l);
+      intersectCylinder(origin_right, d, world_.cylinders[static_cast<std::size_t>(i)], hit_r);
+    }
+  };
+  // What shading needs of the point a ray hits: its texture coordinates, the footprint of a pixel
+  // there (for band-limiting the texture) and its light.
+  struct SurfaceSample {
+    double s = 0, q = 0, footprint = 0, light = 0;
+    Material material = Material::kConcrete;
+    bool hit = false;
+  };
+  const double footprint_per_m = 1.5 / g.focal_px;
+  const auto sampleAt = [&](const Hit& hit, const Eigen::Vector3d& p, double z) {
+    const FaceLook look = hit.look != nullptr ? *hit.look : faceLook(hit.normal, world_);
+    return SurfaceSample{look.horizontal ? p.x() : p.dot(look.tangent), look.horizontal ? p.y() : p.z(),
+                         z * footprint_per_m, look.light, hit.material, true};
+  };
+  // Brightness from the texture's value there.
+  const auto shade = [&](const SurfaceSample& x, double value) {
+    if (!x.hit) return 0.0;
+    const auto m = static_cast<std::size_t>(x.material);
+    if (x.material == Material::kWood) value = 0.65 * value + 0.35 * (0.5 + 0.5 * std::sin(30.0 * x.s + 6.0 * value));
+    if (x.material == Material::kTile) {
+      const double js = std::abs(x.s - std::round(x.s / 0.3) * 0.3), jq = std::abs(x.q - std::round(x.q / 0.3) * 0.3);
+      if (std::min(js, jq) < 0.006 && x.footprint < 0.02) value *= 0.6;
     }
     const double contrast = kLooks[m].contrast * world_.texture_contrast;
-    const double albedo = std::clamp(0.55 + contrast * (value - 0.5), 0.05, 1.0);
-    const double lambert = std::max(0.0, hit.normal.dot(world_.light_direction));
-    return albedo * (world_.ambient + (1.0 - world_.ambient) * lambert);
+    const double albedo = std::min(std::max(0.55 + contrast * (value - 0.5), 0.05), 1.0);
+    return albedo * x.light;
   };
   const auto toGrey = [](double value01, double noise) {
-    return static_cast<std::uint8_t>(std::clamp(value01 * 255.0 + noise + 0.5, 0.0, 255.0));
+    return static_cast<std::uint8_t>(static_cast<int>(std::min(std::max(value01 * 255.0 + noise + 0.5, 0.0), 255.0)));
   };
 
-  // Sensor noise: a fixed table of Gaussian samples walked from a seeded offset with a seeded odd
-  // stride (deterministic per seed, exactly Gaussian, and much cheaper than a Box-Muller per pixel).
+  // Sensor noise: a fixed table of independent Gaussian samples read in order from a seeded offset
+  // (deterministic per seed, exactly Gaussian, much cheaper than a Box-Muller per pixel, and read in
+  // order so that the 4 MB table streams through the cache instead of missing it at every pixel).
   Rng rng(noise_seed);
   const std::vector<float>& gauss = noiseTable();
   const std::size_t mask = gauss.size() - 1;
   std::size_t at = rng.nextU64() & mask;
-  const std::size_t stride = (rng.nextU64() & mask) | 1u;
   const auto noise = [&] {
-    at = (at + stride) & mask;
+    at = (at + 1) & mask;
     return camera_.noise_sigma * gauss[at];
   };
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -251,27 +318,45 @@ void StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64
   };
   fresh(out.left, std::uint8_t{0});
   fresh(out.right, std::uint8_t{0});
-  fresh(out.left_colour, Rgb8{});
+  if (options_.colour) fresh(out.left_colour, Rgb8{});
+  else out.left_colour = ImageRgb8();
   fresh(out.disparity, nan);
   fresh(out.depth, nan);
+  // A row at a time, in three passes: trace both views, sample the textures (independent calls
+  // that the CPU overlaps), then shade, add the noise and store.
+  std::vector<SurfaceSample> samples(static_cast<std::size_t>(2 * w));  // left, right, per column
+  std::vector<double> texel(samples.size());
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t tile = static_cast<std::size_t>((v / kTile) * tiles_x + u / kTile);
       const Eigen::Vector3d dir = R * Eigen::Vector3d((u - g.cx_px) / g.focal_px, (v - g.cy_px) / g.focal_px, 1.0);
-      const Hit l = trace(origin_left, dir, tile);
-      double value = 0.0;
+      Hit l, r;
+      traceStereo(dir, tile, l, r);
+      SurfaceSample& sl = samples[static_cast<std::size_t>(2 * u)];
+      SurfaceSample& sr = samples[static_cast<std::size_t>(2 * u + 1)];
+      sl = SurfaceSample{};
+      sr = SurfaceSample{};
       if (std::isfinite(l.t)) {
-        value = shade(l, origin_left + l.t * dir, l.t);  // t is the camera z: dir has unit z in the camera frame
+        sl = sampleAt(l, origin_left + l.t * dir, l.t);  // t is the camera z: dir has unit z in the camera frame
         out.depth(u, v) = static_cast<float>(l.t);
         out.disparity(u, v) = static_cast<float>(g.disparityFromDepth(l.t));
       }
+      if (std::isfinite(r.t)) sr = sampleAt(r, origin_right + r.t * dir, r.t);
+    }
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const SurfaceSample& x = samples[k];
+      texel[k] = x.hit ? textures[static_cast<std::size_t>(x.material)].at(x.s, x.q, x.footprint) : 0.0;
+    }
+    for (int u = 0; u < w; ++u) {
+      const auto k = static_cast<std::size_t>(2 * u);
+      const double value = shade(samples[k], texel[k]);
       out.left(u, v) = toGrey(value, noise());
-      const Rgb8 tint = kLooks[static_cast<std::size_t>(l.material)].tint;
-      out.left_colour(u, v) = Rgb8{toGrey(value * tint.r / 255.0, 0), toGrey(value * tint.g / 255.0, 0),
-                                   toGrey(value * tint.b / 255.0, 0)};
-      const Hit r = trace(origin_right, dir, tile);
-      const double value_r = std::isfinite(r.t) ? shade(r, origin_right + r.t * dir, r.t) : 0.0;
-      out.right(u, v) = toGrey(camera_.right_gain * value_r, noise());
+      if (options_.colour) {
+        const Rgb8 tint = kLooks[static_cast<std::size_t>(samples[k].material)].tint;
+        out.left_colour(u, v) = Rgb8{toGrey(value * tint.r / 255.0, 0), toGrey(value * tint.g / 255.0, 0),
+                                     toGrey(value * tint.b / 255.0, 0)};
+      }
+      out.right(u, v) = toGrey(camera_.right_gain * shade(samples[k + 1], texel[k + 1]), noise());
     }
   }
 }

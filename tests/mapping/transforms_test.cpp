@@ -79,5 +79,84 @@ TEST(Transforms, RenderedFrameGridMatchesTheTrueObstacles) {
   EXPECT_EQ(map.cls[*map.geometry.cellAt(0.75, 0.05)], CellClass::kPassable);  // the floor before it
 }
 
+// A wall the matcher finds nothing on (a plain painted face, as a hole in the disparity): the
+// floor matched up to its foot says it is there.
+class HiddenObstacle : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const sim::World w = sim::parseWorld(
+        "bounds: [0, 0, 6, 4]\nstart: {x: 0.5, y: 2}\ngoal: {x: 5, y: 2}\n"
+        "objects:\n  - wall: {from: [2.0, 1.0], to: [2.0, 3.0], thickness: 0.1, height: 1.0}\n",
+        "wall");
+    const View v{{0.5, 2.0, kWheelRadius, 0.0, 0.0, 0.0}, 0.0, degToRad(30)};
+    const sim::RenderedStereo r = render(w, v);
+    geometry_ = r.geometry;
+    frame_ = cameraToLevel({}, 0.0, v.tilt_rad, 0, 0, kWheelRadius);
+    // The ground truth, with every point off the floor (the wall) taken out: no match there.
+    disparity_ = r.disparity;
+    for (int vv = 0; vv < geometry_.height_px; ++vv)
+      for (int u = 0; u < geometry_.width_px; ++u) {
+        const float d = disparity_(u, vv);
+        if (!std::isfinite(d)) continue;
+        const double z = geometry_.depthFromDisparity(d);
+        const Eigen::Vector3d cam(z * (u - geometry_.cx_px) / geometry_.focal_px,
+                                  z * (vv - geometry_.cy_px) / geometry_.focal_px, z);
+        if ((frame_.camera_to_level * cam).z() > 0.02 || z > 4.0) disparity_(u, vv) = std::nanf("");
+      }
+  }
+  TerrainMap mapOf(const DisparityImage& d, bool occlusion) {
+    LocalGrid grid;
+    OcclusionOptions o;
+    o.enabled = occlusion;
+    grid.setOcclusion(o);
+    grid.addDisparity(d, geometry_, frame_);
+    TerrainMap map;
+    evaluateObstacles(grid, ObstacleOptions{}, map);
+    return map;
+  }
+  RectifiedGeometry geometry_;
+  FrameTransform frame_;
+  DisparityImage disparity_;
+};
+
+TEST_F(HiddenObstacle, TheFloorEndingUnderAHoleMarksTheWallsFoot) {
+  // The wall's near face stands 1.45 m ahead of the robot (at x = 2.0 - 0.05 in the world).
+  const TerrainMap without = mapOf(disparity_, false);
+  const TerrainMap with = mapOf(disparity_, true);
+  int hidden = 0, elsewhere = 0;
+  for (int cell = 0; cell < with.geometry.size(); ++cell) {
+    if (with.cause[cell] != ObstacleCause::kHidden) continue;
+    const Eigen::Vector2d p = with.geometry.centre(cell);
+    EXPECT_EQ(without.cls[cell] == CellClass::kObstacle, false);  // no points said so
+    if (std::abs(p.x() - 1.5) <= 0.16 && std::abs(p.y()) < 1.15) ++hidden;  // within a cell of the wall
+    else ++elsewhere, ADD_FAILURE() << "hidden at " << p.transpose();
+  }
+  EXPECT_GE(hidden, 8);  // most of the wall's width in view, 10 cm cells
+  EXPECT_EQ(elsewhere, 0);
+  EXPECT_EQ(with.cls[*with.geometry.cellAt(1.0, 0.05)], CellClass::kPassable);  // the floor before it
+}
+
+TEST_F(HiddenObstacle, DropoutsInTheFloorAreNoObstacle) {
+  // No wall: a band of floor rows without matches, with floor seen again above it.
+  DisparityImage d = disparity_;
+  for (int vv = 0; vv < geometry_.height_px; ++vv)
+    for (int u = 0; u < geometry_.width_px; ++u) {
+      if (!std::isfinite(d(u, vv))) d(u, vv) = static_cast<float>(geometry_.disparityFromDepth(3.0));  // far floor-ish
+      if (vv >= 300 && vv < 340) d(u, vv) = std::nanf("");
+    }
+  const TerrainMap map = mapOf(d, true);
+  for (int cell = 0; cell < map.geometry.size(); ++cell) EXPECT_NE(map.cause[cell], ObstacleCause::kHidden);
+}
+
+TEST(Occlusion, BadOptionsAreErrors) {
+  LocalGrid grid;
+  OcclusionOptions o;
+  o.min_gap_px = 0;
+  EXPECT_THROW(grid.setOcclusion(o), Error);
+  o = OcclusionOptions{};
+  o.floor_tolerance_m = -1;
+  EXPECT_THROW(grid.setOcclusion(o), Error);
+}
+
 }  // namespace
 }  // namespace stereonav::mapping

@@ -74,6 +74,19 @@ TEST(StereoRenderer, IndependentSgbmAgreesWithTheGroundTruth) {
             << " pixels it matched (" << 100.0 * m.evaluated_pixels / r.disparity.size() << " % of the image)\n";
 }
 
+TEST(StereoRenderer, ColourOnlyWhenAskedAndTheGreyPairIsTheSame) {
+  const World w = loadWorld("room");
+  const auto grey = StereoRenderer(w, StereoCameraModel{}).render(lookingEast(1.0, 1.0, 0.5), 4);
+  const auto colour = StereoRenderer(w, StereoCameraModel{}, RenderOptions{.colour = true}).render(lookingEast(1.0, 1.0, 0.5), 4);
+  EXPECT_EQ(grey.left_colour.size(), 0u);
+  ASSERT_EQ(colour.left_colour.width(), grey.left.width());
+  EXPECT_EQ(colour.left, grey.left);  // the navigation stack sees the same images either way
+  EXPECT_EQ(colour.right, grey.right);
+  int tinted = 0;  // the floor is concrete, the walls paint: not every pixel grey
+  for (const Rgb8& p : colour.left_colour.pixels()) tinted += p.r != p.b;
+  EXPECT_GT(tinted, static_cast<int>(colour.left_colour.size() / 4));
+}
+
 TEST(StereoRenderer, SameSeedSameImages) {
   const World w = loadWorld("table_ramp");
   const StereoRenderer renderer(w, StereoCameraModel{});

@@ -34,6 +34,19 @@ struct StereoNoise {
   double heightSigmaAt(double x_m, double y_m) const;
 };
 
+/// Beyond the paper: obstacles the matcher cannot see. A plain painted wall, or a face nearer than
+/// the matcher's disparity range, leaves no points, only a hole in the disparity image; but in an
+/// image column the floor matched up to it and nothing matched right above it says that something
+/// stands there, hiding the floor behind it (a free-space boundary, as stixels use). Each column that
+/// ends its floor so votes for the cell where that floor would have continued.
+struct OcclusionOptions {
+  bool enabled = true;
+  double floor_tolerance_m = 0.05;  ///< a point this close to the ground plane is floor
+  int min_floor_px = 6;             ///< the floor run below the hole, at least (evidence the floor matches here)
+  int min_gap_px = 12;              ///< the hole above it, at least (shorter ones are matching dropouts)
+  void validate() const;
+};
+
 struct FrameTransform {
   geometry::Transform camera_to_level;  ///< left camera -> level robot frame (heights above the ground)
   Eigen::Vector3d camera_level_m;       ///< the camera's position in the level frame
@@ -58,11 +71,15 @@ class LocalGrid {
   /// number of points binned.
   int addDisparity(const DisparityImage& disparity, const RectifiedGeometry& geometry, const FrameTransform& frame,
                    int stride = 1, double disparity_sigma_px = 0.25);
+  /// How addDisparity infers unseen obstacles (OcclusionOptions).
+  void setOcclusion(const OcclusionOptions& options);
 
   const GridGeometry& geometry() const { return geometry_; }
   int count(int cell) const { return static_cast<int>(count_[cell]); }
   float minHeight(int cell) const { return min_h_[cell]; }
   float maxHeight(int cell) const { return max_h_[cell]; }
+  /// Image columns whose floor ended at this cell under a hole in the disparity (OcclusionOptions).
+  int occluders(int cell) const { return occluders_[static_cast<std::size_t>(cell)]; }
   const std::uint16_t* histogram(int cell) const { return hist_.data() + static_cast<std::size_t>(cell) * kHistogramBins; }
   /// The noise model of the last addDisparity(), or none (exact points).
   const std::optional<StereoNoise>& noise() const { return noise_; }
@@ -71,12 +88,25 @@ class LocalGrid {
  private:
   void bin(int cell, float z_m);
   void histogramAdd(int cell, float z_m);
+  // The occlusion scan (OcclusionOptions), one image row at a time from the bottom up.
+  struct ColumnScan {
+    int floor_run = 0, gap = 0, gap_row = -1;
+    bool done = false;
+  };
+  void startColumns(int n, int stride);
+  void scanColumnsUp(const float* disparity_row, float doffs, const float* height_of, int v, int stride,
+                     const FrameTransform& frame, const RectifiedGeometry& geometry);
+  void voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& geometry);
 
   GridGeometry geometry_;
   std::vector<std::uint32_t> count_;
   std::vector<float> min_h_, max_h_;
   std::vector<std::uint16_t> hist_;
   std::optional<StereoNoise> noise_;
+  OcclusionOptions occlusion_;
+  std::vector<std::uint16_t> occluders_;
+  std::vector<ColumnScan> columns_;
+  int min_floor_rows_ = 0, min_gap_rows_ = 0;
   std::vector<int> row_cell_;  ///< addDisparity's per-row scratch
   std::vector<float> row_height_;
 };

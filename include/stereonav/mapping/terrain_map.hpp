@@ -31,7 +31,8 @@ enum class CellClass : std::uint8_t {
   kFrontier = 4,
 };
 
-enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle };
+/// kHidden: no points, but the floor seen up to it is hidden behind it (OcclusionOptions).
+enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle, kHidden };
 std::string_view toString(CellClass c);
 std::string_view toString(ObstacleCause c);
 
@@ -59,6 +60,9 @@ struct ObstacleOptions {
   /// a centre that may sit anywhere in its cell: in the simulator the robot grazed a box's corner with
   /// 3 x 3. The default 5 x 5 keeps the centre 20-25 cm from any obstacle cell.
   int mask_cells = 5;
+  /// A cell where this many image columns saw the floor end under a hole in the disparity is an
+  /// obstacle (LocalGrid::occluders; 0 = never).
+  int occluder_min_columns = 3;
   bool frontiers = true;         ///< mark kFrontier cells (beyond the paper) ...
   int frontier_cells = 7;        ///< ... within this square of an unknown cell, odd
   void validate() const;

@@ -25,6 +25,7 @@ struct FramePipelineOptions {
   stereo::SadMatcherOptions matcher = robotMatcher();
   mapping::WindowOptions window;
   mapping::ObstacleOptions obstacles;
+  mapping::OcclusionOptions occlusion;  ///< obstacles inferred from holes in the disparity
   planning::ArcPlannerOptions planner;
   int pixel_stride = 1;             ///< every n-th pixel in u and v goes into the grid
   double disparity_sigma_px = 0.25; ///< the matcher's disparity noise, for the range-widened thresholds

@@ -23,9 +23,14 @@ struct StereoCameraModel {
   RectifiedGeometry geometry() const;
 };
 
+/// What a render produces besides the grey pair and the left view's ground truth.
+struct RenderOptions {
+  bool colour = false;  ///< the left view in colour too (for pictures; the navigation stack sees grey)
+};
+
 struct RenderedStereo {
   ImageU8 left, right;
-  ImageRgb8 left_colour;
+  ImageRgb8 left_colour;  ///< empty unless RenderOptions::colour
   DisparityImage disparity;  ///< ground truth of the left view [px]; NaN where nothing is hit
   DepthImage depth;          ///< ground truth z of the left view [m]
   RectifiedGeometry geometry;
@@ -33,7 +38,7 @@ struct RenderedStereo {
 
 class StereoRenderer {
  public:
-  StereoRenderer(const World& world, const StereoCameraModel& camera);
+  StereoRenderer(const World& world, const StereoCameraModel& camera, RenderOptions options = {});
   /// `left_camera_to_world`: the left camera's frame (x right, y down, z forward) in the world.
   /// Deterministic: the same pose and noise seed give the same images.
   RenderedStereo render(const geometry::Transform& left_camera_to_world, std::uint64_t noise_seed) const;
@@ -45,6 +50,7 @@ class StereoRenderer {
 
   const World& world_;
   StereoCameraModel camera_;
+  RenderOptions options_;
   std::vector<NoiseTexture> textures_;  ///< one per Material
 };
 
