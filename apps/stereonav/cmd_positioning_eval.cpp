@@ -37,6 +37,7 @@ struct EvalArgs {
   int first_seed = 1;
   sim::RobotErrors errors = sim::RobotErrors::realistic();
   double min_distance_m = 30.0;
+  positioning::ComplexOptions complex;  ///< the paper's plain mean by default (README)
 };
 
 Route makeRoute(const std::string& route, const sim::World& world, double min_distance) {
@@ -83,8 +84,8 @@ struct RunResult {
   std::optional<sim::Collision> collision;
 };
 
-RunResult runOne(const sim::World& world, const Route& route, const sim::RobotErrors& errors, std::uint64_t seed,
-                 const std::filesystem::path& csv) {
+RunResult runOne(const sim::World& world, const Route& route, const sim::RobotErrors& errors,
+                 const positioning::ComplexOptions& complex, std::uint64_t seed, const std::filesystem::path& csv) {
   const sim::RobotGeometry geo;
   sim::SimRobot robot(world, geo, errors, seed);
   const positioning::OdometryGeometry odo = nominalOdometry(geo);
@@ -102,7 +103,7 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
   const Pose3 p0 = robot.truePose();
   const double turn_distance = robot.distanceTravelled();
   std::array<std::unique_ptr<positioning::Estimator>, 4> est;
-  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar());
+  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar(), complex);
   for (auto& e : est) e->updateEncoders(robot.readEncoders());
   io::CsvWriter out({"t", "dist", "true_x", "true_y", "true_yaw", "dr_x", "dr_y", "dr_yaw", "compass_x", "compass_y",
                      "compass_yaw", "complex_x", "complex_y", "complex_yaw", "ekf_x", "ekf_y", "ekf_yaw"});
@@ -173,6 +174,7 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
 void runEval(const EvalArgs& a) {
   if (a.seeds < 1 || a.seeds > 1000) throw Error(fmt::format("--seeds {}: must be in [1, 1000]", a.seeds));
   a.errors.validate();
+  a.complex.validate();
   const sim::World world = sim::loadWorld(a.world);
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
@@ -182,7 +184,7 @@ void runEval(const EvalArgs& a) {
   int collisions = 0;
   RunResult first;
   for (int s = a.first_seed; s < a.first_seed + a.seeds; ++s) {
-    RunResult r = runOne(world, route, a.errors, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+    RunResult r = runOne(world, route, a.errors, a.complex, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
     collisions += r.collision.has_value();
     distance += r.distance_m / a.seeds;
     for (std::size_t k = 0; k < 4; ++k) {
@@ -233,6 +235,7 @@ void registerPositioningEval(CLI::App& app) {
   cmd->add_option("--min-distance", a->min_distance_m, "square routes: repeat to at least this distance [m]")->capture_default_str();
   cmd->add_option("--out", a->out, "output directory")->required();
   addRobotErrorFlags(*cmd, a->errors);
+  addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/false);
   cmd->callback([a] { runEval(*a); });
 }
 

@@ -200,11 +200,7 @@ void registerRun(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
       ->capture_default_str();
-  cmd->add_option("--averaging-distance", a->complex.averaging_distance_m,
-                  "complex positioning: the distance eq. 8's mean is taken over [m]")
-      ->capture_default_str();
-  cmd->add_flag("!--plain-mean", a->complex.follow_trend,
-                "complex positioning: the paper's plain mean of eq. 8 instead of the corrections' trend");
+  addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runRun(*a); });
 }

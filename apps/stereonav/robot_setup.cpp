@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::app {
@@ -21,6 +22,24 @@ void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& e) {
       ->default_str(fmt::format("{:.2f}", e.compass_noise_rad * 180.0 / std::numbers::pi));
   cmd.add_option("--hard-iron-x", e.compass_hard_iron_x, "compass hard-iron offset, body x [earth field]")->capture_default_str();
   cmd.add_option("--hard-iron-y", e.compass_hard_iron_y, "compass hard-iron offset, body y [earth field]")->capture_default_str();
+}
+
+void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& options, bool trend_by_default) {
+  cmd.add_option("--averaging-distance", options.averaging_distance_m,
+                 "complex positioning: the distance eq. 8's mean is taken over [m]")
+      ->capture_default_str();
+  cmd.add_option_function<double>(
+         "--gate-deg", [&options](double deg) { options.gate_rad = degToRad(deg); },
+         fmt::format("complex positioning: reject a compass correction this far from the running one [deg] (default {:.0f})",
+                     radToDeg(options.gate_rad)))
+      ->check(CLI::Range(0.1, 180.0));
+  if (trend_by_default) {
+    cmd.add_flag("!--plain-mean", options.follow_trend,
+                 "complex positioning: the paper's plain mean of eq. 8 instead of the corrections' trend");
+  } else {
+    cmd.add_flag("--trend", options.follow_trend,
+                 "complex positioning: follow the corrections' trend instead of the paper's plain mean of eq. 8");
+  }
 }
 
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot) {

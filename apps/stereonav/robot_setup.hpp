@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "stereonav/positioning/dead_reckoning.hpp"
+#include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
 
 namespace stereonav::app {
@@ -14,6 +15,11 @@ namespace stereonav::app {
 /// --ed --eb --slip --compass-noise-deg --hard-iron-x --hard-iron-y, bound to `errors` (the simulator's
 /// truth, which the stack does not know); validated by the caller with errors.validate().
 void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& errors);
+
+/// --averaging-distance, --gate-deg and --plain-mean / --trend, bound to complex positioning's
+/// options (validated when the estimator is made). `trend_by_default` picks which of the two flags
+/// the command offers.
+void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& options, bool trend_by_default);
 
 /// The nominal encoder geometry of a robot (what its odometry believes before calibration).
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);

@@ -42,6 +42,10 @@ void ComplexOptions::validate() const {
   requireThat(averaging_distance_m > 0.0, "complex.averaging_distance_m", averaging_distance_m, "> 0");
   requireThat(gate_rad > 0.0 && gate_rad <= std::numbers::pi, "complex.gate_rad", gate_rad, "in (0, pi]");
   requireThat(prior_distance_m >= 0.0, "complex.prior_distance_m", prior_distance_m, ">= 0");
+  requireThat(max_drift_rad_per_m > 0.0 && max_drift_rad_per_m <= 1.0, "complex.max_drift_rad_per_m", max_drift_rad_per_m,
+              "in (0, 1] rad/m");
+  requireThat(reacquire_distance_m > 0.0, "complex.reacquire_distance_m", reacquire_distance_m, "> 0");
+  requireThat(reacquire_spread_rad >= 0.0, "complex.reacquire_spread_rad", reacquire_spread_rad, ">= 0 (0 = never)");
 }
 
 void EkfOptions::validate() const {
@@ -189,12 +193,28 @@ class ComplexEstimator final : public Estimator {
     }
     const double w = since_reading_m_;  // distance, not time
     since_reading_m_ = 0.0;
+    if (s == ReadingStatus::kRejectedGate && steadyAfterGating(correction, w)) {
+      // The compass has been steady against the encoders for a while: restart the mean from its
+      // gated corrections (their distance-weighted mean), as if they had been accepted.
+      const double restart = gated_sc_ / gated_s0_;
+      s0_ = gated_s0_;
+      sc_ = restart * gated_s0_;
+      s1_ = s2_ = sxc_ = 0.0;
+      pending_m_ = 0.0;
+      rejected_run_m_ = 0.0;
+      gated_s0_ = gated_sc_ = gated_scc_ = 0.0;
+      ++stats_.compass_reacquired;
+      pose_.yaw_rad = headingRec();
+      return count(s, true);
+    }
     if (s != ReadingStatus::kUsed) {
       pending_m_ += w;       // travelled since the last accepted reading
       rejected_run_m_ += w;  // after a long run of rejections the gate lets the compass back in
+      if (s != ReadingStatus::kRejectedGate) gated_s0_ = gated_sc_ = gated_scc_ = 0.0;  // iron: start again
       return count(s, true);
     }
     rejected_run_m_ = 0.0;
+    gated_s0_ = gated_sc_ = gated_scc_ = 0.0;
     // Move the sums' origin to here (x = distance relative to now), forget, then add this reading.
     const double d = w + pending_m_;
     pending_m_ = 0.0;
@@ -223,12 +243,30 @@ class ComplexEstimator final : public Estimator {
     if (!o_.follow_trend) return mean;
     const double det = s0_ * s2_ - s1_ * s1_;
     if (det <= 1e-9 * s0_ * s0_ || s2_ < 0.5 * s0_) return mean;  // too little spread for a slope yet
-    const double a = (s2_ * sc_ - s1_ * sxc_) / det, b = std::clamp((s0_ * sxc_ - s1_ * sc_) / det, -0.1, 0.1);
+    const double a = (s2_ * sc_ - s1_ * sxc_) / det,
+                 b = std::clamp((s0_ * sxc_ - s1_ * sc_) / det, -o_.max_drift_rad_per_m, o_.max_drift_rad_per_m);
     // Extrapolated over the distance since the last accepted reading, but not far: across a long run
     // of rejected readings (iron nearby) a slope would otherwise run the heading away.
     return a + b * std::min(since_reading_m_ + pending_m_, kMaxTrendExtrapolationM);
   }
   double headingRec() const { return wrapAngle(dr_.pose().yaw_rad + correctionHere()); }  // eq. 6
+
+  /// Adds a gated correction to the run of gated ones (forgetting over reacquire_distance_m) and
+  /// says whether that run is long and steady enough to re-acquire the compass on.
+  bool steadyAfterGating(double correction, double w) {
+    if (o_.reacquire_spread_rad <= 0.0) return false;
+    // Unwrapped around the run's mean, so that +-180 degrees cannot spread it.
+    const double c = gated_s0_ > 0 ? gated_sc_ / gated_s0_ + angleDifference(correction, gated_sc_ / gated_s0_) : correction;
+    const double forget = std::exp(-w / o_.reacquire_distance_m);
+    gated_s0_ = gated_s0_ * forget + w;
+    gated_sc_ = gated_sc_ * forget + w * c;
+    gated_scc_ = gated_scc_ * forget + w * c * c;
+    // Forgetting over reacquire_distance_m, the weight reaches (1 - 1/e) of it after that distance.
+    if (gated_s0_ < (1.0 - std::exp(-1.0)) * o_.reacquire_distance_m) return false;  // not long enough yet
+    const double mean = gated_sc_ / gated_s0_;
+    const double variance = std::max(0.0, gated_scc_ / gated_s0_ - mean * mean);
+    return std::sqrt(variance) <= o_.reacquire_spread_rad;
+  }
 
   DeadReckoning dr_;
   ComplexOptions o_;
@@ -236,6 +274,8 @@ class ComplexEstimator final : public Estimator {
   // s0 = sum w, s1 = sum w x, s2 = sum w x^2, sc = sum w c, sxc = sum w x c (forgetting over distance).
   double s0_ = 0, s1_ = 0, s2_ = 0, sc_ = 0, sxc_ = 0;
   double since_reading_m_ = 0, pending_m_ = 0, rejected_run_m_ = 0;
+  // The run of gated corrections since the last accepted one (distance-weighted sums of c and c^2).
+  double gated_s0_ = 0, gated_sc_ = 0, gated_scc_ = 0;
   Pose3 pose_;
 };
 

@@ -86,6 +86,8 @@ fi
 expect_error "eval route" "--route 'circle:3'" "$work/pe2" -- positioning-eval --world room --route circle:3 --out "$work/pe2"
 expect_error "eval seeds" "--seeds 0" "$work/pe2" -- positioning-eval --world room --seeds 0 --out "$work/pe2"
 expect_error "eval square leaves" "the square leaves world" "$work/pe2" -- positioning-eval --world room --route square:20 --out "$work/pe2"
+expect_error "eval gate" "--gate-deg" "$work/pe2" -- positioning-eval --world ferrous --gate-deg 0 --out "$work/pe2"
+expect_error "run averaging" "averaging_distance" "$work/rg" -- run --averaging-distance -1 --out "$work/rg"
 
 # Odometry calibration recovers the simulator's Ed and Eb (their deviations from 1) within 10 %.
 if "$bin" calibrate-odometry --ed 1.004 --eb 1.01 --slip 0.0005 --runs 5 >"$work/co.txt" 2>&1 &&

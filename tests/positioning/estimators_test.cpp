@@ -68,6 +68,66 @@ TEST(ComplexPositioning, A180DegreeSpikeOver1MetreMovesTheHeadingLessThanTheGate
   }
 }
 
+/// A complex estimator whose encoders' heading jumped 30 degrees (a wheel slipped on a bump) after
+/// 2 m of agreement with the compass: the correction the compass now asks for lies beyond the gate.
+std::unique_ptr<Estimator> afterASlip(const ComplexOptions& o, double& t, std::uint32_t& left, std::uint32_t& right) {
+  auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{}, o);
+  e->updateEncoders(EncoderReading{0, 0, 0});
+  std::uint32_t ticks = 0;
+  driveStraight(*e, 2.0, t, ticks, [](double tt) { return reading(tt, 0.0); });
+  // dtheta = (dR - dL) / B: the encoders turn 30 degrees left, the robot does not.
+  const auto half = static_cast<std::uint32_t>(std::lround(0.5 * degToRad(30) * odometry().wheel_base_m / kMetresPerTick));
+  left = ticks - half;
+  right = ticks + half;
+  t += 0.05;
+  e->updateEncoders(EncoderReading{t, left, right});
+  return e;
+}
+
+/// Drives straight on from (left, right) ticks, the compass reading `compass(t)` every 5 cm.
+template <typename Compass>
+void driveOn(Estimator& e, double metres, double& t, std::uint32_t& left, std::uint32_t& right, Compass compass) {
+  const auto step = static_cast<std::uint32_t>(std::lround(0.01 / kMetresPerTick));
+  for (int i = 0; i < static_cast<int>(metres / 0.01); ++i) {
+    t += 0.05;
+    left += step;
+    right += step;
+    e.updateEncoders(EncoderReading{t, left, right});
+    if (i % 5 == 0) e.updateCompass(compass(t));
+  }
+}
+
+TEST(ComplexPositioning, ReacquiresASteadyCompassBeyondTheGate) {
+  ComplexOptions never;
+  never.reacquire_spread_rad = 0;  // only the gate's opening after averaging_distance_m
+  for (const bool reacquire : {true, false}) {
+    double t = 0;
+    std::uint32_t left = 0, right = 0;
+    auto e = afterASlip(reacquire ? ComplexOptions{} : never, t, left, right);
+    ASSERT_GT(std::abs(e->pose().yaw_rad), ComplexOptions{}.gate_rad) << "the slip must take the heading past the gate";
+    driveOn(*e, 2.0, t, left, right, [](double tt) { return reading(tt, 0.0); });  // the compass, steady and right
+    if (reacquire) {
+      EXPECT_LT(std::abs(e->pose().yaw_rad), degToRad(2));
+      EXPECT_EQ(e->stats().compass_reacquired, 1);
+    } else {
+      EXPECT_GT(std::abs(e->pose().yaw_rad), degToRad(25));  // still gated, 2 m on
+      EXPECT_EQ(e->stats().compass_reacquired, 0);
+    }
+  }
+}
+
+TEST(ComplexPositioning, AScatteredCompassBeyondTheGateIsNotReacquired) {
+  double t = 0;
+  std::uint32_t left = 0, right = 0;
+  auto e = afterASlip(ComplexOptions{}, t, left, right);
+  const double before = e->pose().yaw_rad;
+  // Near iron instead: readings beyond the gate and scattered (its field changes along the way).
+  int k = 0;
+  driveOn(*e, 2.0, t, left, right, [&k](double tt) { return reading(tt, degToRad(-20 + 25 * ((k++ % 3) - 1))); });
+  EXPECT_EQ(e->stats().compass_reacquired, 0);
+  EXPECT_NEAR(e->pose().yaw_rad, before, degToRad(1));
+}
+
 TEST(ComplexPositioning, StandingStillWithABadCompassChangesNothing) {
   auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{1, 1, 0.5});
   e->updateEncoders(EncoderReading{0, 0, 0});

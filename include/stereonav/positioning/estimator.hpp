@@ -28,6 +28,7 @@ std::string_view toString(ReadingStatus s);
 
 struct EstimatorStats {
   long long compass_used = 0, compass_rejected = 0, encoder_rejected = 0;
+  long long compass_reacquired = 0;  ///< complex positioning: restarts of the mean on a steady compass
   std::array<long long, 6> by_status{};
 };
 
@@ -70,6 +71,17 @@ struct ComplexOptions {
   /// value here, so that a drifting encoder heading is followed without the mean's lag of about
   /// drift x averaging distance / 2. Off: the paper's plain mean (eq. 8).
   bool follow_trend = false;
+  /// The trend's slope is bounded by what encoders can drift: Ed = 1.004 on a 26 cm wheel base turns
+  /// the heading by 0.9 degrees per metre; twice that. (Iron along the way makes faster ramps, which
+  /// a looser bound would follow.)
+  double max_drift_rad_per_m = 0.03;
+  /// Re-acquiring the compass after a run of gated readings: when the gated corrections of the last
+  /// `reacquire_distance_m` agree with one another within `reacquire_spread_rad` (standard deviation),
+  /// the compass is steady against the encoders, so it is the running correction that went wrong (it
+  /// absorbed a distortion): the mean restarts from them. Iron's field changes as the robot moves, so
+  /// its corrections scatter and do not pass. The gate also opens after averaging_distance_m.
+  double reacquire_distance_m = 1.5;
+  double reacquire_spread_rad = 0.05;
   bool field_gate = true;
   ExpectedField field;
   void validate() const;
