@@ -53,6 +53,7 @@ void OcclusionOptions::validate() const {
               "in (0, 0.5) m");
   requireInRange("occlusion.min_floor_px", min_floor_px, 1, 1000);
   requireInRange("occlusion.min_gap_px", min_gap_px, 1, 1000);
+  requireInRange("occlusion.near_from_column_px", near_from_column_px, -1, 100000);
 }
 
 void LocalGrid::setOcclusion(const OcclusionOptions& options) {
@@ -181,7 +182,9 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   if (occlusion_.enabled) {
     for (int k = 0; k < n; ++k) {
       const ColumnScan& c = columns_[static_cast<std::size_t>(k)];
-      if (!c.done && c.gap >= min_gap_rows_ && c.floor_run >= min_floor_rows_) voteOccluder(k * stride, c.gap_row, frame, g);
+      if (!c.done && c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom)) {
+        voteOccluder(k * stride, c.gap_row, frame, g);
+      }
     }
   }
   return binned;
@@ -189,6 +192,9 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
 
 void LocalGrid::startColumns(int n, int stride) {
   columns_.assign(static_cast<std::size_t>(n), ColumnScan{});
+  if (occlusion_.near_from_column_px > 0) {
+    for (int k = 0; k < n; ++k) columns_[static_cast<std::size_t>(k)].from_bottom = k * stride >= occlusion_.near_from_column_px;
+  }
   min_floor_rows_ = (occlusion_.min_floor_px + stride - 1) / stride;
   min_gap_rows_ = (occlusion_.min_gap_px + stride - 1) / stride;
 }
@@ -204,13 +210,16 @@ void LocalGrid::scanColumnsUp(const float* d, float doffs, const float* height_o
     ColumnScan& c = columns_[k];
     if (c.done) continue;
     if (!(d[k * static_cast<std::size_t>(stride)] + doffs > 0.0f)) {  // no match
-      if (c.floor_run > 0 && c.gap++ == 0) c.gap_row = v;
+      if ((c.floor_run > 0 || c.from_bottom) && c.gap++ == 0) c.gap_row = v;
     } else if (std::abs(height_of[k]) > tolerance) {  // not floor: seen directly, or over a hole
-      if (c.gap >= min_gap_rows_ && c.floor_run >= min_floor_rows_) voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
+      if (c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom)) {
+        voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
+      }
       c.done = true;
     } else {
       ++c.floor_run;
       c.gap = 0;
+      c.from_bottom = false;  // floor below after all: a dropout at the bottom edge
     }
   }
 }

@@ -42,7 +42,11 @@ FramePipeline::FramePipeline(const FramePipelineOptions& options)
       matcher_(options.matcher),
       grid_(options.window.geometry()),
       planner_(options.window.geometry(), options.planner) {
-  grid_.setOcclusion(options_.occlusion);
+  mapping::OcclusionOptions occlusion = options_.occlusion;
+  if (occlusion.near_from_column_px < 0) {
+    occlusion.near_from_column_px = options_.matcher.min_disparity_px + options_.matcher.num_disparities;
+  }
+  grid_.setOcclusion(occlusion);
 }
 
 void FramePipeline::process(const ImageU8& left, const ImageU8& right, const RectifiedGeometry& geometry,

@@ -83,12 +83,13 @@ TEST(Transforms, RenderedFrameGridMatchesTheTrueObstacles) {
 // floor matched up to its foot says it is there.
 class HiddenObstacle : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { renderFrom(0.5); }
+  void renderFrom(double robot_x_m) {
     const sim::World w = sim::parseWorld(
         "bounds: [0, 0, 6, 4]\nstart: {x: 0.5, y: 2}\ngoal: {x: 5, y: 2}\n"
         "objects:\n  - wall: {from: [2.0, 1.0], to: [2.0, 3.0], thickness: 0.1, height: 1.0}\n",
         "wall");
-    const View v{{0.5, 2.0, kWheelRadius, 0.0, 0.0, 0.0}, 0.0, degToRad(30)};
+    const View v{{robot_x_m, 2.0, kWheelRadius, 0.0, 0.0, 0.0}, 0.0, degToRad(30)};
     const sim::RenderedStereo r = render(w, v);
     geometry_ = r.geometry;
     frame_ = cameraToLevel({}, 0.0, v.tilt_rad, 0, 0, kWheelRadius);
@@ -104,10 +105,11 @@ class HiddenObstacle : public ::testing::Test {
         if ((frame_.camera_to_level * cam).z() > 0.02 || z > 4.0) disparity_(u, vv) = std::nanf("");
       }
   }
-  TerrainMap mapOf(const DisparityImage& d, bool occlusion) {
+  TerrainMap mapOf(const DisparityImage& d, bool occlusion, int near_from_column_px = 0) {
     LocalGrid grid;
     OcclusionOptions o;
     o.enabled = occlusion;
+    o.near_from_column_px = near_from_column_px;
     grid.setOcclusion(o);
     grid.addDisparity(d, geometry_, frame_);
     TerrainMap map;
@@ -148,6 +150,20 @@ TEST_F(HiddenObstacle, DropoutsInTheFloorAreNoObstacle) {
   for (int cell = 0; cell < map.geometry.size(); ++cell) EXPECT_NE(map.cause[cell], ObstacleCause::kHidden);
 }
 
+TEST_F(HiddenObstacle, AFaceTooNearToShowFloorBelowItMarksTheNearestGround) {
+  renderFrom(1.55);  // the wall's face 0.40 m ahead: the bottom of the image already shows it
+  const TerrainMap off = mapOf(disparity_, true, 0), on = mapOf(disparity_, true, 128);
+  int near = 0;
+  for (int cell = 0; cell < on.geometry.size(); ++cell) {
+    EXPECT_NE(off.cause[cell], ObstacleCause::kHidden);  // no floor run below the hole: nothing to go by
+    if (on.cause[cell] != ObstacleCause::kHidden) continue;
+    const Eigen::Vector2d p = on.geometry.centre(cell);
+    EXPECT_LT(p.x(), 0.6) << "hidden at " << p.transpose();  // the nearest ground in view, ~0.45 m ahead
+    ++near;
+  }
+  EXPECT_GE(near, 3);
+}
+
 TEST(Occlusion, BadOptionsAreErrors) {
   LocalGrid grid;
   OcclusionOptions o;
@@ -155,6 +171,9 @@ TEST(Occlusion, BadOptionsAreErrors) {
   EXPECT_THROW(grid.setOcclusion(o), Error);
   o = OcclusionOptions{};
   o.floor_tolerance_m = -1;
+  EXPECT_THROW(grid.setOcclusion(o), Error);
+  o = OcclusionOptions{};
+  o.near_from_column_px = -2;
   EXPECT_THROW(grid.setOcclusion(o), Error);
 }
 

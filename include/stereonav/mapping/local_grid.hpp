@@ -44,6 +44,11 @@ struct OcclusionOptions {
   double floor_tolerance_m = 0.05;  ///< a point this close to the ground plane is floor
   int min_floor_px = 6;             ///< the floor run below the hole, at least (evidence the floor matches here)
   int min_gap_px = 12;              ///< the hole above it, at least (shorter ones are matching dropouts)
+  /// A column with no floor at all below a hole that starts at the image's bottom edge: something
+  /// nearer than the nearest ground in view, too near to match. Only columns from this one on count
+  /// (left of it the matcher's disparity range leaves the near floor unmatched anyway; set it to the
+  /// matcher's min + num disparities: -1, the default, asks the perception pipeline to). 0 = never.
+  int near_from_column_px = -1;
   void validate() const;
 };
 
@@ -92,6 +97,7 @@ class LocalGrid {
   struct ColumnScan {
     int floor_run = 0, gap = 0, gap_row = -1;
     bool done = false;
+    bool from_bottom = false;  ///< a hole from the image's bottom edge counts (near_from_column_px)
   };
   void startColumns(int n, int stride);
   void scanColumnsUp(const float* disparity_row, float doffs, const float* height_of, int v, int stride,
