@@ -201,8 +201,12 @@ void StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64
       u0 = v0 = -kInf;
       u1 = v1 = kInf;
     }
-    const int tx0 = std::max(0, static_cast<int>(std::floor(u0 / kTile))), tx1 = std::min(tiles_x - 1, static_cast<int>(std::floor(u1 / kTile)));
-    const int ty0 = std::max(0, static_cast<int>(std::floor(v0 / kTile))), ty1 = std::min(tiles_y - 1, static_cast<int>(std::floor(v1 / kTile)));
+    // Clamped as doubles: an infinite bound (a corner behind the camera) must not reach the cast.
+    const auto tileOf = [](double px, int tiles) {  // -1 and `tiles` stand for off the image
+      return static_cast<int>(std::clamp(std::floor(px / kTile), -1.0, static_cast<double>(tiles)));
+    };
+    const int tx0 = std::max(0, tileOf(u0, tiles_x)), tx1 = std::min(tiles_x - 1, tileOf(u1, tiles_x));
+    const int ty0 = std::max(0, tileOf(v0, tiles_y)), ty1 = std::min(tiles_y - 1, tileOf(v1, tiles_y));
     for (int ty = ty0; ty <= ty1; ++ty)
       for (int tx = tx0; tx <= tx1; ++tx) lists[static_cast<std::size_t>(ty * tiles_x + tx)].push_back(index);
   };

@@ -74,6 +74,24 @@ TEST(StereoRenderer, IndependentSgbmAgreesWithTheGroundTruth) {
             << " pixels it matched (" << 100.0 * m.evaluated_pixels / r.disparity.size() << " % of the image)\n";
 }
 
+TEST(StereoRenderer, AWallReachingBehindTheCameraIsStillDrawn) {
+  // A tall wall 0.3 m ahead of a camera tilted 30 degrees down: its top corners lie behind the image
+  // plane, so its projected bounds are infinite (they once reached an int cast and culled it).
+  const World w = parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 0.5, y: 2}\ngoal: {x: 5, y: 2}\nobjects:\n"
+                             "  - wall: {from: [2.0, 1.0], to: [2.0, 3.0], thickness: 0.1, height: 1.0}\n",
+                             "near wall");
+  const Pose3 robot{1.55, 2.0, 0.05, 0.0, 0.0, 0.0};
+  const auto cam = geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, degToRad(30));
+  const RenderedStereo r = StereoRenderer(w, StereoCameraModel{}).render(cam, 1);
+  // The bottom row's ray meets the wall's face (x = 1.95) 0.30 m ahead of the camera, 6 cm up: depth
+  // 0.48 m; the floor it would otherwise meet lies at 0.54 m.
+  const RectifiedGeometry& g = r.geometry;
+  const double below = degToRad(30) + std::atan(g.cy_px / g.focal_px);  // the bottom row below the horizon
+  const Eigen::Vector3d c = cam.translation();
+  const double slant = (1.95 - c.x()) / std::cos(below);
+  EXPECT_NEAR(r.depth(320, g.height_px - 1), slant * std::cos(std::atan(g.cy_px / g.focal_px)), 0.01);
+}
+
 TEST(StereoRenderer, ColourOnlyWhenAskedAndTheGreyPairIsTheSame) {
   const World w = loadWorld("room");
   const auto grey = StereoRenderer(w, StereoCameraModel{}).render(lookingEast(1.0, 1.0, 0.5), 4);
