@@ -182,9 +182,7 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   if (occlusion_.enabled) {
     for (int k = 0; k < n; ++k) {
       const ColumnScan& c = columns_[static_cast<std::size_t>(k)];
-      if (!c.done && c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom)) {
-        voteOccluder(k * stride, c.gap_row, frame, g);
-      }
+      if (!c.done && holeVotes(c)) voteOccluder(k * stride, c.gap_row, frame, g);
     }
   }
   return binned;
@@ -212,9 +210,7 @@ void LocalGrid::scanColumnsUp(const float* d, float doffs, const float* height_o
     if (!(d[k * static_cast<std::size_t>(stride)] + doffs > 0.0f)) {  // no match
       if ((c.floor_run > 0 || c.from_bottom) && c.gap++ == 0) c.gap_row = v;
     } else if (std::abs(height_of[k]) > tolerance) {  // not floor: seen directly, or over a hole
-      if (c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom)) {
-        voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
-      }
+      if (holeVotes(c)) voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
       c.done = true;
     } else {
       ++c.floor_run;
@@ -222,6 +218,10 @@ void LocalGrid::scanColumnsUp(const float* d, float doffs, const float* height_o
       c.from_bottom = false;  // floor below after all: a dropout at the bottom edge
     }
   }
+}
+
+bool LocalGrid::holeVotes(const ColumnScan& c) const {
+  return c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom);
 }
 
 void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& g) {

@@ -196,13 +196,12 @@ class ComplexEstimator final : public Estimator {
     if (s == ReadingStatus::kRejectedGate && steadyAfterGating(correction, w)) {
       // The compass has been steady against the encoders for a while: restart the mean from its
       // gated corrections (their distance-weighted mean), as if they had been accepted.
-      const double restart = gated_sc_ / gated_s0_;
-      s0_ = gated_s0_;
-      sc_ = restart * gated_s0_;
+      s0_ = gated_.s0;
+      sc_ = gated_.mean() * gated_.s0;
       s1_ = s2_ = sxc_ = 0.0;
       pending_m_ = 0.0;
       rejected_run_m_ = 0.0;
-      gated_s0_ = gated_sc_ = gated_scc_ = 0.0;
+      gated_ = GatedRun{};
       ++stats_.compass_reacquired;
       pose_.yaw_rad = headingRec();
       return count(s, true);
@@ -210,11 +209,11 @@ class ComplexEstimator final : public Estimator {
     if (s != ReadingStatus::kUsed) {
       pending_m_ += w;       // travelled since the last accepted reading
       rejected_run_m_ += w;  // after a long run of rejections the gate lets the compass back in
-      if (s != ReadingStatus::kRejectedGate) gated_s0_ = gated_sc_ = gated_scc_ = 0.0;  // iron: start again
+      if (s != ReadingStatus::kRejectedGate) gated_ = GatedRun{};  // iron: start again
       return count(s, true);
     }
     rejected_run_m_ = 0.0;
-    gated_s0_ = gated_sc_ = gated_scc_ = 0.0;
+    gated_ = GatedRun{};
     // Move the sums' origin to here (x = distance relative to now), forget, then add this reading.
     const double d = w + pending_m_;
     pending_m_ = 0.0;
@@ -256,15 +255,15 @@ class ComplexEstimator final : public Estimator {
   bool steadyAfterGating(double correction, double w) {
     if (o_.reacquire_spread_rad <= 0.0) return false;
     // Unwrapped around the run's mean, so that +-180 degrees cannot spread it.
-    const double c = gated_s0_ > 0 ? gated_sc_ / gated_s0_ + angleDifference(correction, gated_sc_ / gated_s0_) : correction;
+    const double c = gated_.s0 > 0 ? gated_.mean() + angleDifference(correction, gated_.mean()) : correction;
     const double forget = std::exp(-w / o_.reacquire_distance_m);
-    gated_s0_ = gated_s0_ * forget + w;
-    gated_sc_ = gated_sc_ * forget + w * c;
-    gated_scc_ = gated_scc_ * forget + w * c * c;
+    gated_.s0 = gated_.s0 * forget + w;
+    gated_.sc = gated_.sc * forget + w * c;
+    gated_.scc = gated_.scc * forget + w * c * c;
     // Forgetting over reacquire_distance_m, the weight reaches (1 - 1/e) of it after that distance.
-    if (gated_s0_ < (1.0 - std::exp(-1.0)) * o_.reacquire_distance_m) return false;  // not long enough yet
-    const double mean = gated_sc_ / gated_s0_;
-    const double variance = std::max(0.0, gated_scc_ / gated_s0_ - mean * mean);
+    if (gated_.s0 < (1.0 - std::exp(-1.0)) * o_.reacquire_distance_m) return false;  // not long enough yet
+    const double mean = gated_.mean();
+    const double variance = std::max(0.0, gated_.scc / gated_.s0 - mean * mean);
     return std::sqrt(variance) <= o_.reacquire_spread_rad;
   }
 
@@ -275,7 +274,10 @@ class ComplexEstimator final : public Estimator {
   double s0_ = 0, s1_ = 0, s2_ = 0, sc_ = 0, sxc_ = 0;
   double since_reading_m_ = 0, pending_m_ = 0, rejected_run_m_ = 0;
   // The run of gated corrections since the last accepted one (distance-weighted sums of c and c^2).
-  double gated_s0_ = 0, gated_sc_ = 0, gated_scc_ = 0;
+  struct GatedRun {
+    double s0 = 0, sc = 0, scc = 0;
+    double mean() const { return sc / s0; }
+  } gated_;
   Pose3 pose_;
 };
 

@@ -43,7 +43,8 @@ SyntheticStereo makeShiftedTexturePair(int width, int height, const std::vector<
                                        std::uint64_t seed, double feature_px, double noise_sigma) {
   // Band-limited like an image through a lens: no octave finer than 1.5 px (finer detail would alias,
   // and no sampling of it could be matched to a fraction of a pixel).
-  const int octaves = std::max(1, static_cast<int>(std::floor(std::log2(feature_px / 1.5))) + 1);
+  // At most NoiseTexture::kMaxOctaves: from 24 px features on, the finest octaves are left out.
+  const int octaves = std::clamp(static_cast<int>(std::floor(std::log2(feature_px / 1.5))) + 1, 1, NoiseTexture::kMaxOctaves);
   const NoiseTexture texture(seed, feature_px, octaves);
   const NoiseTexture unseen(seed ^ 0xABCDEFull, feature_px, octaves);  // what only the right camera sees
   Rng rng(seed * 7 + 1);

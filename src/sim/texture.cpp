@@ -55,8 +55,8 @@ NoiseTexture::NoiseTexture(std::uint64_t seed, double feature_size, int octaves)
   for (double& a : amplitude_) a /= amplitude_sum;
 }
 
-// The octaves are the lanes of one vector where the CPU has AVX2 (one gather per lattice corner);
-// elsewhere the same arithmetic, an octave at a time.
+// The octaves are the lanes of one vector where the CPU has AVX2 (one gather reads every octave's
+// cell, its four corners packed); elsewhere the same arithmetic, an octave at a time.
 double NoiseTexture::at(double s, double t, double finest) const {
   static_assert(kMaxOctaves == 4, "one AVX2 vector of doubles holds the octaves");
   const double inv_finest = finest > 0.0 ? 1.0 / finest : 0.0;

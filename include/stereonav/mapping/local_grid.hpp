@@ -102,6 +102,8 @@ class LocalGrid {
   void startColumns(int n, int stride);
   void scanColumnsUp(const float* disparity_row, float doffs, const float* height_of, int v, int stride,
                      const FrameTransform& frame, const RectifiedGeometry& geometry);
+  /// Whether the hole a column scan has reached is long enough, over enough floor, to vote.
+  bool holeVotes(const ColumnScan& c) const;
   void voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& geometry);
 
   GridGeometry geometry_;

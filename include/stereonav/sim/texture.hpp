@@ -18,8 +18,8 @@ class NoiseTexture {
   double at(double s, double t, double finest = 0.0) const;
 
  private:
-  // One octave per lane, computed once (the renderer samples a texture twice per pixel); the octaves
-  // are evaluated together, branch-free, so that the compiler can vectorise them. Unused lanes have
+  // One octave per lane, computed once (the renderer samples a texture twice per pixel); at() evaluates
+  // the octaves together, branch-free (as one AVX2 vector where the CPU has it). Unused lanes have
   // amplitude 0.
   std::array<double, kMaxOctaves> scale_{};      ///< lattice cells per coordinate unit
   std::array<double, kMaxOctaves> feature_{};    ///< 1 / scale: the octave's feature size
