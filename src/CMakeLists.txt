@@ -16,7 +16,8 @@ stereonav_add_module(io
     io/image_io.cpp
     io/pfm.cpp
     io/ply.cpp
-  PUBLIC_DEPS stereonav::core opencv_core
+    io/yaml_reader.cpp
+  PUBLIC_DEPS stereonav::core opencv_core yaml-cpp
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
 
 # The matcher itself needs only core; OpenCV serves rectification, calibration and cv::filterSpeckles.
@@ -47,6 +48,13 @@ stereonav_add_module(positioning
     positioning/estimators.cpp
     positioning/umbmark.cpp
   PUBLIC_DEPS stereonav::core)
+
+# The robot's configuration file: which estimator, its options, the calibrated odometry.
+stereonav_add_module(config
+  SOURCES
+    config/robot_config.cpp
+  PUBLIC_DEPS stereonav::positioning
+  PRIVATE_DEPS stereonav::io)
 
 stereonav_add_module(mapping
   SOURCES
@@ -103,4 +111,4 @@ stereonav_add_module(sim
     sim/world.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
   PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
-  PRIVATE_DEPS yaml-cpp opencv_imgproc)
+  PRIVATE_DEPS stereonav::io opencv_imgproc)

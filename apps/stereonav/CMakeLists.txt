@@ -17,6 +17,6 @@ add_executable(stereonav
   robot_setup.cpp
   main.cpp
   stereo_pipeline.cpp)
-target_link_libraries(stereonav PRIVATE stereonav::core stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
+target_link_libraries(stereonav PRIVATE stereonav::core stereonav::config stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
                       stereonav::perception stereonav::viz stereonav::behavior
                       CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "map_setup.hpp"
 #include "mission_runner.hpp"
+#include "robot_setup.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
 
@@ -19,7 +20,7 @@ namespace {
 struct BenchArgs {
   std::string worlds = "random:1..20", out = "stereonav-bench-nav";
   int jobs = 0;
-  std::string estimator = "complex";
+  std::string estimator = "complex", config;
 };
 
 /// "random:A..B[:difficulty]" -> random:A ... random:B; or a comma-separated list of world names.
@@ -77,7 +78,7 @@ void runBenchNav(const BenchArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (a.jobs < 0 || a.jobs > 256) throw Error(fmt::format("--jobs {}: must be in [0, 256] (0 = one per core)", a.jobs));
   behavior::MissionOptions options = defaultMissionOptions();
-  options.estimator = parseEstimatorKind(a.estimator);
+  applyRobotConfig(options, a.config, a.estimator, options.complex);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions on {} thread{}\n", worlds.size(), jobs, jobs == 1 ? "" : "s");
@@ -136,7 +137,7 @@ void runBenchNav(const BenchArgs& a) {
       fmt::format("{{\n  \"worlds\": \"{}\",\n  \"estimator\": \"{}\",\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
-                  a.worlds, a.estimator, rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
+                  a.worlds, positioning::toString(options.estimator), rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
                   worst_ms));
   fmt::print("\n{:<26} {}\n{:<26} {:.1f} %\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
              "{:<26} {:.2f} ms / {:.2f} ms\n",
@@ -156,6 +157,7 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
   cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
       ->capture_default_str();
+  addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runBenchNav(*a); });
 }

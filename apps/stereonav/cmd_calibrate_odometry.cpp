@@ -1,5 +1,7 @@
 // stereonav calibrate-odometry: UMBmark's bidirectional square in the simulator (or from recorded return
 // errors): Ed, Eb, and the corrected wheel radii and wheel base.
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -8,6 +10,7 @@
 #include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/atomic_file.hpp"
 #include "stereonav/positioning/dead_reckoning.hpp"
 #include "stereonav/positioning/umbmark.hpp"
 #include "stereonav/sim/robot.hpp"
@@ -16,7 +19,7 @@ namespace stereonav::app {
 namespace {
 
 struct OdoArgs {
-  std::string world = "hall", recorded;
+  std::string world = "hall", recorded, write_config;
   double side_m = 3.0, ed = 1.004, eb = 1.01, slip = 0.002;
   int runs = 10;
   std::uint64_t seed = 1;
@@ -63,6 +66,26 @@ Eigen::Vector2d driveSquare(const sim::World& world, const sim::RobotGeometry& g
 void printResult(const OdoArgs& a, const std::vector<Eigen::Vector2d>& cw, const std::vector<Eigen::Vector2d>& ccw,
                  const positioning::UmbmarkResult& r);
 
+/// --write-config FILE: the corrected odometry into a robot config (the file's other keys kept when
+/// it exists, so that calibrating does not undo the estimator's settings).
+void writeConfig(const std::string& path, const positioning::OdometryGeometry& corrected) {
+  if (path.empty()) return;
+  std::string text;
+  if (std::filesystem::exists(path)) {
+    config::loadRobotConfig(path, {});  // a broken file is reported, not overwritten
+    std::ifstream in(path);
+    std::stringstream old;
+    old << in.rdbuf();
+    text = config::withOdometry(old.str(), path, corrected);
+  } else {
+    config::RobotConfig c;
+    c.odometry = corrected;
+    text = config::robotConfigYaml(c, {"odometry"});
+  }
+  io::writeFileAtomically(path, text);
+  fmt::print("wrote {} (odometry: the corrected wheel radii and wheel base)\n", path);
+}
+
 void runCalibrateOdometry(const OdoArgs& a) {
   if (a.runs < 1 || a.runs > 100) throw Error(fmt::format("--runs {}: must be in [1, 100]", a.runs));
   const sim::RobotGeometry geo;
@@ -106,10 +129,12 @@ void runCalibrateOdometry(const OdoArgs& a) {
     r.eb = eb;
     r.corrected = odometry;
     printResult(a, cw, ccw, r);
+    writeConfig(a.write_config, r.corrected);
     return;
   }
   positioning::UmbmarkResult r = positioning::computeUmbmark(a.side_m, nominalOdometry(geo), cw, ccw);
   printResult(a, cw, ccw, r);
+  writeConfig(a.write_config, r.corrected);
 }
 
 void printResult(const OdoArgs& a, const std::vector<Eigen::Vector2d>& cw, const std::vector<Eigen::Vector2d>& ccw,
@@ -139,6 +164,8 @@ void registerCalibrateOdometry(CLI::App& app) {
   cmd->add_option("--slip", a->slip, "the simulated robot's random slip")->capture_default_str();
   cmd->add_option("--seed", a->seed, "noise seed")->capture_default_str();
   cmd->add_option("--recorded", a->recorded, "instead: a CSV of measured return errors, rows direction,dx_m,dy_m");
+  cmd->add_option("--write-config", a->write_config,
+                  "write the corrected odometry into this robot config (created, or updated keeping its other keys)");
   cmd->callback([a] { runCalibrateOdometry(*a); });
 }
 

@@ -38,6 +38,7 @@ struct EvalArgs {
   sim::RobotErrors errors = sim::RobotErrors::realistic();
   double min_distance_m = 30.0;
   positioning::ComplexOptions complex;  ///< the paper's plain mean by default (README)
+  std::string config;
 };
 
 Route makeRoute(const std::string& route, const sim::World& world, double min_distance) {
@@ -85,10 +86,10 @@ struct RunResult {
 };
 
 RunResult runOne(const sim::World& world, const Route& route, const sim::RobotErrors& errors,
-                 const positioning::ComplexOptions& complex, std::uint64_t seed, const std::filesystem::path& csv) {
+                 const config::RobotConfig& robot_config, std::uint64_t seed, const std::filesystem::path& csv) {
   const sim::RobotGeometry geo;
   sim::SimRobot robot(world, geo, errors, seed);
-  const positioning::OdometryGeometry odo = nominalOdometry(geo);
+  const positioning::OdometryGeometry& odo = robot_config.odometry;
   // Compass calibration first: one turn in place at the start, the field's ellipse fitted (hard and
   // soft iron). The estimators then start from the known pose after the turn.
   std::vector<CompassReading> turn;
@@ -103,7 +104,7 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
   const Pose3 p0 = robot.truePose();
   const double turn_distance = robot.distanceTravelled();
   std::array<std::unique_ptr<positioning::Estimator>, 4> est;
-  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar(), complex);
+  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar(), robot_config.complex, robot_config.ekf);
   for (auto& e : est) e->updateEncoders(robot.readEncoders());
   io::CsvWriter out({"t", "dist", "true_x", "true_y", "true_yaw", "dr_x", "dr_y", "dr_yaw", "compass_x", "compass_y",
                      "compass_yaw", "complex_x", "complex_y", "complex_yaw", "ekf_x", "ekf_y", "ekf_yaw"});
@@ -174,7 +175,9 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
 void runEval(const EvalArgs& a) {
   if (a.seeds < 1 || a.seeds > 1000) throw Error(fmt::format("--seeds {}: must be in [1, 1000]", a.seeds));
   a.errors.validate();
-  a.complex.validate();
+  const sim::RobotGeometry geo;
+  const config::RobotConfig robot = robotConfig(a.config, {positioning::EstimatorKind::kComplex, nominalOdometry(geo), a.complex, {}});
+  robot.validate();
   const sim::World world = sim::loadWorld(a.world);
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
@@ -184,7 +187,7 @@ void runEval(const EvalArgs& a) {
   int collisions = 0;
   RunResult first;
   for (int s = a.first_seed; s < a.first_seed + a.seeds; ++s) {
-    RunResult r = runOne(world, route, a.errors, a.complex, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+    RunResult r = runOne(world, route, a.errors, robot, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
     collisions += r.collision.has_value();
     distance += r.distance_m / a.seeds;
     for (std::size_t k = 0; k < 4; ++k) {
@@ -236,6 +239,7 @@ void registerPositioningEval(CLI::App& app) {
   cmd->add_option("--out", a->out, "output directory")->required();
   addRobotErrorFlags(*cmd, a->errors);
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/false);
+  addRobotConfigFlag(*cmd, a->config);  // (its estimator key is not used: all four are compared)
   cmd->callback([a] { runEval(*a); });
 }
 

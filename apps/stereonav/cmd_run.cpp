@@ -27,7 +27,7 @@ struct RunArgs {
   std::string world = "room", goal, goal_pixel, out = "stereonav-run";
   std::uint64_t seed = 1;
   double goal_threshold_m = 0.2, time_limit_s = 600;
-  std::string estimator = "complex";
+  std::string estimator = "complex", config;
   positioning::ComplexOptions complex = behavior::trendFollowing();
 };
 
@@ -115,9 +115,7 @@ void runRun(const RunArgs& a) {
   o.goal.arrival_m = std::min(o.goal.arrival_m, a.goal_threshold_m);
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = world.magnetic_declination_rad;
-  o.estimator = parseEstimatorKind(a.estimator);
-  o.complex = a.complex;
-  o.validate();
+  applyRobotConfig(o, a.config, a.estimator, a.complex);
   if (!a.goal.empty() && !a.goal_pixel.empty()) throw Error("give --goal or --goal-pixel, not both");
   Eigen::Vector2d goal = world.goal;
   if (!a.goal.empty()) goal = parsePoint(a.goal, "--goal");
@@ -201,6 +199,7 @@ void registerRun(CLI::App& app) {
   cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
       ->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
+  addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runRun(*a); });
 }

@@ -25,6 +25,17 @@ behavior::MissionOptions defaultMissionOptions() {
   return o;
 }
 
+void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
+                      const positioning::ComplexOptions& complex) {
+  const config::RobotConfig robot =
+      robotConfig(config_path, {parseEstimatorKind(estimator), options.odometry, complex, options.ekf});
+  options.estimator = robot.estimator;
+  options.odometry = robot.odometry;
+  options.complex = robot.complex;
+  options.ekf = robot.ekf;
+  options.validate();
+}
+
 Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOptions& o, int u, int v, std::uint64_t seed) {
   const SimView view = viewFrom(world, world.start, 0.0, o.tilt_rad);
   const sim::StereoRenderer renderer(world, sim::StereoCameraModel{});

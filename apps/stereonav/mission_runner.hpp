@@ -33,6 +33,11 @@ struct MissionOutcome {
 /// The stack's options for the simulator's nominal robot.
 behavior::MissionOptions defaultMissionOptions();
 
+/// The positioning part of `options` from the robot config at `config_path` (empty: none), over
+/// the command's --estimator and complex-positioning options; validated.
+void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
+                      const positioning::ComplexOptions& complex);
+
 /// Goal picking by pixel: the world point under left pixel (u, v) of the start view (head at the
 /// mission's tilt). Throws Error outside the image or on an invalid disparity.
 Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOptions& options, int u, int v,

@@ -42,6 +42,17 @@ void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& opti
   }
 }
 
+void addRobotConfigFlag(CLI::App& cmd, std::string& path) {
+  CLI::Option* opt = cmd.add_option("--config", path,
+                                    "robot config YAML: estimator, its options, calibrated odometry (docs/formats.md)");
+  for (const char* name : {"--estimator", "--averaging-distance", "--gate-deg", "--plain-mean", "--trend"})
+    if (CLI::Option* other = cmd.get_option_no_throw(name)) opt->excludes(other);
+}
+
+config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags) {
+  return path.empty() ? flags : config::loadRobotConfig(path, flags);
+}
+
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot) {
   positioning::OdometryGeometry odo;
   odo.wheel_base_m = robot.wheel_base_m;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stereonav/config/robot_config.hpp"
 #include "stereonav/positioning/dead_reckoning.hpp"
 #include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
@@ -20,6 +21,13 @@ void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& errors);
 /// options (validated when the estimator is made). `trend_by_default` picks which of the two flags
 /// the command offers.
 void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& options, bool trend_by_default);
+
+/// --config FILE (a robot config, docs/formats.md), bound to `path`. It cannot be combined with the
+/// command's positioning flags (--estimator and the complex-positioning ones): put those in the file.
+void addRobotConfigFlag(CLI::App& cmd, std::string& path);
+
+/// `flags` overlaid by the file at `path` (none: `flags` as they are). Throws Error naming the file.
+config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags);
 
 /// The nominal encoder geometry of a robot (what its odometry believes before calibration).
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);

@@ -16,6 +16,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/yaml_reader.hpp"
 #include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::sim {
@@ -60,89 +61,16 @@ double World::groundHeight(double x, double y) const {
 
 namespace {
 
-/// Reads one YAML node tree, naming the file, line and key of every problem.
-class Reader {
- public:
-  explicit Reader(const std::string& source) : source_(source) {}
+using Reader = io::YamlReader;
 
-  [[noreturn]] void fail(const YAML::Node& node, std::string_view key, std::string_view message) const {
-    const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-    throw Error(fmt::format("world '{}' line {}: {}: {}", source_, line, key, message));
-  }
+Material material(const Reader& rd, const YAML::Node& map, std::string_view context, Material fallback) {
+  const YAML::Node n = map["material"];
+  if (!n) return fallback;
+  const auto m = materialFromString(n.as<std::string>());
+  if (!m) rd.fail(n, fmt::format("{}.material", context), fmt::format("'{}': use concrete, wood, paint, fabric, metal or tile", n.as<std::string>()));
+  return *m;
+}
 
-  void allowKeys(const YAML::Node& map, std::string_view context, std::initializer_list<std::string_view> keys) const {
-    if (!map.IsMap()) fail(map, context, "expected a map of keys");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-        std::string list;
-        for (std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
-        fail(kv.first, fmt::format("{}.{}", context, key), fmt::format("unknown key (expected one of: {})", list));
-      }
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, std::string_view context, const char* key) const {
-    const YAML::Node n = map[key];
-    if (!n) fail(map, fmt::format("{}.{}", context, key), "missing (required)");
-    return n;
-  }
-
-  double number(const YAML::Node& n, std::string_view key) const {
-    if (!n.IsScalar()) fail(n, key, "expected a number");
-    double v;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, key, fmt::format("'{}' is not a number", n.Scalar()));
-    }
-    if (!std::isfinite(v)) fail(n, key, fmt::format("{} is not a finite number", n.Scalar()));
-    return v;
-  }
-
-  /// A number from map[key] (or `fallback` when absent and not required), checked against [lo, hi].
-  double number(const YAML::Node& map, std::string_view context, const char* key, std::optional<double> fallback,
-                double lo = -1e9, double hi = 1e9) const {
-    const YAML::Node n = map[key];
-    const std::string where = fmt::format("{}.{}", context, key);
-    if (!n) {
-      if (!fallback) fail(map, where, "missing (required)");
-      return *fallback;
-    }
-    const double v = number(n, where);
-    if (v < lo || v > hi) fail(n, where, fmt::format("{} is outside [{}, {}]", v, lo, hi));
-    return v;
-  }
-
-  double positive(const YAML::Node& map, std::string_view context, const char* key, std::optional<double> fallback,
-                  double hi = 1e3) const {
-    const double v = number(map, context, key, fallback, -1e9, hi);
-    if (!(v > 0)) fail(map[key] ? map[key] : map, fmt::format("{}.{}", context, key), fmt::format("{} must be > 0", v));
-    return v;
-  }
-
-  Eigen::VectorXd vector(const YAML::Node& map, std::string_view context, const char* key, int size) const {
-    const YAML::Node n = required(map, context, key);
-    const std::string where = fmt::format("{}.{}", context, key);
-    if (!n.IsSequence() || static_cast<int>(n.size()) != size) {
-      fail(n, where, fmt::format("expected a list of {} numbers", size));
-    }
-    Eigen::VectorXd v(size);
-    for (int i = 0; i < size; ++i) v[i] = number(n[i], where);
-    return v;
-  }
-
-  Material material(const YAML::Node& map, std::string_view context, Material fallback) const {
-    const YAML::Node n = map["material"];
-    if (!n) return fallback;
-    const auto m = materialFromString(n.as<std::string>());
-    if (!m) fail(n, fmt::format("{}.material", context), fmt::format("'{}': use concrete, wood, paint, fabric, metal or tile", n.as<std::string>()));
-    return *m;
-  }
-
- private:
-  const std::string& source_;
-};
 
 /// A vertical prism over an oriented rectangle: centre, half sizes along its own axes, yaw, z range.
 Solid orientedBox(Eigen::Vector2d c, double half_x, double half_y, double yaw, double z0, double z1, Material m,
@@ -228,7 +156,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     const Eigen::Vector3d size = rd.vector(n, ctx, "size", 3);
     if ((size.array() <= 0).any()) rd.fail(n["size"], ctx + ".size", "every size must be > 0");
     const double yaw = degToRad(rd.number(n, ctx, "yaw_deg", 0.0, -360, 360));
-    w.solids.push_back(orientedBox(c, size.x() / 2, size.y() / 2, yaw, 0.0, size.z(), rd.material(n, ctx, Material::kWood),
+    w.solids.push_back(orientedBox(c, size.x() / 2, size.y() / 2, yaw, 0.0, size.z(), material(rd, n, ctx, Material::kWood),
                                    SolidRole::kObstacle, oi));
     obj.centre = c;
     obj.footprint = rectangle(c, size.x() / 2, size.y() / 2, yaw);
@@ -239,7 +167,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     cyl.centre = rd.vector(n, ctx, "center", 2);
     cyl.radius_m = rd.positive(n, ctx, "radius", std::nullopt, 10.0);
     cyl.z_top_m = rd.positive(n, ctx, "height", std::nullopt, 10.0);
-    cyl.material = rd.material(n, ctx, Material::kMetal);
+    cyl.material = material(rd, n, ctx, Material::kMetal);
     cyl.object = oi;
     w.cylinders.push_back(cyl);
     obj.centre = cyl.centre;
@@ -258,7 +186,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     const Eigen::Vector2d c = 0.5 * (a + b);
     const double yaw = std::atan2(b.y() - a.y(), b.x() - a.x()), half_len = 0.5 * (b - a).norm();
     w.solids.push_back(orientedBox(c, half_len, t / 2, yaw, 0.0, h,
-                                   rd.material(n, ctx, sill ? Material::kWood : Material::kPaint),
+                                   material(rd, n, ctx, sill ? Material::kWood : Material::kPaint),
                                    sill ? SolidRole::kDrivable : SolidRole::kObstacle, oi));
     obj.centre = c;
     obj.footprint = rectangle(c, half_len, t / 2, yaw);
@@ -271,7 +199,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     const double top = rd.positive(n, ctx, "top_thickness", 0.04, h);
     const double leg = rd.positive(n, ctx, "leg_width", 0.05, std::min(size.x(), size.y()) / 2);
     const double yaw = degToRad(rd.number(n, ctx, "yaw_deg", 0.0, -360, 360));
-    const Material m = rd.material(n, ctx, Material::kWood);
+    const Material m = material(rd, n, ctx, Material::kWood);
     w.solids.push_back(orientedBox(c, size.x() / 2, size.y() / 2, yaw, h - top, h, m, SolidRole::kObstacle, oi));
     const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
     for (int i : {-1, 1})
@@ -289,7 +217,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     const double slope = degToRad(rd.number(n, ctx, "slope_deg", std::nullopt, 0.5, 45));
     const double len = rd.positive(n, ctx, "length", std::nullopt, 20.0), width = rd.positive(n, ctx, "width", std::nullopt, 20.0);
     const double top = rd.number(n, ctx, "top_length", 1.0, 0.0, 20.0);
-    const Material m = rd.material(n, ctx, Material::kConcrete);
+    const Material m = material(rd, n, ctx, Material::kConcrete);
     const double rise = len * std::tan(slope), total = 2 * len + top;
     const Eigen::Vector2d as(std::cos(yaw), std::sin(yaw));
     w.solids.push_back(wedge(c, yaw, -total / 2, -total / 2 + len, width / 2, rise, m, oi));
@@ -324,13 +252,8 @@ std::optional<int> obstacleAt(const World& w, Eigen::Vector2d p, double clearanc
 }  // namespace
 
 World parseWorld(std::string_view text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::ParserException& e) {
-    throw Error(fmt::format("world '{}' line {}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
-  }
-  const Reader rd(source);
+  const Reader rd("world", source);
+  const YAML::Node root = rd.load(text);
   if (!root.IsMap()) rd.fail(root, "world", "expected a map of keys (name, bounds, start, goal, objects, ...)");
   rd.allowKeys(root, "world", {"name", "bounds", "wall_height", "texture", "lighting", "magnetic_declination_deg",
                                "start", "goal", "objects"});

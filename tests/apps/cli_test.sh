@@ -99,6 +99,25 @@ else
 fi
 printf 'direction,dx_m,dy_m\ncw,-0.1,0.02\nccw,0.1,-0.02\n' >"$work/umb.csv"
 if "$bin" calibrate-odometry --recorded "$work/umb.csv" --side 4 >"$work/cr.txt" 2>&1 && grep -q "Ed = 1.0" "$work/cr.txt"; then ok; else bad "calibrate-odometry --recorded: $(cat "$work/cr.txt")"; fi
+# The robot config: calibration writes the corrected odometry into it, the commands read it.
+if "$bin" calibrate-odometry --recorded "$work/umb.csv" --side 4 --write-config "$work/robot.yaml" >"$work/cw.txt" 2>&1 &&
+  grep -q "^  wheel_base_m: 0.2" "$work/robot.yaml" && ! grep -q "^estimator" "$work/robot.yaml" &&
+  printf 'estimator: ekf\n' >>"$work/robot.yaml" &&
+  "$bin" calibrate-odometry --recorded "$work/umb.csv" --side 4 --write-config "$work/robot.yaml" >>"$work/cw.txt" 2>&1 &&
+  grep -q "^estimator: ekf" "$work/robot.yaml" &&
+  "$bin" positioning-eval --world ferrous --seeds 1 --min-distance 8 --config "$work/robot.yaml" --out "$work/pc" >>"$work/cw.txt" 2>&1 &&
+  grep -q "^complex" "$work/cw.txt"; then
+  ok
+else
+  bad "robot config: $(tail -3 "$work/cw.txt")"
+fi
+printf 'complex:\n  gaet_deg: 4\n' >"$work/bad_config.yaml"
+expect_error "config unknown key" "bad_config.yaml' line 2: complex.gaet_deg: unknown key" "$work/rc" -- run --config "$work/bad_config.yaml" --out "$work/rc"
+expect_error "config missing" "config '$work/none.yaml': no such file" "$work/rc" -- bench-nav --worlds random:1..2 --config "$work/none.yaml" --out "$work/rc"
+expect_error "config and flag" "excludes" "$work/rc" -- run --config "$work/robot.yaml" --gate-deg 10 --out "$work/rc"
+cp "$work/bad_config.yaml" "$work/bad_copy.yaml"
+expect_error "config not overwritten" "gaet_deg" - -- calibrate-odometry --recorded "$work/umb.csv" --write-config "$work/bad_config.yaml"
+if cmp -s "$work/bad_config.yaml" "$work/bad_copy.yaml"; then ok; else bad "calibrate-odometry rewrote a broken config"; fi
 printf 'cw,-0.1,0.02\n' >"$work/umb1.csv"
 expect_error "umbmark one direction" "needs runs in both directions" - -- calibrate-odometry --recorded "$work/umb1.csv"
 printf 'sideways,1,2\n' >"$work/umb_bad.csv"

@@ -1,0 +1,36 @@
+#pragma once
+// The robot's configuration file (docs/formats.md): which positioning estimator runs (§II), its
+// options, and the odometry the encoders are read with (the calibrated wheel radii and wheel base
+// that `stereonav calibrate-odometry --write-config` produces). YAML, angles in degrees.
+#include <initializer_list>
+#include <string>
+#include <string_view>
+
+#include "stereonav/positioning/dead_reckoning.hpp"
+#include "stereonav/positioning/estimator.hpp"
+
+namespace stereonav::config {
+
+struct RobotConfig {
+  positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
+  positioning::OdometryGeometry odometry;
+  positioning::ComplexOptions complex;
+  positioning::EkfOptions ekf;
+  void validate() const;
+};
+
+/// Parses a config; keys that are absent keep the values of `defaults`. Unknown keys, values out of
+/// range and malformed YAML are an Error naming the file, line and key.
+RobotConfig parseRobotConfig(std::string_view text, const std::string& source, const RobotConfig& defaults);
+/// Reads the file at `path` (Error when missing or unreadable) and parses it.
+RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults);
+/// The config as a commented file: every key of the named sections (all: "estimator", "odometry",
+/// "complex", "ekf", "field"); it parses back to the same config (to 6 significant digits in degrees).
+std::string robotConfigYaml(const RobotConfig& config,
+                            std::initializer_list<std::string_view> sections = {"estimator", "odometry", "complex", "ekf", "field"});
+
+/// `text` (a config file's contents) with its odometry section set to `odometry`, the other keys kept
+/// (comments are not: yaml-cpp does not keep them).
+std::string withOdometry(std::string_view text, const std::string& source, const positioning::OdometryGeometry& odometry);
+
+}  // namespace stereonav::config

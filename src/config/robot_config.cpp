@@ -1,0 +1,200 @@
+// The robot config file: one table of keys serves the reader, the writer and the range checks.
+#include "stereonav/config/robot_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
+#include "stereonav/io/yaml_reader.hpp"
+
+namespace stereonav::config {
+namespace {
+
+/// One number of the file: where it lives in RobotConfig, the file's unit (value in file = value /
+/// to_internal), its range in file units, and the comment the writer puts beside it.
+struct NumberKey {
+  const char* key;
+  double& (*ref)(RobotConfig&);
+  double to_internal, lo, hi;
+  const char* help;
+};
+
+struct Section {
+  const char* name;
+  const char* help;
+  std::vector<NumberKey> numbers;
+  std::vector<std::pair<const char*, bool& (*)(RobotConfig&)>> flags;
+  std::vector<std::pair<const char*, int& (*)(RobotConfig&)>> integers;  // (range checked by validate())
+};
+
+const double kDeg = std::numbers::pi / 180.0;
+
+const std::vector<Section>& sections() {
+  static const std::vector<Section> s{
+      {"odometry",
+       "the encoder geometry the estimators believe (calibrate-odometry --write-config fills it in)",
+       {{"wheel_base_m", [](RobotConfig& c) -> double& { return c.odometry.wheel_base_m; }, 1, 0.01, 10, "B of eq. 2-4 [m]"},
+        {"left_wheel_radius_m", [](RobotConfig& c) -> double& { return c.odometry.left_wheel_radius_m; }, 1, 0.001, 2, "[m]"},
+        {"right_wheel_radius_m", [](RobotConfig& c) -> double& { return c.odometry.right_wheel_radius_m; }, 1, 0.001, 2, "[m]"}},
+       {},
+       {{"ticks_per_rev", [](RobotConfig& c) -> int& { return c.odometry.ticks_per_rev; }},
+        {"counter_bits", [](RobotConfig& c) -> int& { return c.odometry.counter_bits; }}}},
+      {"complex",
+       "complex positioning, eq. 6-8 (README: Complex positioning)",
+       {{"averaging_distance_m", [](RobotConfig& c) -> double& { return c.complex.averaging_distance_m; }, 1, 0.01, 1000,
+         "eq. 8's mean forgets over this distance travelled [m]"},
+        {"gate_deg", [](RobotConfig& c) -> double& { return c.complex.gate_rad; }, kDeg, 0.1, 180,
+         "reject a correction this far from the running one [deg]"},
+        {"prior_distance_m", [](RobotConfig& c) -> double& { return c.complex.prior_distance_m; }, 1, 0, 1000,
+         "weight of the start heading, as if measured over this distance [m]"},
+        {"max_drift_deg_per_m", [](RobotConfig& c) -> double& { return c.complex.max_drift_rad_per_m; }, kDeg, 0.001, 57,
+         "the trend's slope bound: what the encoders can drift [deg/m]"},
+        {"reacquire_distance_m", [](RobotConfig& c) -> double& { return c.complex.reacquire_distance_m; }, 1, 0.01, 1000,
+         "re-acquire after gated corrections this long ... [m]"},
+        {"reacquire_spread_deg", [](RobotConfig& c) -> double& { return c.complex.reacquire_spread_rad; }, kDeg, 0, 180,
+         "... that agree within this (std; 0 = never) [deg]"}},
+       {{"follow_trend", [](RobotConfig& c) -> bool& { return c.complex.follow_trend; }},
+        {"field_gate", [](RobotConfig& c) -> bool& { return c.complex.field_gate; }}},
+       {}},
+      {"ekf",
+       "the extended Kalman filter (pose + compass bias)",
+       {{"heading_noise_per_m", [](RobotConfig& c) -> double& { return c.ekf.heading_noise_per_m; }, 1, 1e-6, 10,
+         "encoder heading random walk [rad/sqrt(m)]"},
+        {"position_noise_per_m", [](RobotConfig& c) -> double& { return c.ekf.position_noise_per_m; }, 1, 1e-6, 10, "[m/sqrt(m)]"},
+        {"bias_noise_per_m", [](RobotConfig& c) -> double& { return c.ekf.bias_noise_per_m; }, 1, 1e-6, 10,
+         "compass bias random walk [rad/sqrt(m)]"},
+        {"compass_sigma_deg", [](RobotConfig& c) -> double& { return c.ekf.compass_sigma_rad; }, kDeg, 0.01, 90,
+         "compass noise plus what calibration leaves [deg]"},
+        {"initial_bias_sigma_deg", [](RobotConfig& c) -> double& { return c.ekf.initial_bias_sigma_rad; }, kDeg, 0.01, 180, "[deg]"},
+        {"gate_chi2", [](RobotConfig& c) -> double& { return c.ekf.gate_chi2; }, 1, 0.01, 1000, "Mahalanobis gate on the compass"}},
+       {{"field_gate", [](RobotConfig& c) -> bool& { return c.ekf.field_gate; }}},
+       {{"reacquire_after", [](RobotConfig& c) -> int& { return c.ekf.reacquire_after; }}}},
+      {"field",
+       "the earth field the compass should see after calibration; readings far off are iron (complex and ekf)",
+       {{"horizontal", [](RobotConfig& c) -> double& { return c.complex.field.horizontal; }, 1, 1e-6, 1e6,
+         "horizontal magnitude [the calibration's units]"},
+        {"inclination_deg", [](RobotConfig& c) -> double& { return c.complex.field.inclination_rad; }, kDeg, -90, 90,
+         "dip below the horizon [deg]"},
+        {"magnitude_tolerance", [](RobotConfig& c) -> double& { return c.complex.field.magnitude_tolerance; }, 1, 0.001, 10,
+         "relative"},
+        {"inclination_tolerance_deg", [](RobotConfig& c) -> double& { return c.complex.field.inclination_tolerance_rad; }, kDeg,
+         0.01, 180, "[deg]"}},
+       {},
+       {}},
+  };
+  return s;
+}
+
+std::string estimatorNames() {
+  std::string names;
+  for (const auto k : {positioning::EstimatorKind::kDeadReckoning, positioning::EstimatorKind::kCompass,
+                       positioning::EstimatorKind::kComplex, positioning::EstimatorKind::kEkf})
+    names += (names.empty() ? "" : ", ") + std::string(positioning::toString(k));
+  return names;
+}
+
+}  // namespace
+
+void RobotConfig::validate() const {
+  odometry.validate();
+  complex.validate();
+  ekf.validate();
+}
+
+RobotConfig parseRobotConfig(std::string_view text, const std::string& source, const RobotConfig& defaults) {
+  const io::YamlReader rd("config", source);
+  const YAML::Node root = rd.load(text);
+  RobotConfig c = defaults;
+  if (!root || root.IsNull()) return c;  // an empty file: all defaults
+  rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field"});
+  if (const YAML::Node e = root["estimator"]) {
+    const auto kind = e.IsScalar() ? positioning::estimatorKindFromString(e.Scalar()) : std::nullopt;
+    if (!kind) rd.fail(e, "estimator", fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", estimatorNames()));
+    c.estimator = *kind;
+  }
+  for (const Section& s : sections()) {
+    const YAML::Node n = root[s.name];
+    if (!n) continue;
+    std::vector<std::string> names;
+    for (const auto& k : s.numbers) names.emplace_back(k.key);
+    for (const auto& [k, ref] : s.flags) names.emplace_back(k);
+    for (const auto& [k, ref] : s.integers) names.emplace_back(k);
+    if (!n.IsMap()) rd.fail(n, s.name, "expected a map of keys");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(names.begin(), names.end(), key) == names.end()) {
+        std::string list;
+        for (const auto& k : names) list += (list.empty() ? "" : ", ") + k;
+        rd.fail(kv.first, fmt::format("{}.{}", s.name, key), fmt::format("unknown key (expected one of: {})", list));
+      }
+    }
+    for (const NumberKey& k : s.numbers) {
+      double& v = k.ref(c);
+      v = rd.number(n, s.name, k.key, v / k.to_internal, k.lo, k.hi) * k.to_internal;
+    }
+    for (const auto& [k, ref] : s.flags) ref(c) = rd.boolean(n, s.name, k, ref(c));
+    for (const auto& [k, ref] : s.integers) {
+      int& v = ref(c);
+      const double x = rd.number(n, s.name, k, static_cast<double>(v), 0, 1e9);
+      if (x != std::floor(x)) rd.fail(n[k], fmt::format("{}.{}", s.name, k), fmt::format("{} is not a whole number", x));
+      v = static_cast<int>(x);
+    }
+  }
+  c.ekf.field = c.complex.field;
+  try {
+    c.validate();
+  } catch (const Error& e) {
+    throw Error(fmt::format("config '{}': {}", source, e.what()));
+  }
+  return c;
+}
+
+RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults) {
+  std::ifstream in(path);
+  if (!in) throw Error(fmt::format("config '{}': no such file or not readable (write one with calibrate-odometry --write-config)", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseRobotConfig(text.str(), path, defaults);
+}
+
+std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std::string_view> wanted) {
+  RobotConfig c = config;
+  const auto want = [&](std::string_view name) { return std::find(wanted.begin(), wanted.end(), name) != wanted.end(); };
+  std::string out =
+      "# stereonav robot configuration (docs/formats.md). Angles in degrees, lengths in metres;\n"
+      "# a key left out keeps the command's default.\n";
+  if (want("estimator")) out += fmt::format("estimator: {}   # {}\n", positioning::toString(c.estimator), estimatorNames());
+  for (const Section& s : sections()) {
+    if (!want(s.name)) continue;
+    out += fmt::format("\n{}:   # {}\n", s.name, s.help);
+    for (const NumberKey& k : s.numbers) {
+      out += fmt::format("  {}: {}   # {}\n", k.key,
+                         k.to_internal == 1 ? fmt::format("{:.9g}", k.ref(c)) : fmt::format("{:.6g}", k.ref(c) / k.to_internal), k.help);
+    }
+    for (const auto& [k, ref] : s.integers) out += fmt::format("  {}: {}\n", k, ref(c));
+    for (const auto& [k, ref] : s.flags) out += fmt::format("  {}: {}\n", k, ref(c) ? "true" : "false");
+  }
+  return out;
+}
+
+std::string withOdometry(std::string_view text, const std::string& source, const positioning::OdometryGeometry& odometry) {
+  const io::YamlReader rd("config", source);
+  YAML::Node root = rd.load(text);
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) rd.fail(root, "config", "expected a map of keys");
+  YAML::Node odo = root["odometry"];
+  odo["wheel_base_m"] = fmt::format("{:.9g}", odometry.wheel_base_m);
+  odo["left_wheel_radius_m"] = fmt::format("{:.9g}", odometry.left_wheel_radius_m);
+  odo["right_wheel_radius_m"] = fmt::format("{:.9g}", odometry.right_wheel_radius_m);
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace stereonav::config

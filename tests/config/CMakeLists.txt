@@ -1,0 +1,1 @@
+stereonav_add_test(config robot_config stereonav::config)
