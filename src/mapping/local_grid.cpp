@@ -129,8 +129,11 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   const int n = (disparity.width() + stride - 1) / stride;
   row_cell_.resize(static_cast<std::size_t>(n));
   row_height_.resize(static_cast<std::size_t>(n));
+  row_class_.resize(static_cast<std::size_t>(n));
   int* cell_of = row_cell_.data();
   float* height_of = row_height_.data();
+  std::uint8_t* class_of = row_class_.data();
+  const float floor_tolerance = static_cast<float>(occlusion_.floor_tolerance_m);
   const float fcols = static_cast<float>(cols), frows = static_cast<float>(rows);
   if (occlusion_.enabled) startColumns(n, stride);
   int binned = 0;
@@ -147,11 +150,13 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
       const float du_px = static_cast<float>(u) - cx;
       const float rx = ray0.x() + du.x() * du_px, ry = ray0.y() + du.y() * du_px, rz = ray0.z() + du.z() * du_px;
       const float fi = (t.x() + z * rx - x0) * inv_cell, fj = (t.y() + z * ry - y0) * inv_cell;
-      const bool inside = valid && fi >= 0.0f && fj >= 0.0f && fi < fcols && fj < frows;
+      const bool inside = valid & (fi >= 0.0f) & (fj >= 0.0f) & (fi < fcols) & (fj < frows);  // & not &&: no branches
       cell_of[k] = inside ? static_cast<int>(fj) * cols + static_cast<int>(fi) : -1;
-      height_of[k] = t.z() + z * rz;
+      const float h = t.z() + z * rz;
+      height_of[k] = h;
+      class_of[k] = static_cast<std::uint8_t>(valid) * static_cast<std::uint8_t>(1 + (std::abs(h) > floor_tolerance));
     }
-    if (occlusion_.enabled) scanColumnsUp(d, doffs, height_of, v, stride, frame, g);
+    if (occlusion_.enabled && columns_.live > 0) scanColumnsUp(class_of, v, stride, frame, g);
     // Neighbouring pixels mostly fall in the same cell: count, min and max are kept in registers
     // along a run and written once, which breaks the store-to-load chain through memory.
     int run_cell = -1;
@@ -180,48 +185,75 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
     flush();
   }
   if (occlusion_.enabled) {
-    for (int k = 0; k < n; ++k) {
-      const ColumnScan& c = columns_[static_cast<std::size_t>(k)];
-      if (!c.done && holeVotes(c)) voteOccluder(k * stride, c.gap_row, frame, g);
-    }
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
+      if (!columns_.done[k] && holeVotes(k)) voteOccluder(static_cast<int>(k) * stride, columns_.gap_row[k], frame, g);
   }
   return binned;
 }
 
 void LocalGrid::startColumns(int n, int stride) {
-  columns_.assign(static_cast<std::size_t>(n), ColumnScan{});
+  ColumnScans& c = columns_;
+  const auto size = static_cast<std::size_t>(n);
+  for (auto* v : {&c.floor_run, &c.gap, &c.done, &c.from_bottom, &c.votes}) v->assign(size, 0);
+  c.gap_row.assign(size, -1);
   if (occlusion_.near_from_column_px > 0) {
-    for (int k = 0; k < n; ++k) columns_[static_cast<std::size_t>(k)].from_bottom = k * stride >= occlusion_.near_from_column_px;
+    for (int k = 0; k < n; ++k) c.from_bottom[static_cast<std::size_t>(k)] = k * stride >= occlusion_.near_from_column_px;
   }
+  c.live = n;
   min_floor_rows_ = (occlusion_.min_floor_px + stride - 1) / stride;
   min_gap_rows_ = (occlusion_.min_gap_px + stride - 1) / stride;
 }
 
+namespace {
+
+struct ScanRowResult {
+  std::int32_t any_vote = 0, live = 0;
+};
+
+// One row of the column scans, branch-free; restrict-qualified parameters let GCC vectorise it.
+ScanRowResult scanRow(std::size_t n, const std::uint8_t* __restrict cls, std::int32_t* __restrict floor_run,
+                      std::int32_t* __restrict gap, std::int32_t* __restrict gap_row, std::int32_t* __restrict done,
+                      std::int32_t* __restrict from_bottom, std::int32_t* __restrict votes, std::int32_t v,
+                      std::int32_t min_gap, std::int32_t min_floor) {
+  std::int32_t any_vote = 0, live = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t on = 1 - done[k], kind = cls[k];
+    const std::int32_t no_match = on & (kind == 0), floor = on & (kind == 1), other = on & (kind == 2);
+    const std::int32_t opens = no_match & ((floor_run[k] > 0) | from_bottom[k]);  // a hole above floor grows
+    gap_row[k] = (opens & (gap[k] == 0)) ? v : gap_row[k];
+    const std::int32_t vote = other & (gap[k] >= min_gap) & ((floor_run[k] >= min_floor) | from_bottom[k]);
+    gap[k] = (gap[k] + opens) * (1 - floor);
+    floor_run[k] += floor;
+    from_bottom[k] &= 1 - floor;  // floor below after all: a dropout at the bottom edge
+    done[k] |= other;
+    votes[k] = vote;
+    any_vote |= vote;
+    live += 1 - done[k];
+  }
+  return {any_vote, live};
+}
+
+}  // namespace
+
 // Up each column from the bottom of the image: a floor run, then a hole of no matches that ends in
 // something not floor or at the top of the image (then something hides the floor beyond the run).
 // Where the floor resumes above a hole, the hole was a matching dropout, or something so low that
-// the floor shows over it: one run goes on.
-void LocalGrid::scanColumnsUp(const float* d, float doffs, const float* height_of, int v, int stride,
-                              const FrameTransform& frame, const RectifiedGeometry& g) {
-  const float tolerance = static_cast<float>(occlusion_.floor_tolerance_m);
-  for (std::size_t k = 0; k < columns_.size(); ++k) {
-    ColumnScan& c = columns_[k];
-    if (c.done) continue;
-    if (!(d[k * static_cast<std::size_t>(stride)] + doffs > 0.0f)) {  // no match
-      if ((c.floor_run > 0 || c.from_bottom) && c.gap++ == 0) c.gap_row = v;
-    } else if (std::abs(height_of[k]) > tolerance) {  // not floor: seen directly, or over a hole
-      if (holeVotes(c)) voteOccluder(static_cast<int>(k) * stride, c.gap_row, frame, g);
-      c.done = true;
-    } else {
-      ++c.floor_run;
-      c.gap = 0;
-      c.from_bottom = false;  // floor below after all: a dropout at the bottom edge
-    }
-  }
+// the floor shows over it: one run goes on. The update is written without branches (the rare
+// votes are collected and cast after it).
+void LocalGrid::scanColumnsUp(const std::uint8_t* cls, int v, int stride, const FrameTransform& frame,
+                              const RectifiedGeometry& g) {
+  ColumnScans& c = columns_;
+  const ScanRowResult r = scanRow(c.done.size(), cls, c.floor_run.data(), c.gap.data(), c.gap_row.data(), c.done.data(),
+                                  c.from_bottom.data(), c.votes.data(), v, min_gap_rows_, min_floor_rows_);
+  c.live = r.live;
+  if (!r.any_vote) return;
+  for (std::size_t k = 0; k < c.votes.size(); ++k)
+    if (c.votes[k]) voteOccluder(static_cast<int>(k) * stride, c.gap_row[k], frame, g);
 }
 
-bool LocalGrid::holeVotes(const ColumnScan& c) const {
-  return c.gap >= min_gap_rows_ && (c.floor_run >= min_floor_rows_ || c.from_bottom);
+bool LocalGrid::holeVotes(std::size_t k) const {
+  const ColumnScans& c = columns_;
+  return c.gap[k] >= min_gap_rows_ && (c.floor_run[k] >= min_floor_rows_ || c.from_bottom[k]);
 }
 
 void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& g) {

@@ -94,16 +94,17 @@ class LocalGrid {
   void bin(int cell, float z_m);
   void histogramAdd(int cell, float z_m);
   // The occlusion scan (OcclusionOptions), one image row at a time from the bottom up.
-  struct ColumnScan {
-    int floor_run = 0, gap = 0, gap_row = -1;
-    bool done = false;
-    bool from_bottom = false;  ///< a hole from the image's bottom edge counts (near_from_column_px)
+  /// The occlusion scan's state, one entry per image column (structure of arrays, so that a row's
+  /// update is branch-free and vectorises). done and from_bottom are 0 or 1.
+  struct ColumnScans {
+    std::vector<std::int32_t> floor_run, gap, gap_row, done, from_bottom, votes;
+    int live = 0;  ///< columns not done
   };
   void startColumns(int n, int stride);
-  void scanColumnsUp(const float* disparity_row, float doffs, const float* height_of, int v, int stride,
-                     const FrameTransform& frame, const RectifiedGeometry& geometry);
-  /// Whether the hole a column scan has reached is long enough, over enough floor, to vote.
-  bool holeVotes(const ColumnScan& c) const;
+  /// One row of the scan; `cls` is each column's pixel: 0 no match, 1 floor, 2 something else.
+  void scanColumnsUp(const std::uint8_t* cls, int v, int stride, const FrameTransform& frame, const RectifiedGeometry& geometry);
+  /// Whether the hole column k's scan has reached is long enough, over enough floor, to vote.
+  bool holeVotes(std::size_t k) const;
   void voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& geometry);
 
   GridGeometry geometry_;
@@ -113,10 +114,11 @@ class LocalGrid {
   std::optional<StereoNoise> noise_;
   OcclusionOptions occlusion_;
   std::vector<std::uint16_t> occluders_;
-  std::vector<ColumnScan> columns_;
+  ColumnScans columns_;
   int min_floor_rows_ = 0, min_gap_rows_ = 0;
   std::vector<int> row_cell_;  ///< addDisparity's per-row scratch
   std::vector<float> row_height_;
+  std::vector<std::uint8_t> row_class_;
 };
 
 }  // namespace stereonav::mapping
