@@ -1,17 +1,20 @@
-// stereonav demo: the one command to see it work with no file from outside the repository. Renders
-// a textured room with boxes from a Bumblebee-like rig (640x480, 12 cm baseline), matches it,
-// reprojects it, and measures every product against the renderer's ground truth.
+// stereonav demo: the stereo stage alone, with no file from outside the repository. The simulator
+// renders a built-in world from its start pose with a Bumblebee-like rig (640x480, 12 cm baseline);
+// the pair is matched and reprojected, and every product measured against the renderer's truth.
 #include <opencv2/imgproc.hpp>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "map_setup.hpp"
 #include "stereo_pipeline.hpp"
+#include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/image_io.hpp"
 #include "stereonav/io/pfm.hpp"
-#include "stereonav/sim/synthetic_stereo.hpp"
+#include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/stereo/evaluation.hpp"
 #include "stereonav/stereo/opencv_peer.hpp"
 
@@ -19,17 +22,18 @@ namespace stereonav::app {
 namespace {
 
 struct DemoArgs {
-  std::string out = "stereonav-demo";
+  std::string out = "stereonav-demo", world = "room";
+  double tilt_deg = 15;
   std::uint64_t seed = 1;
-  stereo::SadMatcherOptions matcher = stereo::SadMatcherOptions{}.makeRobust();  // what a robot runs
+  stereo::SadMatcherOptions matcher = perception::robotMatcher();  // what a robot runs: robust, 128 disparities
 };
 
 /// Depth error of the valid pixels against the true depth: median |z - z_true| / z_true.
-double medianRelativeDepthError(const DepthImage& depth, const DepthImage& truth, const ImageU8& occluded) {
+double medianRelativeDepthError(const DepthImage& depth, const DepthImage& truth, const ImageU8& visible) {
   std::vector<double> errors;
   for (std::size_t i = 0; i < depth.size(); ++i) {
     const float z = depth.data()[i], t = truth.data()[i];
-    if (std::isfinite(z) && std::isfinite(t) && occluded.data()[i] == 0) errors.push_back(std::abs(z - t) / t);
+    if (std::isfinite(z) && std::isfinite(t) && visible.data()[i] != 0) errors.push_back(std::abs(z - t) / t);
   }
   if (errors.empty()) return std::nan("");
   std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
@@ -37,15 +41,19 @@ double medianRelativeDepthError(const DepthImage& depth, const DepthImage& truth
 }
 
 void runDemo(const DemoArgs& a) {
-  const int w = 640, h = 480;
-  a.matcher.validateFor(w, h);
-  fmt::print("rendering the demo room ({}x{}, 12 cm baseline, seed {}) ...\n", w, h, a.seed);
-  const sim::SyntheticStereo scene = sim::renderDemoScene(w, h, a.seed);
+  if (std::abs(a.tilt_deg) > 80) throw Error(fmt::format("--tilt {}: the head tilts at most +-80 degrees", a.tilt_deg));
+  const sim::World world = sim::loadWorld(a.world);
+  const sim::StereoCameraModel camera;
+  a.matcher.validateFor(camera.width_px, camera.height_px);
+  fmt::print("rendering world '{}' from its start, head tilted {} deg down ({}x{}, {} m baseline, noise seed {}) ...\n",
+             world.name, a.tilt_deg, camera.width_px, camera.height_px, camera.baseline_m, a.seed);
+  const sim::StereoRenderer renderer(world, camera, sim::RenderOptions{.colour = true});
+  sim::RenderedStereo scene;
+  renderView(renderer, viewFrom(world, world.start, 0.0, degToRad(a.tilt_deg)), a.seed, scene);
   StereoProducts products =
       runStereo(scene.left, scene.right, scene.left_colour, a.matcher, scene.geometry, /*warm_up=*/true);
 
-  ImageU8 visible(w, h);  // evaluate where the truth is known and seen by both cameras
-  for (std::size_t i = 0; i < visible.size(); ++i) visible.data()[i] = scene.occluded.data()[i] ? 0 : 255;
+  const ImageU8 visible = stereo::visibleInRight(scene.disparity);  // truth known and seen by both cameras
   const auto ours = stereo::evaluateDisparity(products.disparity, scene.disparity, &visible);
   std::optional<stereo::DisparityMetrics> bm;
   if (a.matcher.num_disparities % 16 == 0 && a.matcher.block_size >= 5 && a.matcher.min_disparity_px == 0) {
@@ -99,7 +107,7 @@ void runDemo(const DemoArgs& a) {
   fmt::print("  (both with LR check {} px, speckle window {} px; the same block {} and {} disparities)\n",
              a.matcher.lr_max_diff_px, a.matcher.speckle_window_px, a.matcher.block_size, a.matcher.num_disparities);
   fmt::print("  median depth error of matched pixels: {:.2f}% of the distance\n",
-             100 * medianRelativeDepthError(*products.depth, scene.depth, scene.occluded));
+             100 * medianRelativeDepthError(*products.depth, scene.depth, visible));
   fmt::print("\nwrote {}/{{{}}}\n", a.out, fmt::join(files, ","));
 }
 
@@ -107,9 +115,11 @@ void runDemo(const DemoArgs& a) {
 
 void registerDemo(CLI::App& app) {
   auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "render a stereo pair of a small room, match it and check it (no files needed)");
+  CLI::App* cmd = app.add_subcommand("demo", "render a stereo pair of a world, match it and check it (no files needed)");
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "texture and noise seed")->capture_default_str();
+  cmd->add_option("--world", args->world, "built-in world or world file, seen from its start pose")->capture_default_str();
+  cmd->add_option("--tilt", args->tilt_deg, "head tilt down [deg]")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "sensor noise seed")->capture_default_str();
   addMatcherFlags(*cmd, args->matcher);
   cmd->callback([args] { runDemo(*args); });
 }

@@ -1,6 +1,9 @@
 #include "stereonav/stereo/evaluation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -49,6 +52,32 @@ DisparityMetrics evaluateDisparity(const DisparityImage& estimate, const Dispari
   }
   m.mean_abs_error_px = valid > 0 ? abs_sum / static_cast<double>(valid) : 0.0;
   return m;
+}
+
+ImageU8 visibleInRight(const DisparityImage& left_truth, float tolerance_px) {
+  const int w = left_truth.width(), h = left_truth.height();
+  ImageU8 visible(w, h, 0);
+  std::vector<float> nearest(static_cast<std::size_t>(w));  // per right-image column: the largest disparity warped there
+  for (int v = 0; v < h; ++v) {
+    std::fill(nearest.begin(), nearest.end(), -std::numeric_limits<float>::infinity());
+    const float* d = left_truth.row(v);
+    for (int u = 0; u < w; ++u) {
+      if (!std::isfinite(d[u])) continue;
+      const float x = static_cast<float>(u) - d[u];
+      for (const float c : {std::floor(x), std::ceil(x)}) {
+        if (c < 0.0f || c >= static_cast<float>(w)) continue;
+        float& n = nearest[static_cast<std::size_t>(c)];
+        n = std::max(n, d[u]);
+      }
+    }
+    for (int u = 0; u < w; ++u) {
+      if (!std::isfinite(d[u])) continue;
+      const float x = std::round(static_cast<float>(u) - d[u]);
+      if (x < 0.0f || x >= static_cast<float>(w)) continue;
+      if (d[u] >= nearest[static_cast<std::size_t>(x)] - tolerance_px) visible(u, v) = 255;
+    }
+  }
+  return visible;
 }
 
 }  // namespace stereonav::stereo

@@ -38,11 +38,14 @@ fi
 if [ "$mode" = basic ]; then
 # Happy path: the demo (no input files), then stereo and stereo-eval on what it wrote.
 if "$bin" demo --out "$work/demo" >"$work/demo.txt" 2>&1 &&
-  [ -s "$work/demo/disparity.pfm" ] && [ -s "$work/demo/points.ply" ] && [ -s "$work/demo/overview.png" ]; then
+  [ -s "$work/demo/disparity.pfm" ] && [ -s "$work/demo/points.ply" ] && [ -s "$work/demo/overview.png" ] &&
+  grep -q "world 'room'" "$work/demo.txt" && grep -q "^  stereonav " "$work/demo.txt"; then
   ok
 else
   bad "demo: $(tail -3 "$work/demo.txt")"
 fi
+expect_error "demo world" "world 'nowhere': no such file" "$work/demo2" -- demo --world nowhere --out "$work/demo2"
+expect_error "demo tilt" "--tilt 100" "$work/demo2" -- demo --tilt 100 --out "$work/demo2"
 if "$bin" stereo "$work/demo/left.png" "$work/demo/right.png" --out "$work/s" --baseline-m 0.12 --focal-px 492.8 \
   --robust >"$work/s.txt" 2>&1 && [ -s "$work/s/depth.pfm" ] && [ -s "$work/s/disparity.png" ] &&
   grep -q "SAD matching" "$work/s.txt"; then

@@ -32,6 +32,28 @@ TEST(Evaluation, InvalidCountsAsBadAndUnknownTruthIsSkipped) {
   EXPECT_DOUBLE_EQ(masked.density, 1.0);
 }
 
+TEST(Evaluation, VisibleInRightMasksWhatANearerSurfaceHidesAndWhatLeavesTheImage) {
+  // Far background (8 px) left of column 40, a near box (20 px) from there: in the right view the box
+  // moves 12 px further left than the background, covering the background's columns 28..39.
+  DisparityImage gt(80, 2);
+  for (int v = 0; v < 2; ++v)
+    for (int u = 0; u < 80; ++u) gt(u, v) = u < 40 ? 8.0f : 20.0f;
+  gt(60, 1) = std::nanf("");
+  const ImageU8 visible = visibleInRight(gt);
+  for (int u = 0; u < 80; ++u) {
+    const bool outside = u < (u < 40 ? 8 : 20);  // u - d < 0
+    const bool hidden = u >= 28 && u < 40;
+    EXPECT_EQ(visible(u, 0), outside || hidden ? 0 : 255) << "column " << u;
+  }
+  EXPECT_EQ(visible(60, 1), 0);  // unknown truth
+  EXPECT_EQ(visible(61, 1), 255);
+  // A slanted surface (the disparity changing by 0.5 px a column) stays visible.
+  DisparityImage ramp(80, 1);
+  for (int u = 0; u < 80; ++u) ramp(u, 0) = 10.0f + 0.5f * static_cast<float>(u) / 2.0f;
+  const ImageU8 seen = visibleInRight(ramp);
+  for (int u = 20; u < 80; ++u) EXPECT_EQ(seen(u, 0), 255) << "column " << u;
+}
+
 TEST(Evaluation, SizesMustMatch) {
   EXPECT_THROW(evaluateDisparity(DisparityImage(4, 4), DisparityImage(5, 4)), Error);
   ImageU8 mask(3, 3);

@@ -1,14 +1,11 @@
 #pragma once
-// Stereo pairs with exactly known disparity, for tests, benchmarks and the demo:
-//  - makeShiftedTexturePair: a continuous texture seen through a disparity field made of planar
-//    vertical strips (fronto-parallel, slanted, steps with their occluded strips);
-//  - renderDemoScene: a small room (floor, walls, boxes) ray-cast from both cameras of a rectified
-//    rig, with textures, shading, a gain difference and sensor noise.
+// Stereo pairs with exactly known disparity, for the matcher's tests and benchmarks: a continuous
+// texture seen through a disparity field made of planar vertical strips (fronto-parallel, slanted,
+// steps with their occluded strips). Scenes of 3D worlds come from sim::StereoRenderer.
 #include <cstdint>
 #include <vector>
 
 #include "stereonav/core/image.hpp"
-#include "stereonav/core/stereo_geometry.hpp"
 
 namespace stereonav::sim {
 
@@ -23,17 +20,11 @@ struct SyntheticStereo {
   ImageU8 left, right;
   DisparityImage disparity;  ///< ground truth of the left view (px); NaN where unknown
   ImageU8 occluded;          ///< 255 where the left pixel is not visible in the right view
-  DepthImage depth;          ///< renderDemoScene only: z of the left view [m]
-  ImageRgb8 left_colour;     ///< renderDemoScene only
-  RectifiedGeometry geometry;///< renderDemoScene only
 };
 
 /// Left(u, v) = T(u, v); right(u_r, v) = T(u, v) of the nearest strip with u - d(u, v) = u_r.
 /// noise_sigma: Gaussian sensor noise added to both views (grey levels).
 SyntheticStereo makeShiftedTexturePair(int width, int height, const std::vector<DisparityStrip>& strips,
                                        std::uint64_t seed, double feature_px = 3.0, double noise_sigma = 0.0);
-
-/// A textured room with two boxes, seen by a 12 cm-baseline rig (the paper's Bumblebee) at 0.6 m height.
-SyntheticStereo renderDemoScene(int width, int height, std::uint64_t seed);
 
 }  // namespace stereonav::sim

@@ -22,4 +22,10 @@ struct DisparityMetrics {
 DisparityMetrics evaluateDisparity(const DisparityImage& estimate, const DisparityImage& ground_truth,
                                    const ImageU8* mask = nullptr);
 
+/// Middlebury's "non-occluded" mask from a left view's true disparity: 255 where the pixel's truth is
+/// known and the right camera sees it too, 0 where it is unknown, falls outside the right image, or is
+/// hidden there behind something nearer (the left view warped into the right one with a z-buffer;
+/// `tolerance_px` of disparity absorbs a slanted surface's neighbouring samples).
+ImageU8 visibleInRight(const DisparityImage& left_truth, float tolerance_px = 1.0f);
+
 }  // namespace stereonav::stereo
