@@ -14,6 +14,7 @@ stereonav_add_module(io
     io/disparity_io.cpp
     io/frame_io.cpp
     io/image_io.cpp
+    io/json.cpp
     io/pfm.cpp
     io/ply.cpp
     io/yaml_reader.cpp

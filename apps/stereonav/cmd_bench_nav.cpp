@@ -13,6 +13,7 @@
 #include "robot_setup.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/json.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -134,10 +135,11 @@ void runBenchNav(const BenchArgs& a) {
   io::writeFileAtomically(dir / "results.csv", csv);
   io::writeFileAtomically(
       dir / "summary.json",
-      fmt::format("{{\n  \"worlds\": \"{}\",\n  \"estimator\": \"{}\",\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
+      fmt::format("{{\n  \"worlds\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
-                  a.worlds, positioning::toString(options.estimator), rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
+                  io::jsonString(a.worlds), positioning::toString(options.estimator),
+                  a.config.empty() ? "null" : io::jsonString(a.config), rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
                   worst_ms));
   fmt::print("\n{:<26} {}\n{:<26} {:.1f} %\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
              "{:<26} {:.2f} ms / {:.2f} ms\n",

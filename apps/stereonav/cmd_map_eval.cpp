@@ -9,6 +9,7 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/rng.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/json.hpp"
 #include "stereonav/sim/ground_truth.hpp"
 
 namespace stereonav::app {
@@ -176,7 +177,7 @@ void runMapEval(EvalArgs a) {
     const Tally t = evaluateWorld(w, a);
     line(w, t);
     total.add(t);
-    per_world += fmt::format("{}\"{}\": {}", per_world.empty() ? "" : ", ", w, tallyJson(t));
+    per_world += fmt::format("{}{}: {}", per_world.empty() ? "" : ", ", io::jsonString(w), tallyJson(t));
   }
   line("all", total);
   fmt::print("recall: visible true-obstacle cells the map makes impassable (Obstacle, an obstacle's robot mask, or a frontier);\n"

@@ -10,6 +10,7 @@
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/json.hpp"
 #include "stereonav/io/csv.hpp"
 #include "stereonav/io/image_io.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
@@ -202,8 +203,9 @@ void runEval(const EvalArgs& a) {
              distance, collisions ? fmt::format(" ({} runs ended in a collision)", collisions) : "");
   fmt::print("{:<16} {:>14} {:>12} {:>16} {:>15}\n", "estimator", "final error m", "% distance", "mean heading deg",
              "max heading deg");
-  std::string json = fmt::format("{{\n  \"world\": \"{}\",\n  \"route\": \"{}\",\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
-                                 world.name, a.route, a.seeds, distance, collisions);
+  std::string json = fmt::format("{{\n  \"world\": {},\n  \"route\": {},\n  \"config\": {},\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
+                                 io::jsonString(world.name), io::jsonString(a.route),
+                                 a.config.empty() ? "null" : io::jsonString(a.config), a.seeds, distance, collisions);
   for (std::size_t k = 0; k < 4; ++k) {
     fmt::print("{:<16} {:>14.3f} {:>11.2f}% {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], mean_h[k], max_h[k]);
     json += fmt::format("    \"{}\": {{\"final_error_m\": {:.4f}, \"error_pct_of_distance\": {:.4f}, \"mean_heading_error_deg\": {:.3f}, \"max_heading_error_deg\": {:.2f}}}{}\n",

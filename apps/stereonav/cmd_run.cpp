@@ -16,6 +16,7 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/image_io.hpp"
+#include "stereonav/io/json.hpp"
 #include "stereonav/sim/random_world.hpp"
 #include "stereonav/sim/top_view.hpp"
 #include "stereonav/viz/map_view.hpp"
@@ -50,17 +51,19 @@ std::string trajectoryCsv(const MissionOutcome& m) {
   return csv;
 }
 
-std::string reportJson(const sim::World& w, const Eigen::Vector2d& goal, std::uint64_t seed, const MissionOutcome& m) {
+std::string reportJson(const sim::World& w, const Eigen::Vector2d& goal, std::uint64_t seed, const behavior::MissionOptions& o,
+                       const std::string& config, const MissionOutcome& m) {
   const auto& r = m.result;
   auto num = [](std::optional<double> v) { return v ? fmt::format("{:.4f}", *v) : std::string("null"); };
   return fmt::format(
-      "{{\n  \"world\": \"{}\",\n  \"seed\": {},\n  \"goal\": [{:.4f}, {:.4f}],\n  \"success\": {},\n  \"status\": \"{}\",\n"
-      "  \"reason\": \"{}\",\n  \"goal_error_m\": {:.4f},\n  \"est_error_m\": {:.4f},\n  \"collisions\": {},\n"
+      "{{\n  \"world\": {},\n  \"seed\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"goal\": [{:.4f}, {:.4f}],\n"
+      "  \"success\": {},\n  \"status\": \"{}\",\n  \"reason\": {},\n  \"goal_error_m\": {:.4f},\n  \"est_error_m\": {:.4f},\n  \"collisions\": {},\n"
       "  \"path_length_m\": {:.4f},\n  \"shortest_path_m\": {},\n  \"spl\": {:.4f},\n  \"time_s\": {:.2f},\n  \"cycles\": {},\n"
       "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
-      w.name, seed, goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), r.reason, m.goal_error_m,
+      io::jsonString(w.name), seed, positioning::toString(o.estimator), config.empty() ? "null" : io::jsonString(config),
+      goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason), m.goal_error_m,
       m.est_error_m, m.collision ? 1 : 0, m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
       r.recoveries, r.compass_calibrated ? "true" : "false", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms, m.wall_s);
@@ -158,7 +161,7 @@ void runRun(const RunArgs& a) {
   const MissionOutcome m = simulateMission(world, goal, o, a.seed, true, on_cycle, on_frame,
                                            [&](const mapping::WorldGrid& g) { grid = g; });
   if (tty) fmt::print(stderr, "\n");
-  io::writeFileAtomically(dir / "report.json", reportJson(world, goal, a.seed, m));
+  io::writeFileAtomically(dir / "report.json", reportJson(world, goal, a.seed, o, a.config, m));
   io::writeFileAtomically(dir / "trajectory.csv", trajectoryCsv(m));
   io::writePng(dir / "map.png", missionMap(world, goal, m, *grid));
   io::writeFileAtomically(dir / "report.md", reportMarkdown(world, goal, a.seed, m, frame_files));
