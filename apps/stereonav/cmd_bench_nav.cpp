@@ -12,6 +12,7 @@
 #include "mission_runner.hpp"
 #include "robot_setup.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/core/statistics.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/json.hpp"
 
@@ -132,18 +133,22 @@ void runBenchNav(const BenchArgs& a) {
   }
   const double n = static_cast<double>(rows.size());
   const double median = percentile(goal_errors, 0.5), p95 = percentile(goal_errors, 0.95);
+  const Interval success_ci = wilsonInterval(successes, static_cast<long>(rows.size()));  // missions are independent
   io::writeFileAtomically(dir / "results.csv", csv);
   io::writeFileAtomically(
       dir / "summary.json",
-      fmt::format("{{\n  \"worlds\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n  \"collisions\": {},\n"
+      fmt::format("{{\n  \"worlds\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n"
+                  "  \"success_rate_ci95\": [{:.4f}, {:.4f}],\n  \"collisions\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
                   io::jsonString(a.worlds), positioning::toString(options.estimator),
-                  a.config.empty() ? "null" : io::jsonString(a.config), rows.size(), successes / n, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
+                  a.config.empty() ? "null" : io::jsonString(a.config), rows.size(), successes / n,
+                  success_ci.lo, success_ci.hi, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
                   worst_ms));
-  fmt::print("\n{:<26} {}\n{:<26} {:.1f} %\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
+  fmt::print("\n{:<26} {}\n{:<26} {:.1f} % (95 % interval {:.1f}-{:.1f} %, Wilson)\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
              "{:<26} {:.2f} ms / {:.2f} ms\n",
-             "missions", rows.size(), "success rate", 100.0 * successes / n, "collisions", collisions, "timeouts", timeouts,
+             "missions", rows.size(), "success rate", 100.0 * successes / n, 100.0 * success_ci.lo,
+             100.0 * success_ci.hi, "collisions", collisions, "timeouts", timeouts,
              "unreachable", unreachable, "goal error median / p95", median, p95, "SPL", spl / n, "cycle mean / worst",
              cycle_ms / n, worst_ms);
   fmt::print("wrote {}/{{results.csv,summary.json}}\n", a.out);

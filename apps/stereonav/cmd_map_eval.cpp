@@ -8,6 +8,7 @@
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/rng.hpp"
+#include "stereonav/core/statistics.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/json.hpp"
 #include "stereonav/sim/ground_truth.hpp"
@@ -145,12 +146,14 @@ std::string tallyJson(const Tally& t) {
   const perception::StageTimes mean = t.time_sum.per(static_cast<double>(t.frames));
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.5f}", v) : std::string("null"); };
   return fmt::format(
-      "{{\"frames\": {}, \"obstacle_recall\": {}, \"false_obstacle_rate\": {}, \"unknown_share\": {}, "
+      "{{\"frames\": {}, \"obstacle_recall\": {}, \"obstacle_recall_ci95\": [{}, {}], \"obstacle_cells_missed\": {}, "
+      "\"false_obstacle_rate\": {}, \"unknown_share\": {}, "
       "\"obstacle_recall_by_obstacle_evidence\": {}, \"obstacle_missed_as_passable\": {}, "
       "\"obstacle_recall_exact_cell\": {}, \"false_obstacle_rate_exact_cell\": {}, \"unknown_share_of_visible\": {}, "
       "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"mean_ms\": {{\"match\": {}, \"grid\": {}, "
       "\"evaluate\": {}, \"plan\": {}}}}}",
-      t.frames, num(t.recall()), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
+      t.frames, num(t.recall()), num(wilsonInterval(t.found, t.obstacles).lo), num(wilsonInterval(t.found, t.obstacles).hi),
+      t.obstacles - t.found, num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
       num(Tally::ratio(t.missed_as_passable, t.obstacles)), num(Tally::ratio(t.found_exact, t.obstacles)),
       num(Tally::ratio(t.false_exact, t.free)), num(Tally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
       t.cells, num(mean.match_ms), num(mean.grid_ms), num(mean.evaluate_ms), num(mean.plan_ms));
@@ -163,13 +166,13 @@ void runMapEval(EvalArgs a) {
   for (const auto& w : a.worlds) (void)sim::loadWorld(w);  // every world readable before the long part
   fmt::print("{} poses x {} seeds per world, tilt {:.0f} deg, pan within +-{:.0f} deg, cells of {:.0f} cm within {:.1f} m ahead\n",
              a.poses, a.seeds, a.tilt_deg, a.max_pan_deg, 100 * a.pipeline.window.cell_m, a.pipeline.window.range_m);
-  fmt::print("{:<12} {:>6} {:>9} {:>11} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n", "world", "frames", "recall",
+  fmt::print("{:<12} {:>6} {:>9} {:>7} {:>11} {:>9} {:>9} {:>9} {:>10} {:>10} {:>8}\n", "world", "frames", "recall", "misses",
              "recall-obst", "missed", "false", "unknown", "recall=1c", "false=1c", "ms/frame");
   Tally total;
   std::string per_world;
   auto line = [](const std::string& name, const Tally& t) {
-    fmt::print("{:<12} {:>6} {:>9.4f} {:>11.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames,
-               t.recall(), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
+    fmt::print("{:<12} {:>6} {:>9.4f} {:>7} {:>11.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames,
+               t.recall(), fmt::format("{}/{}", t.obstacles - t.found, t.obstacles), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
                t.falseRate(), t.unknownShare(), Tally::ratio(t.found_exact, t.obstacles), Tally::ratio(t.false_exact, t.free),
                t.time_sum.total() / t.frames);
   };
@@ -182,7 +185,9 @@ void runMapEval(EvalArgs a) {
   line("all", total);
   fmt::print("recall: visible true-obstacle cells the map makes impassable (Obstacle, an obstacle's robot mask, or a frontier);\n"
              "recall-obst: by obstacle evidence only (Obstacle or its mask); missed: called Passable (the rest are Unknown);\n"
-             "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c': the same cell only\n");
+             "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c': the same cell only;\n"
+             "misses: visible obstacle cells not made impassable / all (summary.json: a 95 % Wilson interval, which\n"
+             "treats cells as independent; they are not quite, frames overlap, so the real uncertainty is wider)\n");
   if (!a.out.empty()) {
     const std::filesystem::path dir(a.out);
     io::ensureDirectory(dir);

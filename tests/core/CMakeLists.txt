@@ -1,2 +1,3 @@
 stereonav_add_test(core image)
 stereonav_add_test(core rng)
+stereonav_add_test(core statistics)
