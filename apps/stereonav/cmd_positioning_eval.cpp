@@ -183,7 +183,7 @@ void runEval(const EvalArgs& a) {
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
-  std::array<double, 4> err{}, pct{}, mean_h{}, max_h{};
+  std::array<double, 4> err{}, pct{}, pct_sq{}, mean_h{}, max_h{};
   double distance = 0;
   int collisions = 0;
   RunResult first;
@@ -193,7 +193,9 @@ void runEval(const EvalArgs& a) {
     distance += r.distance_m / a.seeds;
     for (std::size_t k = 0; k < 4; ++k) {
       err[k] += r.final_error_m[k] / a.seeds;
-      pct[k] += 100.0 * r.final_error_m[k] / r.distance_m / a.seeds;
+      const double p = 100.0 * r.final_error_m[k] / r.distance_m;
+      pct[k] += p / a.seeds;
+      pct_sq[k] += p * p;
       mean_h[k] += r.mean_heading_deg[k] / a.seeds;
       max_h[k] = std::max(max_h[k], r.max_heading_deg[k]);
     }
@@ -201,15 +203,23 @@ void runEval(const EvalArgs& a) {
   }
   fmt::print("positioning on world '{}', route {}, {} seeds, {:.1f} m each on average{}\n", world.name, a.route, a.seeds,
              distance, collisions ? fmt::format(" ({} runs ended in a collision)", collisions) : "");
-  fmt::print("{:<16} {:>14} {:>12} {:>16} {:>15}\n", "estimator", "final error m", "% distance", "mean heading deg",
+  // How much the mean % would move with another draw of seeds: its standard error (seeds are independent).
+  std::array<double, 4> pct_se{};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double n = a.seeds, var = n > 1 ? std::max(0.0, (pct_sq[k] - n * pct[k] * pct[k]) / (n - 1)) : 0.0;
+    pct_se[k] = std::sqrt(var / n);
+  }
+  fmt::print("{:<16} {:>14} {:>19} {:>16} {:>15}\n", "estimator", "final error m", "% distance (± s.e.)", "mean heading deg",
              "max heading deg");
   std::string json = fmt::format("{{\n  \"world\": {},\n  \"route\": {},\n  \"config\": {},\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
                                  io::jsonString(world.name), io::jsonString(a.route),
                                  a.config.empty() ? "null" : io::jsonString(a.config), a.seeds, distance, collisions);
   for (std::size_t k = 0; k < 4; ++k) {
-    fmt::print("{:<16} {:>14.3f} {:>11.2f}% {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], mean_h[k], max_h[k]);
-    json += fmt::format("    \"{}\": {{\"final_error_m\": {:.4f}, \"error_pct_of_distance\": {:.4f}, \"mean_heading_error_deg\": {:.3f}, \"max_heading_error_deg\": {:.2f}}}{}\n",
-                        toString(kKinds[k]), err[k], pct[k], mean_h[k], max_h[k], k < 3 ? "," : "");
+    fmt::print("{:<16} {:>14.3f} {:>11.2f}% ± {:.2f} {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k],
+               max_h[k]);
+    json += fmt::format("    \"{}\": {{\"final_error_m\": {:.4f}, \"error_pct_of_distance\": {:.4f}, \"error_pct_standard_error\": {:.4f}, "
+                        "\"mean_heading_error_deg\": {:.3f}, \"max_heading_error_deg\": {:.2f}}}{}\n",
+                        toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k], max_h[k], k < 3 ? "," : "");
   }
   json += "  }\n}\n";
   io::writeFileAtomically(dir / "summary.json", json);
