@@ -142,7 +142,7 @@ void runBenchNav(const BenchArgs& a) {
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
                   io::jsonString(a.worlds), positioning::toString(options.estimator),
-                  a.config.empty() ? "null" : io::jsonString(a.config), rows.size(), successes / n,
+                  io::jsonStringOrNull(a.config), rows.size(), successes / n,
                   success_ci.lo, success_ci.hi, collisions, timeouts, unreachable, median, p95, spl / n, cycle_ms / n,
                   worst_ms));
   fmt::print("\n{:<26} {}\n{:<26} {:.1f} % (95 % interval {:.1f}-{:.1f} %, Wilson)\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"

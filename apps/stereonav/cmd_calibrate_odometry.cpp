@@ -1,7 +1,6 @@
 // stereonav calibrate-odometry: UMBmark's bidirectional square in the simulator (or from recorded return
 // errors): Ed, Eb, and the corrected wheel radii and wheel base.
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -72,11 +71,7 @@ void writeConfig(const std::string& path, const positioning::OdometryGeometry& c
   if (path.empty()) return;
   std::string text;
   if (std::filesystem::exists(path)) {
-    config::loadRobotConfig(path, {});  // a broken file is reported, not overwritten
-    std::ifstream in(path);
-    std::stringstream old;
-    old << in.rdbuf();
-    text = config::withOdometry(old.str(), path, corrected);
+    text = config::withOdometry(config::readRobotConfigFile(path), path, corrected);  // a broken file is an error
   } else {
     config::RobotConfig c;
     c.odometry = corrected;

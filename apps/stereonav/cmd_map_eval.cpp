@@ -41,6 +41,7 @@ struct Tally {
   }
   static double ratio(long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : NAN; }
   double recall() const { return ratio(found, obstacles); }
+  long misses() const { return obstacles - found; }
   double falseRate() const { return ratio(false_obstacles, free); }
   double unknownShare() const { return ratio(unknown, cells); }
 };
@@ -144,6 +145,7 @@ Tally evaluateWorld(const std::string& name, const EvalArgs& a) {
 
 std::string tallyJson(const Tally& t) {
   const perception::StageTimes mean = t.time_sum.per(static_cast<double>(t.frames));
+  const Interval recall_ci = wilsonInterval(t.found, t.obstacles);
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.5f}", v) : std::string("null"); };
   return fmt::format(
       "{{\"frames\": {}, \"obstacle_recall\": {}, \"obstacle_recall_ci95\": [{}, {}], \"obstacle_cells_missed\": {}, "
@@ -152,8 +154,7 @@ std::string tallyJson(const Tally& t) {
       "\"obstacle_recall_exact_cell\": {}, \"false_obstacle_rate_exact_cell\": {}, \"unknown_share_of_visible\": {}, "
       "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"mean_ms\": {{\"match\": {}, \"grid\": {}, "
       "\"evaluate\": {}, \"plan\": {}}}}}",
-      t.frames, num(t.recall()), num(wilsonInterval(t.found, t.obstacles).lo), num(wilsonInterval(t.found, t.obstacles).hi),
-      t.obstacles - t.found, num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
+      t.frames, num(t.recall()), num(recall_ci.lo), num(recall_ci.hi), t.misses(), num(t.falseRate()), num(t.unknownShare()), num(Tally::ratio(t.found_obstacle, t.obstacles)),
       num(Tally::ratio(t.missed_as_passable, t.obstacles)), num(Tally::ratio(t.found_exact, t.obstacles)),
       num(Tally::ratio(t.false_exact, t.free)), num(Tally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
       t.cells, num(mean.match_ms), num(mean.grid_ms), num(mean.evaluate_ms), num(mean.plan_ms));
@@ -172,7 +173,7 @@ void runMapEval(EvalArgs a) {
   std::string per_world;
   auto line = [](const std::string& name, const Tally& t) {
     fmt::print("{:<12} {:>6} {:>9.4f} {:>7} {:>11.4f} {:>9.4f} {:>9.4f} {:>9.3f} {:>10.4f} {:>10.4f} {:>8.1f}\n", name, t.frames,
-               t.recall(), fmt::format("{}/{}", t.obstacles - t.found, t.obstacles), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
+               t.recall(), fmt::format("{}/{}", t.misses(), t.obstacles), Tally::ratio(t.found_obstacle, t.obstacles), Tally::ratio(t.missed_as_passable, t.obstacles),
                t.falseRate(), t.unknownShare(), Tally::ratio(t.found_exact, t.obstacles), Tally::ratio(t.false_exact, t.free),
                t.time_sum.total() / t.frames);
   };

@@ -22,8 +22,7 @@ namespace stereonav::app {
 namespace {
 
 using positioning::EstimatorKind;
-constexpr EstimatorKind kKinds[] = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex,
-                                    EstimatorKind::kEkf};
+constexpr auto& kKinds = positioning::kEstimatorKinds;
 
 /// A route: waypoints followed on the true pose (the eval measures positioning, not control), or
 /// open-loop wheel commands from a file.
@@ -178,7 +177,6 @@ void runEval(const EvalArgs& a) {
   a.errors.validate();
   const sim::RobotGeometry geo;
   const config::RobotConfig robot = robotConfig(a.config, {positioning::EstimatorKind::kComplex, nominalOdometry(geo), a.complex, {}});
-  robot.validate();
   const sim::World world = sim::loadWorld(a.world);
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
@@ -213,7 +211,7 @@ void runEval(const EvalArgs& a) {
              "max heading deg");
   std::string json = fmt::format("{{\n  \"world\": {},\n  \"route\": {},\n  \"config\": {},\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
                                  io::jsonString(world.name), io::jsonString(a.route),
-                                 a.config.empty() ? "null" : io::jsonString(a.config), a.seeds, distance, collisions);
+                                 io::jsonStringOrNull(a.config), a.seeds, distance, collisions);
   for (std::size_t k = 0; k < 4; ++k) {
     fmt::print("{:<16} {:>14.3f} {:>11.2f}% ± {:.2f} {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k],
                max_h[k]);

@@ -62,7 +62,7 @@ std::string reportJson(const sim::World& w, const Eigen::Vector2d& goal, std::ui
       "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
-      io::jsonString(w.name), seed, positioning::toString(o.estimator), config.empty() ? "null" : io::jsonString(config),
+      io::jsonString(w.name), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason), m.goal_error_m,
       m.est_error_m, m.collision ? 1 : 0, m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
       r.recoveries, r.compass_calibrated ? "true" : "false", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,

@@ -50,7 +50,9 @@ void addRobotConfigFlag(CLI::App& cmd, std::string& path) {
 }
 
 config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags) {
-  return path.empty() ? flags : config::loadRobotConfig(path, flags);
+  if (!path.empty()) return config::loadRobotConfig(path, flags);  // validated there
+  flags.validate();
+  return flags;
 }
 
 positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot) {

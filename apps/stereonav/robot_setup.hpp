@@ -26,7 +26,8 @@ void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& opti
 /// command's positioning flags (--estimator and the complex-positioning ones): put those in the file.
 void addRobotConfigFlag(CLI::App& cmd, std::string& path);
 
-/// `flags` overlaid by the file at `path` (none: `flags` as they are). Throws Error naming the file.
+/// `flags` overlaid by the file at `path` (none: `flags` as they are), validated. Throws Error naming
+/// the file, or the option, that is wrong.
 config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags);
 
 /// The nominal encoder geometry of a robot (what its odometry believes before calibration).

@@ -93,8 +93,7 @@ const std::vector<Section>& sections() {
 
 std::string estimatorNames() {
   std::string names;
-  for (const auto k : {positioning::EstimatorKind::kDeadReckoning, positioning::EstimatorKind::kCompass,
-                       positioning::EstimatorKind::kComplex, positioning::EstimatorKind::kEkf})
+  for (const auto k : positioning::kEstimatorKinds)
     names += (names.empty() ? "" : ", ") + std::string(positioning::toString(k));
   return names;
 }
@@ -121,19 +120,11 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
   for (const Section& s : sections()) {
     const YAML::Node n = root[s.name];
     if (!n) continue;
-    std::vector<std::string> names;
+    std::vector<std::string_view> names;
     for (const auto& k : s.numbers) names.emplace_back(k.key);
     for (const auto& [k, ref] : s.flags) names.emplace_back(k);
     for (const auto& [k, ref] : s.integers) names.emplace_back(k);
-    if (!n.IsMap()) rd.fail(n, s.name, "expected a map of keys");
-    for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
-      if (std::find(names.begin(), names.end(), key) == names.end()) {
-        std::string list;
-        for (const auto& k : names) list += (list.empty() ? "" : ", ") + k;
-        rd.fail(kv.first, fmt::format("{}.{}", s.name, key), fmt::format("unknown key (expected one of: {})", list));
-      }
-    }
+    rd.allowKeys(n, s.name, names);
     for (const NumberKey& k : s.numbers) {
       double& v = k.ref(c);
       v = rd.number(n, s.name, k.key, v / k.to_internal, k.lo, k.hi) * k.to_internal;
@@ -155,12 +146,16 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
   return c;
 }
 
-RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults) {
+std::string readRobotConfigFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(fmt::format("config '{}': no such file or not readable (write one with calibrate-odometry --write-config)", path));
   std::stringstream text;
   text << in.rdbuf();
-  return parseRobotConfig(text.str(), path, defaults);
+  return text.str();
+}
+
+RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults) {
+  return parseRobotConfig(readRobotConfigFile(path), path, defaults);
 }
 
 std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std::string_view> wanted) {
@@ -184,10 +179,9 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
 }
 
 std::string withOdometry(std::string_view text, const std::string& source, const positioning::OdometryGeometry& odometry) {
-  const io::YamlReader rd("config", source);
-  YAML::Node root = rd.load(text);
+  parseRobotConfig(text, source, {});  // every check of a config, before anything is rewritten
+  YAML::Node root = io::YamlReader("config", source).load(text);
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) rd.fail(root, "config", "expected a map of keys");
   YAML::Node odo = root["odometry"];
   odo["wheel_base_m"] = fmt::format("{:.9g}", odometry.wheel_base_m);
   odo["left_wheel_radius_m"] = fmt::format("{:.9g}", odometry.left_wheel_radius_m);

@@ -22,7 +22,7 @@ void YamlReader::fail(const YAML::Node& node, std::string_view key, std::string_
   throw Error(fmt::format("{} '{}' line {}: {}: {}", kind_, source_, line, key, message));
 }
 
-void YamlReader::allowKeys(const YAML::Node& map, std::string_view context, std::initializer_list<std::string_view> keys) const {
+void YamlReader::allowKeys(const YAML::Node& map, std::string_view context, std::span<const std::string_view> keys) const {
   if (!map.IsMap()) fail(map, context, "expected a map of keys");
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>();

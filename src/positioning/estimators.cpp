@@ -33,7 +33,7 @@ std::string_view toString(EstimatorKind k) {
 }
 
 std::optional<EstimatorKind> estimatorKindFromString(std::string_view s) {
-  for (const auto k : {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex, EstimatorKind::kEkf})
+  for (const auto k : kEstimatorKinds)
     if (toString(k) == s) return k;
   return std::nullopt;
 }

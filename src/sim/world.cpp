@@ -71,7 +71,6 @@ Material material(const Reader& rd, const YAML::Node& map, std::string_view cont
   return *m;
 }
 
-
 /// A vertical prism over an oriented rectangle: centre, half sizes along its own axes, yaw, z range.
 Solid orientedBox(Eigen::Vector2d c, double half_x, double half_y, double yaw, double z0, double z1, Material m,
                   SolidRole role, int object) {

@@ -22,7 +22,9 @@ struct RobotConfig {
 /// Parses a config; keys that are absent keep the values of `defaults`. Unknown keys, values out of
 /// range and malformed YAML are an Error naming the file, line and key.
 RobotConfig parseRobotConfig(std::string_view text, const std::string& source, const RobotConfig& defaults);
-/// Reads the file at `path` (Error when missing or unreadable) and parses it.
+/// The text of the config file at `path`; Error when it is missing or unreadable.
+std::string readRobotConfigFile(const std::string& path);
+/// Reads the file at `path` and parses it.
 RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults);
 /// The config as a commented file: every key of the named sections (all: "estimator", "odometry",
 /// "complex", "ekf", "field"); it parses back to the same config (to 6 significant digits in degrees).
@@ -30,7 +32,8 @@ std::string robotConfigYaml(const RobotConfig& config,
                             std::initializer_list<std::string_view> sections = {"estimator", "odometry", "complex", "ekf", "field"});
 
 /// `text` (a config file's contents) with its odometry section set to `odometry`, the other keys kept
-/// (comments are not: yaml-cpp does not keep them).
+/// (comments are not: yaml-cpp does not keep them). A broken `text` is the Error parseRobotConfig
+/// gives, so a bad file is reported, not rewritten.
 std::string withOdometry(std::string_view text, const std::string& source, const positioning::OdometryGeometry& odometry);
 
 }  // namespace stereonav::config

@@ -8,5 +8,7 @@ namespace stereonav::io {
 
 /// `text` as a JSON string literal, quotes included (RFC 8259 escapes; control characters as \u00XX).
 std::string jsonString(std::string_view text);
+/// jsonString(text), or null for an empty text (an option not given).
+std::string jsonStringOrNull(std::string_view text);
 
 }  // namespace stereonav::io

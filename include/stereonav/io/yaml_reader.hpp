@@ -3,6 +3,7 @@
 // the line and the key, e.g. "config 'robot.yaml' line 4: complex.gate_deg: 400 is outside [0.1, 180]".
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -22,7 +23,10 @@ class YamlReader {
   [[noreturn]] void fail(const YAML::Node& node, std::string_view key, std::string_view message) const;
 
   /// Fails on any key of `map` not in `keys` (a misspelt key is an error, not silently a default).
-  void allowKeys(const YAML::Node& map, std::string_view context, std::initializer_list<std::string_view> keys) const;
+  void allowKeys(const YAML::Node& map, std::string_view context, std::initializer_list<std::string_view> keys) const {
+    allowKeys(map, context, std::span<const std::string_view>(keys.begin(), keys.size()));
+  }
+  void allowKeys(const YAML::Node& map, std::string_view context, std::span<const std::string_view> keys) const;
   YAML::Node required(const YAML::Node& map, std::string_view context, const char* key) const;
 
   double number(const YAML::Node& n, std::string_view key) const;

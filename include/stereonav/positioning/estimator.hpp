@@ -101,6 +101,8 @@ struct EkfOptions {
 };
 
 enum class EstimatorKind { kDeadReckoning, kCompass, kComplex, kEkf };
+inline constexpr std::array<EstimatorKind, 4> kEstimatorKinds = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass,
+                                                                 EstimatorKind::kComplex, EstimatorKind::kEkf};
 std::string_view toString(EstimatorKind k);
 std::optional<EstimatorKind> estimatorKindFromString(std::string_view s);
 
