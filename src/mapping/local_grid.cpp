@@ -103,6 +103,44 @@ bool LocalGrid::addPoint(double x_m, double y_m, double z_m) {
   return true;
 }
 
+namespace {
+
+struct ScanRowResult {
+  std::int32_t any_vote = 0, live = 0;
+};
+
+/// Whether a column's hole is long enough, over enough floor (or from the image's bottom edge), to
+/// vote: 0 or 1, without branches so that the row update vectorises.
+inline std::int32_t holeVotes(std::int32_t gap, std::int32_t floor_run, std::int32_t from_bottom, std::int32_t min_gap,
+                              std::int32_t min_floor) {
+  return (gap >= min_gap) & ((floor_run >= min_floor) | from_bottom);
+}
+
+// One row of the column scans, branch-free; restrict-qualified parameters let GCC vectorise it.
+ScanRowResult scanRow(std::size_t n, const std::uint8_t* __restrict cls, std::int32_t* __restrict floor_run,
+                      std::int32_t* __restrict gap, std::int32_t* __restrict gap_row, std::int32_t* __restrict done,
+                      std::int32_t* __restrict from_bottom, std::int32_t* __restrict votes, std::int32_t v,
+                      std::int32_t min_gap, std::int32_t min_floor) {
+  std::int32_t any_vote = 0, live = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t on = 1 - done[k], kind = cls[k];
+    const std::int32_t no_match = on & (kind == 0), floor = on & (kind == 1), other = on & (kind == 2);
+    const std::int32_t opens = no_match & ((floor_run[k] > 0) | from_bottom[k]);  // a hole above floor grows
+    gap_row[k] = (opens & (gap[k] == 0)) ? v : gap_row[k];
+    const std::int32_t vote = other & holeVotes(gap[k], floor_run[k], from_bottom[k], min_gap, min_floor);
+    gap[k] = (gap[k] + opens) * (1 - floor);
+    floor_run[k] += floor;
+    from_bottom[k] &= 1 - floor;  // floor below after all: a dropout at the bottom edge
+    done[k] |= other;
+    votes[k] = vote;
+    any_vote |= vote;
+    live += 1 - done[k];
+  }
+  return {any_vote, live};
+}
+
+}  // namespace
+
 int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeometry& g, const FrameTransform& frame,
                             int stride, double disparity_sigma_px) {
   requireThat(stride >= 1 && stride <= 16, "map.pixel_stride", stride, "in [1, 16]");
@@ -186,7 +224,8 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   }
   if (occlusion_.enabled) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
-      if (!columns_.done[k] && holeVotes(k)) voteOccluder(static_cast<int>(k) * stride, columns_.gap_row[k], frame, g);
+      if (!columns_.done[k] && holeVotes(columns_.gap[k], columns_.floor_run[k], columns_.from_bottom[k], min_gap_rows_, min_floor_rows_))
+        voteOccluder(static_cast<int>(k) * stride, columns_.gap_row[k], frame, g);
   }
   return binned;
 }
@@ -204,37 +243,6 @@ void LocalGrid::startColumns(int n, int stride) {
   min_gap_rows_ = (occlusion_.min_gap_px + stride - 1) / stride;
 }
 
-namespace {
-
-struct ScanRowResult {
-  std::int32_t any_vote = 0, live = 0;
-};
-
-// One row of the column scans, branch-free; restrict-qualified parameters let GCC vectorise it.
-ScanRowResult scanRow(std::size_t n, const std::uint8_t* __restrict cls, std::int32_t* __restrict floor_run,
-                      std::int32_t* __restrict gap, std::int32_t* __restrict gap_row, std::int32_t* __restrict done,
-                      std::int32_t* __restrict from_bottom, std::int32_t* __restrict votes, std::int32_t v,
-                      std::int32_t min_gap, std::int32_t min_floor) {
-  std::int32_t any_vote = 0, live = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::int32_t on = 1 - done[k], kind = cls[k];
-    const std::int32_t no_match = on & (kind == 0), floor = on & (kind == 1), other = on & (kind == 2);
-    const std::int32_t opens = no_match & ((floor_run[k] > 0) | from_bottom[k]);  // a hole above floor grows
-    gap_row[k] = (opens & (gap[k] == 0)) ? v : gap_row[k];
-    const std::int32_t vote = other & (gap[k] >= min_gap) & ((floor_run[k] >= min_floor) | from_bottom[k]);
-    gap[k] = (gap[k] + opens) * (1 - floor);
-    floor_run[k] += floor;
-    from_bottom[k] &= 1 - floor;  // floor below after all: a dropout at the bottom edge
-    done[k] |= other;
-    votes[k] = vote;
-    any_vote |= vote;
-    live += 1 - done[k];
-  }
-  return {any_vote, live};
-}
-
-}  // namespace
-
 // Up each column from the bottom of the image: a floor run, then a hole of no matches that ends in
 // something not floor or at the top of the image (then something hides the floor beyond the run).
 // Where the floor resumes above a hole, the hole was a matching dropout, or something so low that
@@ -249,11 +257,6 @@ void LocalGrid::scanColumnsUp(const std::uint8_t* cls, int v, int stride, const 
   if (!r.any_vote) return;
   for (std::size_t k = 0; k < c.votes.size(); ++k)
     if (c.votes[k]) voteOccluder(static_cast<int>(k) * stride, c.gap_row[k], frame, g);
-}
-
-bool LocalGrid::holeVotes(std::size_t k) const {
-  const ColumnScans& c = columns_;
-  return c.gap[k] >= min_gap_rows_ && (c.floor_run[k] >= min_floor_rows_ || c.from_bottom[k]);
 }
 
 void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& g) {

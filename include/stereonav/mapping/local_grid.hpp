@@ -103,8 +103,6 @@ class LocalGrid {
   void startColumns(int n, int stride);
   /// One row of the scan; `cls` is each column's pixel: 0 no match, 1 floor, 2 something else.
   void scanColumnsUp(const std::uint8_t* cls, int v, int stride, const FrameTransform& frame, const RectifiedGeometry& geometry);
-  /// Whether the hole column k's scan has reached is long enough, over enough floor, to vote.
-  bool holeVotes(std::size_t k) const;
   void voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& geometry);
 
   GridGeometry geometry_;
