@@ -5,9 +5,9 @@ include(FeatureSummary)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 set_package_properties(Eigen3 PROPERTIES TYPE REQUIRED PURPOSE "Matrices and poses (core, calibration types)")
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
 set_package_properties(OpenCV PROPERTIES TYPE REQUIRED
-  PURPOSE "Image I/O, calibration, rectification, speckle filter, and cv::StereoBM as the peer to beat")
+  PURPOSE "Image I/O, calibration, rectification, speckle filter, corner tracking (visual odometry), and cv::StereoBM as the peer to beat")
 
 find_package(yaml-cpp REQUIRED)
 set_package_properties(yaml-cpp PROPERTIES TYPE REQUIRED PURPOSE "World and config files")

@@ -50,6 +50,13 @@ stereonav_add_module(positioning
     positioning/umbmark.cpp
   PUBLIC_DEPS stereonav::core)
 
+# Beyond the paper: the camera as a second source of the heading change (stereo visual odometry).
+stereonav_add_module(vo
+  SOURCES
+    vo/visual_odometry.cpp
+  PUBLIC_DEPS stereonav::core stereonav::geometry
+  PRIVATE_DEPS opencv_core opencv_calib3d opencv_imgproc opencv_video)
+
 # The robot's configuration file: which estimator, its options, the calibrated odometry.
 stereonav_add_module(config
   SOURCES
@@ -82,7 +89,7 @@ stereonav_add_module(behavior
   SOURCES
     behavior/behaviours.cpp
     behavior/mission.cpp
-  PUBLIC_DEPS stereonav::perception stereonav::positioning)
+  PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::vo)
 
 # Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.
 stereonav_add_module(viz

@@ -9,6 +9,7 @@ add_executable(stereonav
   cmd_positioning_eval.cpp
   cmd_run.cpp
   mission_runner.cpp
+  parallel.cpp
   cmd_sim.cpp
   cmd_sim_drive.cpp
   cmd_stereo.cpp
@@ -17,6 +18,6 @@ add_executable(stereonav
   robot_setup.cpp
   main.cpp
   stereo_pipeline.cpp)
-target_link_libraries(stereonav PRIVATE stereonav::core stereonav::config stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::sim
+target_link_libraries(stereonav PRIVATE stereonav::core stereonav::config stereonav::io stereonav::stereo stereonav::geometry stereonav::positioning stereonav::vo stereonav::sim
                       stereonav::perception stereonav::viz stereonav::behavior
                       CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -1,13 +1,12 @@
 // stereonav bench-nav: many missions (one per thread at a time) and their statistics.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "parallel.hpp"
 #include "map_setup.hpp"
 #include "mission_runner.hpp"
 #include "robot_setup.hpp"
@@ -22,7 +21,7 @@ namespace {
 struct BenchArgs {
   std::string worlds = "random:1..20", out = "stereonav-bench-nav";
   int jobs = 0;
-  std::string estimator = "complex", config;
+  std::string estimator = kMissionEstimator, config;
 };
 
 /// "random:A..B[:difficulty]" -> random:A ... random:B; or a comma-separated list of world names.
@@ -77,8 +76,7 @@ void runBenchNav(const BenchArgs& a) {
   const std::vector<std::string> names = expandWorlds(a.worlds);
   std::vector<sim::World> worlds;
   for (const auto& n : names) worlds.push_back(sim::loadWorld(n));  // every world readable before any mission
-  const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (a.jobs < 0 || a.jobs > 256) throw Error(fmt::format("--jobs {}: must be in [0, 256] (0 = one per core)", a.jobs));
+  const int jobs = resolveJobs(a.jobs);
   behavior::MissionOptions options = defaultMissionOptions();
   applyRobotConfig(options, a.config, a.estimator, options.complex);
   const std::filesystem::path dir(a.out);
@@ -86,26 +84,22 @@ void runBenchNav(const BenchArgs& a) {
   fmt::print("{} missions on {} thread{}\n", worlds.size(), jobs, jobs == 1 ? "" : "s");
 
   std::vector<Row> rows(worlds.size());
-  std::atomic<std::size_t> next{0}, done{0};
+  std::size_t done = 0;
   std::mutex print;
-  std::vector<std::string> errors(worlds.size());
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < worlds.size();) {
-      try {
-        rows[i] = Row{names[i], simulateMission(worlds[i], worlds[i].goal, options, i + 1, false)};
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-      const std::lock_guard<std::mutex> lock(print);
-      const MissionOutcome& m = rows[i].m;
-      fmt::print("[{:>3}/{}] {:<22} {:<12} goal error {:.3f} m  {:.1f} s sim / {:.1f} s wall\n", ++done, worlds.size(), names[i],
-                 errors[i].empty() ? std::string(behavior::toString(m.result.status)) : "error: " + errors[i], m.goal_error_m,
-                 m.result.time_s, m.wall_s);
+  const std::vector<std::string> errors = runInParallel(worlds.size(), jobs, [&](std::size_t i) {
+    std::string error;
+    try {
+      rows[i] = Row{names[i], simulateMission(worlds[i], worlds[i].goal, options, i + 1, false)};
+    } catch (const std::exception& e) {
+      error = e.what();
     }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+    const std::lock_guard<std::mutex> lock(print);
+    const MissionOutcome& m = rows[i].m;
+    fmt::print("[{:>3}/{}] {:<22} {:<12} goal error {:.3f} m  {:.1f} s sim / {:.1f} s wall\n", ++done, worlds.size(), names[i],
+               error.empty() ? std::string(behavior::toString(m.result.status)) : "error: " + error, m.goal_error_m,
+               m.result.time_s, m.wall_s);
+    if (!error.empty()) throw Error(error);  // reported below, after every mission has run
+  });
   for (std::size_t i = 0; i < errors.size(); ++i)
     if (!errors[i].empty()) throw Error(fmt::format("mission in {} failed: {}", names[i], errors[i]));
 
@@ -162,7 +156,7 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard], or worlds separated by commas")
       ->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
-  cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
+  cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();

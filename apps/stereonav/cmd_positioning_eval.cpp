@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "parallel.hpp"
 #include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
@@ -16,13 +17,17 @@
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
+#include "stereonav/sim/stereo_renderer.hpp"
 #include "stereonav/sim/top_view.hpp"
+#include "stereonav/vo/visual_odometry.hpp"
 
 namespace stereonav::app {
 namespace {
 
 using positioning::EstimatorKind;
 constexpr auto& kKinds = positioning::kEstimatorKinds;
+constexpr std::size_t kPaperKinds = 4;  ///< dead reckoning, compass, complex, EKF; complex_vo with --visual
+constexpr std::array<std::string_view, kKinds.size()> kCsvPrefix = {"dr", "compass", "complex", "ekf", "complex_vo"};
 
 /// A route: waypoints followed on the true pose (the eval measures positioning, not control), or
 /// open-loop wheel commands from a file.
@@ -39,6 +44,10 @@ struct EvalArgs {
   double min_distance_m = 30.0;
   positioning::ComplexOptions complex;  ///< the paper's plain mean by default (README)
   std::string config;
+  int jobs = 0;
+  bool visual = false;             ///< also complex_vo, the camera's heading changes rendered and tracked
+  double frame_interval_s = 0.2;   ///< its stereo frames
+  double tilt_deg = 30.0;          ///< the head's tilt for them (the mission's: the ground ahead)
 };
 
 Route makeRoute(const std::string& route, const sim::World& world, double min_distance) {
@@ -77,16 +86,47 @@ std::pair<double, double> towards(const Pose3& p, const Eigen::Vector2d& goal, d
   return {v - 0.5 * wheel_base * omega, v + 0.5 * wheel_base * omega};
 }
 
+/// The camera for complex_vo: frames rendered from the true pose, tracked by visual odometry, the
+/// encoders' motion between frames (dead reckoning's) as its prior.
+class CameraHeading {
+ public:
+  CameraHeading(const sim::World& world, double tilt_rad, std::uint64_t seed)
+      : renderer_(world, sim::StereoCameraModel{}), mount_(geometry::cameraToRobot({}, 0.0, tilt_rad)), seed_(seed) {}
+  std::optional<VisualHeadingReading> frame(const Pose3& truth, double time_s, const Pose2& dead_reckoning) {
+    renderer_.render(geometry::robotToWorld(truth) * mount_, seed_ * 7919 + ++frames_, rendered_);
+    const StereoFrame f{time_s, rendered_.left, rendered_.right, rendered_.geometry};
+    const Pose2 moved = frames_ > 1 ? relativePose(last_dr_, dead_reckoning) : Pose2{};
+    last_dr_ = dead_reckoning;
+    const vo::VisualOdometryResult r = vo_.process(f, mount_, moved);
+    ++(r.measured ? measured_ : unmeasured_);
+    return r.measured ? std::optional(r.reading) : std::nullopt;
+  }
+  long long measured() const { return measured_; }
+  long long unmeasured() const { return unmeasured_; }
+
+ private:
+  sim::StereoRenderer renderer_;
+  geometry::Transform mount_;
+  std::uint64_t seed_, frames_ = 0;
+  sim::RenderedStereo rendered_;
+  vo::VisualOdometry vo_;
+  Pose2 last_dr_;
+  long long measured_ = 0, unmeasured_ = 0;
+};
+
 struct RunResult {
   double distance_m = 0;
-  std::array<double, 4> final_error_m{}, mean_heading_deg{}, max_heading_deg{};
-  std::array<std::vector<Eigen::Vector2d>, 4> tracks;
+  std::array<double, kKinds.size()> final_error_m{}, mean_heading_deg{}, max_heading_deg{};
+  std::array<std::vector<Eigen::Vector2d>, kKinds.size()> tracks;
+  long long frames_measured = 0, frames_unmeasured = 0;
   std::vector<Eigen::Vector2d> true_track;
   std::optional<sim::Collision> collision;
 };
 
-RunResult runOne(const sim::World& world, const Route& route, const sim::RobotErrors& errors,
-                 const config::RobotConfig& robot_config, std::uint64_t seed, const std::filesystem::path& csv) {
+RunResult runOne(const sim::World& world, const Route& route, const EvalArgs& a, const config::RobotConfig& robot_config,
+                 std::uint64_t seed, const std::filesystem::path& csv) {
+  const sim::RobotErrors& errors = a.errors;
+  const std::size_t kinds = a.visual ? kKinds.size() : kPaperKinds;
   const sim::RobotGeometry geo;
   sim::SimRobot robot(world, geo, errors, seed);
   const positioning::OdometryGeometry& odo = robot_config.odometry;
@@ -103,13 +143,18 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
   if (!calibration) throw Error(fmt::format("world '{}': the compass calibration turn at the start failed (iron too close?)", world.name));
   const Pose3 p0 = robot.truePose();
   const double turn_distance = robot.distanceTravelled();
-  std::array<std::unique_ptr<positioning::Estimator>, 4> est;
-  for (std::size_t i = 0; i < 4; ++i) est[i] = positioning::makeEstimator(kKinds[i], odo, p0.planar(), robot_config.complex, robot_config.ekf);
+  std::vector<std::unique_ptr<positioning::Estimator>> est;
+  for (std::size_t i = 0; i < kinds; ++i) est.push_back(positioning::makeEstimator(kKinds[i], odo, p0.planar(), robot_config.complex, robot_config.ekf));
   for (auto& e : est) e->updateEncoders(robot.readEncoders());
-  io::CsvWriter out({"t", "dist", "true_x", "true_y", "true_yaw", "dr_x", "dr_y", "dr_yaw", "compass_x", "compass_y",
-                     "compass_yaw", "complex_x", "complex_y", "complex_yaw", "ekf_x", "ekf_y", "ekf_yaw"});
+  std::optional<CameraHeading> camera;
+  if (a.visual) camera.emplace(world, degToRad(a.tilt_deg), seed);
+  const int frame_every = std::max(1, static_cast<int>(std::lround(a.frame_interval_s / 0.01)));
+  std::vector<std::string> header{"t", "dist", "true_x", "true_y", "true_yaw"};
+  for (std::size_t k = 0; k < kinds; ++k)
+    for (const char* axis : {"_x", "_y", "_yaw"}) header.push_back(std::string(kCsvPrefix[k]) + axis);
+  io::CsvWriter out(header);
   RunResult res;
-  std::array<double, 4> heading_sum{};
+  std::array<double, kKinds.size()> heading_sum{};
   long long samples = 0;
   int tick = 0;
   const double dt = 0.01;
@@ -144,10 +189,14 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
         const CompassReading c = calibration->apply(robot.readCompass());
         for (auto& e : est) e->updateCompass(c);
       }
+      if (camera && tick % frame_every == 0) {
+        if (const auto seen = camera->frame(robot.truePose(), robot.time(), est[0]->pose().planar()))
+          for (auto& e : est) e->updateVisual(*seen);
+      }
       if (tick % 10 != 0) continue;
       const Pose3& t = robot.truePose();
       std::vector<std::optional<double>> row{robot.time(), robot.distanceTravelled() - turn_distance, t.x_m, t.y_m, t.yaw_rad};
-      for (std::size_t k = 0; k < 4; ++k) {
+      for (std::size_t k = 0; k < kinds; ++k) {
         const Pose3 p = est[k]->pose();
         row.insert(row.end(), {p.x_m, p.y_m, p.yaw_rad});
         const double he = std::abs(radToDeg(angleDifference(p.yaw_rad, t.yaw_rad)));
@@ -163,8 +212,12 @@ RunResult runOne(const sim::World& world, const Route& route, const sim::RobotEr
   out.save(csv);
   res.distance_m = robot.distanceTravelled() - turn_distance;
   res.collision = robot.collision();
+  if (camera) {
+    res.frames_measured = camera->measured();
+    res.frames_unmeasured = camera->unmeasured();
+  }
   const Pose3& t = robot.truePose();
-  for (std::size_t k = 0; k < 4; ++k) {
+  for (std::size_t k = 0; k < kinds; ++k) {
     const Pose3 p = est[k]->pose();
     res.final_error_m[k] = std::hypot(p.x_m - t.x_m, p.y_m - t.y_m);
     res.mean_heading_deg[k] = heading_sum[k] / static_cast<double>(std::max(1LL, samples));
@@ -181,15 +234,25 @@ void runEval(const EvalArgs& a) {
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
-  std::array<double, 4> err{}, pct{}, pct_sq{}, mean_h{}, max_h{};
+  const std::size_t kinds = a.visual ? kKinds.size() : kPaperKinds;
+  // The seeds run in parallel (each its own simulator); the results are summed in seed order.
+  std::vector<RunResult> runs(static_cast<std::size_t>(a.seeds));
+  const auto failures = runInParallel(runs.size(), resolveJobs(a.jobs), [&](std::size_t i) {
+    const int s = a.first_seed + static_cast<int>(i);
+    runs[i] = runOne(world, route, a, robot, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+  });
+  for (const auto& f : failures)
+    if (!f.empty()) throw Error(f);
+  std::array<double, kKinds.size()> err{}, pct{}, pct_sq{}, mean_h{}, max_h{};
   double distance = 0;
   int collisions = 0;
-  RunResult first;
-  for (int s = a.first_seed; s < a.first_seed + a.seeds; ++s) {
-    RunResult r = runOne(world, route, a.errors, robot, static_cast<std::uint64_t>(s), dir / fmt::format("{}.csv", s));
+  long long frames_measured = 0, frames_unmeasured = 0;
+  for (const RunResult& r : runs) {
     collisions += r.collision.has_value();
     distance += r.distance_m / a.seeds;
-    for (std::size_t k = 0; k < 4; ++k) {
+    frames_measured += r.frames_measured;
+    frames_unmeasured += r.frames_unmeasured;
+    for (std::size_t k = 0; k < kinds; ++k) {
       err[k] += r.final_error_m[k] / a.seeds;
       const double p = 100.0 * r.final_error_m[k] / r.distance_m;
       pct[k] += p / a.seeds;
@@ -197,13 +260,13 @@ void runEval(const EvalArgs& a) {
       mean_h[k] += r.mean_heading_deg[k] / a.seeds;
       max_h[k] = std::max(max_h[k], r.max_heading_deg[k]);
     }
-    if (s == a.first_seed) first = std::move(r);
   }
+  const RunResult& first = runs.front();
   fmt::print("positioning on world '{}', route {}, {} seeds, {:.1f} m each on average{}\n", world.name, a.route, a.seeds,
              distance, collisions ? fmt::format(" ({} runs ended in a collision)", collisions) : "");
   // How much the mean % would move with another draw of seeds: its standard error (seeds are independent).
-  std::array<double, 4> pct_se{};
-  for (std::size_t k = 0; k < 4; ++k) {
+  std::array<double, kKinds.size()> pct_se{};
+  for (std::size_t k = 0; k < kinds; ++k) {
     const double n = a.seeds, var = n > 1 ? std::max(0.0, (pct_sq[k] - n * pct[k] * pct[k]) / (n - 1)) : 0.0;
     pct_se[k] = std::sqrt(var / n);
   }
@@ -212,25 +275,35 @@ void runEval(const EvalArgs& a) {
   std::string json = fmt::format("{{\n  \"world\": {},\n  \"route\": {},\n  \"config\": {},\n  \"seeds\": {},\n  \"mean_distance_m\": {:.3f},\n  \"collisions\": {},\n  \"estimators\": {{\n",
                                  io::jsonString(world.name), io::jsonString(a.route),
                                  io::jsonStringOrNull(a.config), a.seeds, distance, collisions);
-  for (std::size_t k = 0; k < 4; ++k) {
+  for (std::size_t k = 0; k < kinds; ++k) {
     fmt::print("{:<16} {:>14.3f} {:>11.2f}% ± {:.2f} {:>16.2f} {:>15.1f}\n", toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k],
                max_h[k]);
     json += fmt::format("    \"{}\": {{\"final_error_m\": {:.4f}, \"error_pct_of_distance\": {:.4f}, \"error_pct_standard_error\": {:.4f}, "
                         "\"mean_heading_error_deg\": {:.3f}, \"max_heading_error_deg\": {:.2f}}}{}\n",
-                        toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k], max_h[k], k < 3 ? "," : "");
+                        toString(kKinds[k]), err[k], pct[k], pct_se[k], mean_h[k], max_h[k], k + 1 < kinds ? "," : "");
   }
-  json += "  }\n}\n";
+  json += "  }";
+  if (a.visual) {
+    const double share = static_cast<double>(frames_measured) / static_cast<double>(std::max(1LL, frames_measured + frames_unmeasured));
+    fmt::print("complex_vo: the camera measured {:.1f} % of {} frames ({} s apart, head tilted {} deg)\n", 100.0 * share,
+               frames_measured + frames_unmeasured, a.frame_interval_s, a.tilt_deg);
+    json += fmt::format(",\n  \"visual\": {{\"frame_interval_s\": {}, \"tilt_deg\": {}, \"frames\": {}, \"frames_measured\": {}}}",
+                        a.frame_interval_s, a.tilt_deg, frames_measured + frames_unmeasured, frames_measured);
+  }
+  json += "\n}\n";
   io::writeFileAtomically(dir / "summary.json", json);
   sim::TopView view = sim::drawTopView(world);
-  const cv::Scalar colours[4] = {cv::Scalar(0, 0, 220), cv::Scalar(200, 0, 200), cv::Scalar(0, 160, 0), cv::Scalar(0, 140, 255)};
+  const cv::Scalar colours[kKinds.size()] = {cv::Scalar(0, 0, 220), cv::Scalar(200, 0, 200), cv::Scalar(0, 160, 0),
+                                             cv::Scalar(0, 140, 255), cv::Scalar(255, 255, 0)};
   const auto polyline = [&](const std::vector<Eigen::Vector2d>& track, cv::Scalar colour, int width) {
     std::vector<cv::Point> pts;
     for (const auto& p : track) pts.push_back(view.toPixel(p.x(), p.y()));
     cv::polylines(view.image, pts, false, colour, width, cv::LINE_AA);
   };
-  for (std::size_t k = 0; k < 4; ++k) polyline(first.tracks[k], colours[k], 1);
+  for (std::size_t k = 0; k < kinds; ++k) polyline(first.tracks[k], colours[k], 1);
   polyline(first.true_track, cv::Scalar(200, 60, 0), 2);
-  cv::putText(view.image, "first seed: blue true, red dead reckoning, violet compass, green complex, orange EKF",
+  cv::putText(view.image, std::string("first seed: blue true, red dead reckoning, violet compass, green complex, orange EKF") +
+                              (a.visual ? ", cyan complex_vo" : ""),
               cv::Point(10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   io::writePng(dir / "tracks.png", view.image);
   fmt::print("wrote {}/{{{}..{}.csv,summary.json,tracks.png}}\n", a.out, a.first_seed, a.first_seed + a.seeds - 1);
@@ -247,6 +320,10 @@ void registerPositioningEval(CLI::App& app) {
   cmd->add_option("--first-seed", a->first_seed, "seed of the first run")->capture_default_str();
   cmd->add_option("--min-distance", a->min_distance_m, "square routes: repeat to at least this distance [m]")->capture_default_str();
   cmd->add_option("--out", a->out, "output directory")->required();
+  cmd->add_option("--jobs", a->jobs, "seeds at a time (0 = one per core)")->capture_default_str();
+  cmd->add_flag("--visual", a->visual, "also complex_vo: complex positioning with the camera's heading changes (stereo visual odometry)");
+  cmd->add_option("--frame-interval", a->frame_interval_s, "--visual: seconds between stereo frames")->capture_default_str()->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--tilt", a->tilt_deg, "--visual: the head's tilt [deg, > 0 looks down]")->capture_default_str()->check(CLI::Range(-30.0, 60.0));
   addRobotErrorFlags(*cmd, a->errors);
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/false);
   addRobotConfigFlag(*cmd, a->config);  // (its estimator key is not used: all four are compared)

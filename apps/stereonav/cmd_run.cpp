@@ -28,8 +28,8 @@ struct RunArgs {
   std::string world = "room", goal, goal_pixel, out = "stereonav-run";
   std::uint64_t seed = 1;
   double goal_threshold_m = 0.2, time_limit_s = 600;
-  std::string estimator = "complex", config;
-  positioning::ComplexOptions complex = behavior::trendFollowing();
+  std::string estimator = kMissionEstimator, config;
+  positioning::ComplexOptions complex = behavior::missionComplexOptions();
 };
 
 std::pair<int, int> parsePixel(const std::string& text) {
@@ -59,13 +59,15 @@ std::string reportJson(const sim::World& w, const Eigen::Vector2d& goal, std::ui
       "{{\n  \"world\": {},\n  \"seed\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"goal\": [{:.4f}, {:.4f}],\n"
       "  \"success\": {},\n  \"status\": \"{}\",\n  \"reason\": {},\n  \"goal_error_m\": {:.4f},\n  \"est_error_m\": {:.4f},\n  \"collisions\": {},\n"
       "  \"path_length_m\": {:.4f},\n  \"shortest_path_m\": {},\n  \"spl\": {:.4f},\n  \"time_s\": {:.2f},\n  \"cycles\": {},\n"
-      "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
+      "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"compass_used\": {},\n"
+      "  \"compass_rejected\": {},\n  \"visual_used\": {},\n  \"visual_rejected\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
       io::jsonString(w.name), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason), m.goal_error_m,
       m.est_error_m, m.collision ? 1 : 0, m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
-      r.recoveries, r.compass_calibrated ? "true" : "false", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
+      r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
+      r.visual_rejected, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms, m.wall_s);
 }
 
@@ -170,9 +172,12 @@ void runRun(const RunArgs& a) {
   fmt::print("\n{:<22} {}\n", "status", fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
   fmt::print("{:<22} {}\n", "reason", r.reason);
   fmt::print("{:<22} {:.3f} m (true distance from the goal at the stop)\n", "goal error", m.goal_error_m);
-  fmt::print("{:<22} {:.3f} m (estimated vs true position; {}, compass readings {} used, {} rejected{})\n",
+  fmt::print("{:<22} {:.3f} m (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
              "positioning error", m.est_error_m, positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
-             r.compass_calibrated ? "" : ", compass NOT calibrated");
+             r.compass_calibrated ? "" : ", compass NOT calibrated",
+             positioning::usesCamera(o.estimator)
+                 ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
+                 : std::string());
   fmt::print("{:<22} {}\n", "collisions", m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what,
                                                                     m.collision->where.x(), m.collision->where.y())
                                                       : std::string("0"));
@@ -199,7 +204,7 @@ void registerRun(CLI::App& app) {
   cmd->add_option("--goal-threshold", a->goal_threshold_m, "stop inside this distance of the goal [m]")->capture_default_str();
   cmd->add_option("--time-limit", a->time_limit_s, "simulated seconds before the survive layer stops the mission")
       ->capture_default_str();
-  cmd->add_option("--estimator", a->estimator, "positioning: dead_reckoning, compass, complex (§II.C) or ekf")
+  cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   addRobotConfigFlag(*cmd, a->config);

@@ -33,6 +33,12 @@ struct MissionOutcome {
 /// The stack's options for the simulator's nominal robot.
 behavior::MissionOptions defaultMissionOptions();
 
+/// The missions' positioning unless --estimator or the config says otherwise: complex positioning
+/// with the camera's heading changes (README: bench-nav, 96 % against the paper's complex's 84 %).
+inline constexpr const char* kMissionEstimator = "complex_vo";
+inline constexpr const char* kEstimatorHelp =
+    "positioning: dead_reckoning, compass, complex (§II.C), ekf, or complex_vo (complex with the camera's heading changes)";
+
 /// The positioning part of `options` from the robot config at `config_path` (empty: none), over
 /// the command's --estimator and complex-positioning options; validated.
 void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,

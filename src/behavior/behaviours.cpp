@@ -82,19 +82,41 @@ void AvoidOptions::validate() const {
   requireThat(backup_m >= 0 && backup_speed_mps > 0, "avoid.backup", backup_m, "backup_m >= 0, backup_speed_mps > 0");
   requireThat(max_recoveries >= 1, "avoid.max_recoveries", max_recoveries, ">= 1");
   requireThat(no_progress_s > 0, "avoid.no_progress_s", no_progress_s, "> 0");
+  requireThat(turn_sweep_radius_m >= 0, "avoid.turn_sweep_radius_m", turn_sweep_radius_m, ">= 0");
 }
 
 namespace {
 /// Whether the strip the body would sweep when backing up `distance_m` is seen free on the map (the
-/// camera looks forward: usually it is not known, and the robot does not back up blind).
-bool clearBehind(const mapping::TerrainMap& map, double distance_m) {
+/// camera looks forward: usually it is not known, and the robot does not back up blind). With
+/// `near_obstacles`, ground seen free within an obstacle's mask counts too: the robot has just come
+/// from there, and it backs up to get its corners away from the obstacle ahead.
+bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_obstacles = false) {
   const mapping::GridGeometry& g = map.geometry;
   for (double x = -0.15 - distance_m; x <= 0.0; x += 0.5 * g.cell_m)
     for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.5 * g.cell_m) {
       const auto cell = g.cellAt(x, y);
-      if (!cell || map.cls[*cell] != mapping::CellClass::kPassable) return false;
+      if (!cell) return false;
+      const mapping::CellClass c = map.cls[*cell];
+      const bool free = c == mapping::CellClass::kPassable ||
+                        (near_obstacles && (c == mapping::CellClass::kBlocked || c == mapping::CellClass::kFrontier));
+      if (!free) return false;
     }
   return true;
+}
+
+constexpr double kMinBackupM = 0.05;  ///< shorter back-ups are not worth a step
+
+/// Whether any part of an obstacle cell lies within the circle the body's corners sweep when it
+/// turns in place.
+bool turnCramped(const mapping::TerrainMap& map, double sweep_radius_m) {
+  const double half = 0.5 * map.geometry.cell_m;
+  for (std::size_t k = 0; k < map.cls.size(); ++k) {
+    if (map.cls[k] != mapping::CellClass::kObstacle) continue;
+    const Eigen::Vector2d c = map.geometry.centre(static_cast<int>(k));
+    // The cell's nearest point to the wheel axis.
+    if (std::hypot(std::max(0.0, std::abs(c.x()) - half), std::max(0.0, std::abs(c.y()) - half)) <= sweep_radius_m) return true;
+  }
+  return false;
 }
 }  // namespace
 
@@ -117,7 +139,14 @@ void Avoid::onNewPlan(const Situation& s) {
   ++recovery_step_;
   ++recoveries_total_;
   recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
-  backing_up_ = recovery_step_ % 3 == 0 && o_.backup_m > 0 && s.map && clearBehind(*s.map, o_.backup_m);
+  // Every third step, and whenever an obstacle is within the circle the body's corners sweep (the
+  // arcs may end nearer than that to one), it first backs up where the map behind is seen free.
+  // The map reaches only so far behind the wheel axis (0.3 m); the body's rear is 0.15 m behind it,
+  // and the strip checked must stay on the map.
+  const bool cramped = s.map && turnCramped(*s.map, o_.turn_sweep_radius_m);
+  backup_distance_ = s.map ? std::min(o_.backup_m, -s.map->geometry.x_min_m - 0.15 - 0.01) : 0.0;
+  backing_up_ = (recovery_step_ % 3 == 0 || cramped) && backup_distance_ >= kMinBackupM &&
+                clearBehind(*s.map, backup_distance_, cramped);
   backup_from_ = s.distance_m;
 }
 
@@ -134,7 +163,7 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
   if (!s.plan || !s.planner) return stop("waiting for the first map");
   if (recovery_step_ > 0) {
     MotorCommand c;
-    if (backing_up_ && s.distance_m - backup_from_ < o_.backup_m) {
+    if (backing_up_ && s.distance_m - backup_from_ < backup_distance_) {
       c.v_mps = -o_.backup_speed_mps;
       return Proposal{c, "recovery: backing up", MissionStatus::kRunning};
     }

@@ -27,6 +27,10 @@ mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, doubl
   return o;
 }
 
+/// complex_vo keeps its heading through the calibration turn when the camera placed this share of
+/// the turn's frames (the rest are carried by the encoders).
+constexpr double kCameraFollowedShare = 0.9;
+
 }  // namespace
 
 void MissionOptions::validate() const {
@@ -48,6 +52,8 @@ void MissionOptions::validate() const {
   requireThat(std::abs(tilt_rad) < 1.4, "mission.tilt_rad", tilt_rad, "within +-80 degrees");
   requireThat(std::abs(look_up_tilt_rad) < 1.4, "mission.look_up_tilt_rad", look_up_tilt_rad, "within +-80 degrees");
   requireThat(look_up_every >= 0, "mission.look_up_every", look_up_every, ">= 0 (0 = never)");
+  requireThat(visual_every_cycles >= 1, "mission.visual_every_cycles", visual_every_cycles, ">= 1");
+  visual.validate();
 }
 
 Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal)
@@ -63,6 +69,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       arbiter_(options.arbiter) {
   requireThat(goal.allFinite(), "goal", fmt::format("({}, {})", goal.x(), goal.y()), "finite");
   estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, start_, o_.complex, o_.ekf);
+  if (positioning::usesCamera(o_.estimator)) visual_.emplace(o_.visual);
   command_.tilt_target_rad = o_.tilt_rad;
 }
 
@@ -73,6 +80,20 @@ void Mission::feedPositioning(const SensorFrame& frame, bool use_compass) {
   if (use_compass && frame.compass) {
     estimator_->updateCompass(calibration_ ? calibration_->apply(*frame.compass) : *frame.compass);
   }
+}
+
+void Mission::feedCamera(const SensorFrame& frame) {
+  if (!visual_ || !frame.stereo) return;
+  // The estimate's motion since the camera's previous frame seeds the tracker.
+  const Pose2 now = estimator_->pose().planar();
+  const bool first = visual_frames_ == 0;
+  const vo::VisualOdometryResult r =
+      visual_->process(*frame.stereo, geometry::cameraToRobot(o_.mount, frame.pan_rad, frame.tilt_rad),
+                       relativePose(visual_last_pose_, now));
+  visual_last_pose_ = now;
+  ++visual_frames_;
+  if (r.measured && estimator_->updateVisual(r.reading) == positioning::ReadingStatus::kUsed) ++visual_measured_;
+  else if (first) ++visual_measured_;  // the first frame has nothing to be measured against
 }
 
 void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
@@ -121,10 +142,12 @@ void Mission::calibrationTurn(MissionResult& result, const std::function<void(co
   io_.command(c);
   const int frame_every = std::max(1, static_cast<int>(std::lround(0.785 / omega / dt)));
   for (int i = 0; i < steps; ++i) {
-    const SensorFrame f = io_.advance(dt, i % frame_every == 0);
+    const bool want_map = i % frame_every == 0;
+    const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
+    feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
-    if (f.stereo) mapFrame(f, result, on_frame);
+    if (f.stereo && want_map) mapFrame(f, result, on_frame);
     ++result.cycles;
   }
   c.omega_radps = 0;
@@ -140,8 +163,13 @@ void Mission::calibrationTurn(MissionResult& result, const std::function<void(co
   result.compass_calibrated = calibration_.has_value();
   // Start positioning afresh from here: the encoders' position, the calibrated compass's heading
   // (circular mean of half a second standing still), which the encoders' turn has drifted from.
+  // complex_vo keeps its own heading when the camera followed the turn: the start's, turned by what
+  // the camera measured, which is better than a compass that iron near the start may bend by 10
+  // degrees and more (a calibration at one place cannot tell a nearby cabinet's field from the earth's).
   Pose2 here = estimator_->pose().planar();
-  if (calibration_ && !still.empty()) {
+  const bool camera_followed = visual_ && visual_frames_ > 0 &&
+                               static_cast<double>(visual_measured_) >= kCameraFollowedShare * static_cast<double>(visual_frames_);
+  if (calibration_ && !still.empty() && !camera_followed) {
     double sx = 0, sy = 0;
     for (const auto& r : still) {
       const CompassReading a = calibration_->apply(r);
@@ -150,8 +178,13 @@ void Mission::calibrationTurn(MissionResult& result, const std::function<void(co
     here.yaw_rad = std::atan2(sy, sx);
   }
   const EncoderReading last = io_.advance(dt, false).encoders;
-  estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, here, o_.complex, o_.ekf);
+  // A start heading taken from the compass weighs as one reading, not as a known one.
+  positioning::ComplexOptions complex = o_.complex;
+  if (!camera_followed) complex.visual_prior_distance_m = complex.prior_distance_m;
+  estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, here, complex, o_.ekf);
   estimator_->updateEncoders(last);
+  if (visual_) visual_->reset();
+  visual_frames_ = visual_measured_ = 0;
   last_encoder_time_ = last.time_s;
 }
 
@@ -162,21 +195,29 @@ double Mission::tiltForNextFrame() const {
 MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cycle,
                            const std::function<void(const FrameRecord&)>& on_frame) {
   MissionResult result;
+  // One still cycle first: the encoders' first reading is their counters' zero (dead reckoning counts
+  // from it), so the robot must not move before it; a turn started at once would go uncounted.
+  io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
+  feedPositioning(io_.advance(o_.control_dt_s, false), false);
+  ++result.cycles;
   if (o_.calibrate_compass) calibrationTurn(result, on_frame);
   double cycle_ms_sum = 0;
   int driving_cycles = 0;
   for (;;) {
     const Pose3 before = estimator_->pose();
     const double travelled = result.estimated_distance_m;
-    const bool want_stereo = !have_plan_ || travelled - last_plan_distance_ >= o_.pace_m ||
-                             result.time_s - last_plan_time_ >= o_.replan_period_s;
-    const SensorFrame frame = io_.advance(o_.control_dt_s, want_stereo);
+    const bool want_map = !have_plan_ || travelled - last_plan_distance_ >= o_.pace_m ||
+                          result.time_s - last_plan_time_ >= o_.replan_period_s;
+    const bool want_visual = visual_ && result.cycles % o_.visual_every_cycles == 0;
+    const SensorFrame frame = io_.advance(o_.control_dt_s, want_map || want_visual);
     const auto t0 = WallClock::now();
     feedPositioning(frame, true);
+    feedCamera(frame);
     const Pose3 pose = estimator_->pose();
     if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
     result.time_s = frame.time_s;
-    if (frame.stereo && finitePose(pose)) {
+    const bool mapped = frame.stereo && want_map && finitePose(pose);
+    if (mapped) {
       mapFrame(frame, result, on_frame);
       last_plan_distance_ = result.estimated_distance_m;
       last_plan_time_ = frame.time_s;
@@ -194,7 +235,7 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
       s.planner = &pipeline_.planner();
       s.map = &window_;
       s.direct_path_clear = direct_clear_;
-      if (frame.stereo) avoid_.onNewPlan(s);
+      if (mapped) avoid_.onNewPlan(s);
     }
     std::string layer;
     const std::optional<Proposal> survive = survive_.propose(s);
@@ -223,6 +264,8 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
   result.recoveries = avoid_.recoveries();
   result.compass_used = estimator_->stats().compass_used;
   result.compass_rejected = estimator_->stats().compass_rejected;
+  result.visual_used = estimator_->stats().visual_used;
+  result.visual_rejected = estimator_->stats().visual_rejected;
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
   if (result.frames > 0) {
     const double n = result.frames;

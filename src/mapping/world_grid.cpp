@@ -60,6 +60,9 @@ void requireFiniteCamera(const Eigen::Vector3d& c) {
   if (c.allFinite()) return;
   requireThat(false, "camera position", fmt::format("({}, {}, {})", c.x(), c.y(), c.z()), "finite");
 }
+/// How far below its highest point an overhang (a table top) is taken to reach.
+constexpr double kOverhangBandM = 0.1;
+
 }  // namespace
 
 void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m) {
@@ -96,7 +99,11 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
         top_m_[cell] = std::max(top_m_[cell], local.top_m[*lc]);
         cause_[cell] = local.cause[*lc];
       } else {
-        log_odds_[cell] = std::max(log_odds_[cell] + options_.miss, -options_.clamp);
+        // The floor seen under a remembered overhang (a table top) says nothing of the top: a frame
+        // tilted down sees the floor and not what is above it. Only a ray through the top clears it.
+        if (!(cause_[cell] == ObstacleCause::kOverhang && log_odds_[cell] > 0.0f)) {
+          log_odds_[cell] = std::max(log_odds_[cell] + options_.miss, -options_.clamp);
+        }
         ground_m_[cell] = local.ground_m[*lc];
         if (!options_.clear_along_rays) continue;
         // The ray from the camera to this ground point passed over the cells between at a height
@@ -116,7 +123,13 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
           if (lo && local.cls[*lo] == CellClass::kObstacle) continue;  // seen there now: a grazing ray
           const double ray_height = camera_level_m.z() + t * (local.ground_m[*lc] - camera_level_m.z());
           const double other_ground = std::isfinite(ground_m_[other]) ? ground_m_[other] : local.ground_m[*lc];
-          if (ray_height - other_ground < top_m_[other]) {
+          // A standing obstacle hides everything below its top; an overhang only what passes
+          // through it (its top band: a ray under a table top shows nothing about the top).
+          const double above = ray_height - other_ground;
+          const bool hidden_by_it = cause_[other] == ObstacleCause::kOverhang
+                                        ? above < top_m_[other] && above >= top_m_[other] - kOverhangBandM
+                                        : above < top_m_[other];
+          if (hidden_by_it) {
             log_odds_[other] = std::max(log_odds_[other] + options_.miss, -options_.clamp);
           }
         }

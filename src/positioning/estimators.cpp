@@ -1,5 +1,7 @@
 // §II.B-C: compass, complex positioning (eq. 6-8) and an EKF, beside dead reckoning (eq. 2-5).
+#include <algorithm>
 #include <cmath>
+#include <deque>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -18,6 +20,8 @@ std::string_view toString(ReadingStatus s) {
     case ReadingStatus::kRejectedTimeReversed: return "time went backwards";
     case ReadingStatus::kRejectedGate: return "outside the gate";
     case ReadingStatus::kRejectedField: return "field magnitude or inclination off";
+    case ReadingStatus::kRejectedNoHistory: return "older than the encoder history";
+    case ReadingStatus::kNotUsed: return "not used by this estimator";
   }
   return "?";
 }
@@ -28,6 +32,7 @@ std::string_view toString(EstimatorKind k) {
     case EstimatorKind::kCompass: return "compass";
     case EstimatorKind::kComplex: return "complex";
     case EstimatorKind::kEkf: return "ekf";
+    case EstimatorKind::kComplexVisual: return "complex_vo";
   }
   return "?";
 }
@@ -46,6 +51,9 @@ void ComplexOptions::validate() const {
               "in (0, 1] rad/m");
   requireThat(reacquire_distance_m > 0.0, "complex.reacquire_distance_m", reacquire_distance_m, "> 0");
   requireThat(reacquire_spread_rad >= 0.0, "complex.reacquire_spread_rad", reacquire_spread_rad, ">= 0 (0 = never)");
+  requireThat(visual_gate_rad > 0.0 && visual_gate_rad <= std::numbers::pi, "complex.visual_gate_rad", visual_gate_rad, "in (0, pi]");
+  requireThat(visual_averaging_distance_m > 0.0, "complex.visual_averaging_distance_m", visual_averaging_distance_m, "> 0");
+  requireThat(visual_prior_distance_m >= 0.0, "complex.visual_prior_distance_m", visual_prior_distance_m, ">= 0");
 }
 
 void EkfOptions::validate() const {
@@ -56,10 +64,14 @@ void EkfOptions::validate() const {
   }
 }
 
-ReadingStatus Estimator::count(ReadingStatus s, bool compass) {
+ReadingStatus Estimator::count(ReadingStatus s, Sensor sensor) {
   ++stats_.by_status[static_cast<std::size_t>(s)];
-  if (compass) (s == ReadingStatus::kUsed ? stats_.compass_used : stats_.compass_rejected)++;
-  else if (s != ReadingStatus::kUsed) ++stats_.encoder_rejected;
+  const bool used = s == ReadingStatus::kUsed;
+  switch (sensor) {
+    case Sensor::kEncoders: stats_.encoder_rejected += !used; break;
+    case Sensor::kCompass: (used ? stats_.compass_used : stats_.compass_rejected)++; break;
+    case Sensor::kCamera: (used ? stats_.visual_used : stats_.visual_rejected)++; break;
+  }
   return s;
 }
 
@@ -119,9 +131,9 @@ class DeadReckoningEstimator final : public Estimator {
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
     if (s == ReadingStatus::kUsed) dr_.update(r);
-    return count(s, false);
+    return count(s, Sensor::kEncoders);
   }
-  ReadingStatus updateCompass(const CompassReading& r) override { return count(screenCompass(r), true); }
+  ReadingStatus updateCompass(const CompassReading& r) override { return count(screenCompass(r), Sensor::kCompass); }
   Pose3 pose() const override { return dr_.pose(); }
 
  private:
@@ -135,15 +147,15 @@ class CompassEstimator final : public Estimator {
   std::string_view name() const override { return "compass"; }
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
-    if (s != ReadingStatus::kUsed) return count(s, false);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
     advance(pose_, dr_.lastTravel(), pose_.yaw_rad);
-    return count(s, false);
+    return count(s, Sensor::kEncoders);
   }
   ReadingStatus updateCompass(const CompassReading& r) override {
     const ReadingStatus s = screenCompass(r);
     if (s == ReadingStatus::kUsed) pose_.yaw_rad = r.yaw_rad;
-    return count(s, true);
+    return count(s, Sensor::kCompass);
   }
   Pose3 pose() const override { return pose_; }
 
@@ -161,31 +173,87 @@ class CompassEstimator final : public Estimator {
 /// plain mean's lag behind a drifting encoder heading.
 constexpr double kMaxTrendExtrapolationM = 0.5;
 
+/// The encoders' heading corrected by the camera: over an interval the camera measured, its heading
+/// change replaces the encoders' (which slip and a wrong wheel base bend). Keeps the encoders' recent
+/// (unwrapped) heading by time, to find their change over the camera's interval.
+class VisualHeadingCorrection {
+ public:
+  static constexpr double kHistoryS = 30.0;
+  void recordEncoders(double time_s, double unwrapped_heading_rad) {
+    history_.emplace_back(time_s, unwrapped_heading_rad);
+    while (history_.front().first < time_s - kHistoryS) history_.pop_front();
+  }
+  ReadingStatus apply(const VisualHeadingReading& r, double gate_rad) {
+    if (!std::isfinite(r.time_s) || !std::isfinite(r.reference_time_s) || !std::isfinite(r.yaw_change_rad)) {
+      return ReadingStatus::kRejectedNotFinite;
+    }
+    if (std::abs(r.yaw_change_rad) > std::numbers::pi) return ReadingStatus::kRejectedOutOfRange;
+    if (r.time_s < r.reference_time_s || r.time_s < last_time_s_) return ReadingStatus::kRejectedTimeReversed;
+    const auto before = headingAt(r.reference_time_s), after = headingAt(r.time_s);
+    if (!before || !after) return ReadingStatus::kRejectedNoHistory;
+    const double difference = r.yaw_change_rad - (*after - *before);
+    if (std::abs(difference) > gate_rad) return ReadingStatus::kRejectedGate;
+    offset_rad_ += difference;
+    last_time_s_ = r.time_s;
+    return ReadingStatus::kUsed;
+  }
+  double offset() const { return offset_rad_; }
+
+ private:
+  /// The encoder heading at `t` (linear between records; the last one after them).
+  std::optional<double> headingAt(double t) const {
+    if (history_.empty() || t < history_.front().first) return std::nullopt;
+    const auto later = std::upper_bound(history_.begin(), history_.end(), t,
+                                        [](double time, const auto& e) { return time < e.first; });
+    if (later == history_.end()) return history_.back().second;
+    const auto& [t1, h1] = *later;
+    const auto& [t0, h0] = *std::prev(later);
+    return t1 > t0 ? h0 + (h1 - h0) * (t - t0) / (t1 - t0) : h1;
+  }
+  std::deque<std::pair<double, double>> history_;  ///< (time, unwrapped encoder heading)
+  double offset_rad_ = 0, last_time_s_ = -1e300;
+};
+
 class ComplexEstimator final : public Estimator {
  public:
-  ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o)
+  ComplexEstimator(const OdometryGeometry& g, const Pose2& start, const ComplexOptions& o, bool visual)
       : dr_(g, start), o_(o), pose_(fromPlanar(start)) {
     o_.validate();
     s0_ = o.prior_distance_m;  // the start heading: correction 0, here
+    if (visual) {
+      visual_.emplace();
+      o_.averaging_distance_m = o_.visual_averaging_distance_m;
+      o_.follow_trend = false;  // the camera's heading does not drift as the encoders' does: no trend
+      s0_ = o_.visual_prior_distance_m;
+    }
   }
-  std::string_view name() const override { return "complex"; }
+  std::string_view name() const override { return visual_ ? "complex_vo" : "complex"; }
 
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
-    if (s != ReadingStatus::kUsed) return count(s, false);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     const double before = headingRec();
     dr_.update(r);
     advance(pose_, dr_.lastTravel(), before);  // eq. 2 with the corrected heading
     since_reading_m_ += std::abs(dr_.lastTravel());
+    encoder_heading_unwrapped_ += dr_.lastTurn();
+    if (visual_) visual_->recordEncoders(r.time_s, encoder_heading_unwrapped_);
     pose_.yaw_rad = headingRec();
-    return count(s, false);
+    return count(s, Sensor::kEncoders);
+  }
+
+  ReadingStatus updateVisual(const VisualHeadingReading& r) override {
+    if (!visual_) return ReadingStatus::kNotUsed;
+    const ReadingStatus s = visual_->apply(r, o_.visual_gate_rad);
+    pose_.yaw_rad = headingRec();
+    return count(s, Sensor::kCamera);
   }
 
   ReadingStatus updateCompass(const CompassReading& r) override {
     ReadingStatus s = screenCompass(r);
-    if (s != ReadingStatus::kUsed) return count(s, true);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kCompass);
     const double now = correctionHere();
-    const double correction = now + angleDifference(angleDifference(r.yaw_rad, dr_.pose().yaw_rad), now);  // eq. 7, unwrapped
+    const double correction = now + angleDifference(angleDifference(r.yaw_rad, relativeHeading()), now);  // eq. 7, unwrapped
     if (o_.field_gate && !fieldLooksClean(r, o_.field)) {
       s = ReadingStatus::kRejectedField;
     } else if (std::abs(correction - now) > o_.gate_rad && rejected_run_m_ < o_.averaging_distance_m) {
@@ -204,13 +272,13 @@ class ComplexEstimator final : public Estimator {
       gated_ = GatedRun{};
       ++stats_.compass_reacquired;
       pose_.yaw_rad = headingRec();
-      return count(s, true);
+      return count(s, Sensor::kCompass);
     }
     if (s != ReadingStatus::kUsed) {
       pending_m_ += w;       // travelled since the last accepted reading
       rejected_run_m_ += w;  // after a long run of rejections the gate lets the compass back in
       if (s != ReadingStatus::kRejectedGate) gated_ = GatedRun{};  // iron: start again
-      return count(s, true);
+      return count(s, Sensor::kCompass);
     }
     rejected_run_m_ = 0.0;
     gated_ = GatedRun{};
@@ -229,7 +297,7 @@ class ComplexEstimator final : public Estimator {
     s0_ += w;
     sc_ += w * correction;
     pose_.yaw_rad = headingRec();
-    return count(s, true);
+    return count(s, Sensor::kCompass);
   }
 
   Pose3 pose() const override { return pose_; }
@@ -248,7 +316,9 @@ class ComplexEstimator final : public Estimator {
     // of rejected readings (iron nearby) a slope would otherwise run the heading away.
     return a + b * std::min(since_reading_m_ + pending_m_, kMaxTrendExtrapolationM);
   }
-  double headingRec() const { return wrapAngle(dr_.pose().yaw_rad + correctionHere()); }  // eq. 6
+  /// theta_enc of eq. 6: the encoders' heading, with the camera's corrections for complex_vo.
+  double relativeHeading() const { return dr_.pose().yaw_rad + (visual_ ? visual_->offset() : 0.0); }
+  double headingRec() const { return wrapAngle(relativeHeading() + correctionHere()); }  // eq. 6
 
   /// Adds a gated correction to the run of gated ones (forgetting over reacquire_distance_m) and
   /// says whether that run is long and steady enough to re-acquire the compass on.
@@ -269,6 +339,8 @@ class ComplexEstimator final : public Estimator {
 
   DeadReckoning dr_;
   ComplexOptions o_;
+  std::optional<VisualHeadingCorrection> visual_;
+  double encoder_heading_unwrapped_ = 0;
   // Distance-weighted sums of the accepted corrections c at distances x relative to now:
   // s0 = sum w, s1 = sum w x, s2 = sum w x^2, sc = sum w c, sxc = sum w x c (forgetting over distance).
   double s0_ = 0, s1_ = 0, s2_ = 0, sc_ = 0, sxc_ = 0;
@@ -295,7 +367,7 @@ class EkfEstimator final : public Estimator {
 
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
-    if (s != ReadingStatus::kUsed) return count(s, false);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
     const double du = dr_.lastTravel(), dth = dr_.lastTurn(), heading = x_[2] + 0.5 * dth;
     x_[0] += du * std::cos(heading);
@@ -309,13 +381,13 @@ class EkfEstimator final : public Estimator {
                             std::pow(o_.heading_noise_per_m, 2) * d, std::pow(o_.bias_noise_per_m, 2) * d);
     P_ = F * P_ * F.transpose();
     P_.diagonal() += q;
-    return count(s, false);
+    return count(s, Sensor::kEncoders);
   }
 
   ReadingStatus updateCompass(const CompassReading& r) override {
     const ReadingStatus s = screenCompass(r);
-    if (s != ReadingStatus::kUsed) return count(s, true);
-    if (o_.field_gate && !fieldLooksClean(r, o_.field)) return count(ReadingStatus::kRejectedField, true);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kCompass);
+    if (o_.field_gate && !fieldLooksClean(r, o_.field)) return count(ReadingStatus::kRejectedField, Sensor::kCompass);
     const Eigen::RowVector4d H(0, 0, 1, 1);  // the compass reads yaw + bias
     const double innovation = angleDifference(r.yaw_rad, x_[2] + x_[3]);
     const double S = (H * P_ * H.transpose())(0, 0) + o_.compass_sigma_rad * o_.compass_sigma_rad;
@@ -325,14 +397,14 @@ class EkfEstimator final : public Estimator {
         P_(2, 2) += std::pow(degToRad(10), 2);
         gated_in_a_row_ = 0;
       }
-      return count(ReadingStatus::kRejectedGate, true);
+      return count(ReadingStatus::kRejectedGate, Sensor::kCompass);
     }
     gated_in_a_row_ = 0;
     const Eigen::Vector4d K = P_ * H.transpose() / S;
     x_ += K * innovation;
     x_[2] = wrapAngle(x_[2]);
     P_ = (Eigen::Matrix4d::Identity() - K * H) * P_;
-    return count(s, true);
+    return count(s, Sensor::kCompass);
   }
 
   Pose3 pose() const override {
@@ -360,7 +432,8 @@ std::unique_ptr<Estimator> makeEstimator(EstimatorKind kind, const OdometryGeome
   switch (kind) {
     case EstimatorKind::kDeadReckoning: return std::make_unique<DeadReckoningEstimator>(odometry, start);
     case EstimatorKind::kCompass: return std::make_unique<CompassEstimator>(odometry, start);
-    case EstimatorKind::kComplex: return std::make_unique<ComplexEstimator>(odometry, start, complex);
+    case EstimatorKind::kComplex: return std::make_unique<ComplexEstimator>(odometry, start, complex, false);
+    case EstimatorKind::kComplexVisual: return std::make_unique<ComplexEstimator>(odometry, start, complex, true);
     case EstimatorKind::kEkf: return std::make_unique<EkfEstimator>(odometry, start, ekf);
   }
   return nullptr;

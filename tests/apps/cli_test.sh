@@ -90,6 +90,16 @@ expect_error "eval route" "--route 'circle:3'" "$work/pe2" -- positioning-eval -
 expect_error "eval seeds" "--seeds 0" "$work/pe2" -- positioning-eval --world room --seeds 0 --out "$work/pe2"
 expect_error "eval square leaves" "the square leaves world" "$work/pe2" -- positioning-eval --world room --route square:20 --out "$work/pe2"
 expect_error "eval gate" "--gate-deg" "$work/pe2" -- positioning-eval --world ferrous --gate-deg 0 --out "$work/pe2"
+# With the camera: complex_vo's three columns and its row; the frame interval checked.
+if "$bin" positioning-eval --world ferrous --route square:1 --seeds 1 --min-distance 2 --visual --out "$work/pv" >"$work/pv.txt" 2>&1 &&
+  head -1 "$work/pv/1.csv" | grep -q ",ekf_yaw,complex_vo_x,complex_vo_y,complex_vo_yaw$" &&
+  grep -q '"complex_vo"' "$work/pv/summary.json" && grep -q '"frames_measured"' "$work/pv/summary.json" &&
+  grep -q "^complex_vo" "$work/pv.txt"; then
+  ok
+else
+  bad "positioning-eval --visual: $(cat "$work/pv.txt")"
+fi
+expect_error "eval frame interval" "--frame-interval" "$work/pe2" -- positioning-eval --world ferrous --visual --frame-interval 0 --out "$work/pe2"
 expect_error "run averaging" "averaging_distance" "$work/rg" -- run --averaging-distance -1 --out "$work/rg"
 
 # Odometry calibration recovers the simulator's Ed and Eb (their deviations from 1) within 10 %.

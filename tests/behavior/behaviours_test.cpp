@@ -19,6 +19,16 @@ Situation at(double x, double y, double yaw, Eigen::Vector2d goal) {
   return s;
 }
 
+/// The robot at the origin facing +x with a plan on `map` towards `goal`.
+Situation planned(const planning::Plan& plan, const planning::ArcPlanner& planner, const mapping::TerrainMap& map,
+                  Eigen::Vector2d goal) {
+  Situation s = at(0, 0, 0, goal);
+  s.plan = &plan;
+  s.planner = &planner;
+  s.map = &map;
+  return s;
+}
+
 TEST(Survive, SilentWhenAllIsWell) { EXPECT_FALSE(Survive().propose(at(0, 0, 0, {5, 0}))); }
 
 TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
@@ -82,10 +92,7 @@ TEST(Avoid, FollowsTheChosenArcAndStaysSilentWhenTheWayIsClear) {
   std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kPassable);
   const planning::Plan plan = planOn(planner, map, {1.0, 1.2});
   Avoid avoid;
-  Situation s = at(0, 0, 0, {1.0, 1.2});
-  s.plan = &plan;
-  s.planner = &planner;
-  s.map = &map;
+  Situation s = planned(plan, planner, map, {1.0, 1.2});
   avoid.onNewPlan(s);
   const auto p = avoid.propose(s);
   ASSERT_TRUE(p);
@@ -122,6 +129,37 @@ TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   const auto done = avoid.propose(s);
   ASSERT_TRUE(done);
   EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
+}
+
+TEST(Avoid, BacksUpBeforeTurningInPlaceWhenTheBodysCornersWouldSweepAnObstacle) {
+  // No feasible arc; the ground around and behind the robot seen free but within masks (Blocked).
+  const planning::ArcPlanner planner(kGrid);
+  for (const double obstacle_x : {0.2, 0.5}) {
+    mapping::TerrainMap map;
+    map.reset(kGrid);
+    std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
+    map.cls[*kGrid.cellAt(obstacle_x, 0.1)] = mapping::CellClass::kObstacle;
+    const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+    ASSERT_EQ(plan.status, planning::PlanStatus::kNoFeasibleArc);
+    Avoid avoid;
+    Situation s = planned(plan, planner, map, {2.0, 0.5});
+    avoid.onNewPlan(s);
+    const auto first = avoid.propose(s);
+    ASSERT_TRUE(first);
+    if (obstacle_x < AvoidOptions{}.turn_sweep_radius_m) {
+      // 0.22 m from the axis: inside the 0.21 m a corner sweeps, and half a cell. Back up first ...
+      EXPECT_LT(first->command.v_mps, 0) << first->reason;
+      EXPECT_EQ(first->command.omega_radps, 0);
+      s.distance_m = 0.2;  // ... as far as the map reaches behind the body, then turn.
+      const auto then = avoid.propose(s);
+      ASSERT_TRUE(then);
+      EXPECT_EQ(then->command.v_mps, 0);
+      EXPECT_GT(then->command.omega_radps, 0);
+    } else {
+      EXPECT_EQ(first->command.v_mps, 0);  // clear of the sweep: turn at once
+      EXPECT_GT(first->command.omega_radps, 0);
+    }
+  }
 }
 
 TEST(Avoid, NoProgressForTooLongIsUnreachable) {

@@ -15,6 +15,7 @@ struct Outcome {
   double goal_error_m;
   double driven_m;
   bool collided;
+  double position_error_m, heading_error_rad;  ///< the final estimate against the truth
 };
 
 Outcome runMission(const std::string& yaml, MissionOptions o = {}, std::uint64_t seed = 3) {
@@ -25,8 +26,12 @@ Outcome runMission(const std::string& yaml, MissionOptions o = {}, std::uint64_t
   Mission mission(io, o, w.start, w.goal);
   const MissionResult r = mission.run();
   const Pose3& t = io.robot().truePose();
-  return Outcome{r, std::hypot(t.x_m - w.goal.x(), t.y_m - w.goal.y()), io.robot().distanceTravelled(),
-                 io.robot().collision().has_value()};
+  return Outcome{r,
+                 std::hypot(t.x_m - w.goal.x(), t.y_m - w.goal.y()),
+                 io.robot().distanceTravelled(),
+                 io.robot().collision().has_value(),
+                 std::hypot(t.x_m - r.final_estimate.x_m, t.y_m - r.final_estimate.y_m),
+                 angleDifference(r.final_estimate.yaw_rad, t.yaw_rad)};
 }
 
 TEST(Mission, ShortMissionInAnEmptyWorldReachesTheGoal) {
@@ -47,6 +52,25 @@ TEST(Mission, WallAcrossTheDirectLineIsGoneRound) {
   EXPECT_LT(o.goal_error_m, 0.2);
   EXPECT_FALSE(o.collided);
   EXPECT_GT(o.driven_m, 4.5 + 0.3);  // longer than the blocked straight line
+}
+
+TEST(Mission, TheCameraKeepsTheHeadingWhereIronBendsTheCompassAtTheStart) {
+  // An iron cabinet 1.3 m beside the start: the compass calibrated there is off by degrees (a
+  // calibration at one place cannot tell the cabinet's field from the earth's), and the plain
+  // estimator starts from it. complex_vo keeps the known start heading through the turn, turned by
+  // what the camera measured.
+  const std::string world =
+      "bounds: [0, 0, 7, 5]\nstart: {x: 1.2, y: 2.5, yaw_deg: 0}\ngoal: {x: 5.5, y: 2.5}\nobjects:\n"
+      "  - box: {center: [1.2, 1.0], size: [0.8, 0.4, 1.2], material: metal, ferrous: {strength: 8, radius: 0.5}}\n";
+  MissionOptions visual;
+  visual.estimator = positioning::EstimatorKind::kComplexVisual;
+  const Outcome plain = runMission(world), camera = runMission(world, visual);
+  EXPECT_EQ(camera.result.status, MissionStatus::kReached) << camera.result.reason;
+  EXPECT_GT(camera.result.visual_used, 50);
+  EXPECT_LT(std::abs(radToDeg(camera.heading_error_rad)), 1.0);
+  EXPECT_LT(camera.position_error_m, 0.05);
+  EXPECT_GT(plain.position_error_m, 2 * camera.position_error_m);
+  EXPECT_EQ(plain.result.visual_used, 0);
 }
 
 TEST(Mission, UnreachableGoalEndsAsUnreachableInBoundedTime) {

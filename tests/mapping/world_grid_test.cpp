@@ -12,7 +12,8 @@ namespace {
 const GridGeometry kGrid = WindowOptions{}.geometry();
 
 /// A local map whose observed cells are the ones ahead from x_seen_from, with an obstacle at one cell.
-TerrainMap frame(std::optional<Eigen::Vector2d> obstacle_local, double x_seen_from = 0.5) {
+TerrainMap frame(std::optional<Eigen::Vector2d> obstacle_local, double x_seen_from = 0.5,
+                 ObstacleCause cause = ObstacleCause::kObstacle, float top_m = 0.4f) {
   TerrainMap m;
   m.reset(kGrid);
   for (int cell = 0; cell < kGrid.size(); ++cell) {
@@ -23,9 +24,9 @@ TerrainMap frame(std::optional<Eigen::Vector2d> obstacle_local, double x_seen_fr
   if (obstacle_local) {
     const int cell = *kGrid.cellAt(obstacle_local->x(), obstacle_local->y());
     m.cls[cell] = CellClass::kObstacle;
-    m.cause[cell] = ObstacleCause::kObstacle;
+    m.cause[cell] = cause;
     m.ground_m[cell] = 0.0f;
-    m.top_m[cell] = 0.4f;
+    m.top_m[cell] = top_m;
   }
   return m;
 }
@@ -81,6 +82,21 @@ TEST(WorldGrid, RaysThroughARememberedObstacleClearIt) {
   }
   EXPECT_LT(a.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)),
             b.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)));
+}
+
+TEST(WorldGrid, ATableTopIsNotForgottenForTheFloorSeenUnderIt) {
+  // A table top 0.47 m up, seen once (a frame looking up); then frames tilted down see only the floor
+  // under it and beyond it, the rays passing under the top: no evidence that the top has gone.
+  WorldGrid grid;
+  for (int k = 0; k < 2; ++k) grid.integrate(frame(Eigen::Vector2d(1.05, 0.05), 0.5, ObstacleCause::kOverhang, 0.47f), Pose2{}, kCamera);
+  ASSERT_EQ(grid.classAt(1.05, 0.05), CellClass::kObstacle);
+  for (int k = 0; k < 20; ++k) grid.integrate(frame(std::nullopt), Pose2{}, kCamera);
+  EXPECT_EQ(grid.classAt(1.05, 0.05), CellClass::kObstacle);
+  // A box of the same height would have been forgotten (ForgetsAnObstacleThatHasGone).
+  WorldGrid boxes;
+  for (int k = 0; k < 2; ++k) boxes.integrate(frame(Eigen::Vector2d(1.05, 0.05), 0.5, ObstacleCause::kObstacle, 0.47f), Pose2{}, kCamera);
+  for (int k = 0; k < 20; ++k) boxes.integrate(frame(std::nullopt), Pose2{}, kCamera);
+  EXPECT_EQ(boxes.classAt(1.05, 0.05), CellClass::kPassable);
 }
 
 TEST(WorldGrid, PoseFarOutsideTheGridChangesNothingAndNaNPoseIsAnError) {

@@ -128,6 +128,68 @@ TEST(ComplexPositioning, AScatteredCompassBeyondTheGateIsNotReacquired) {
   EXPECT_NEAR(e->pose().yaw_rad, before, degToRad(1));
 }
 
+TEST(ComplexPositioningVisual, TheCamerasHeadingChangeUndoesAWheelSlip) {
+  // A wheel slips (the encoders see a 30 degree turn, the robot does not); the camera saw no turn over
+  // those frames. complex_vo takes the camera's change; plain complex does not use the camera.
+  for (const EstimatorKind kind : {EstimatorKind::kComplex, EstimatorKind::kComplexVisual}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{});
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    double t = 0;
+    std::uint32_t ticks = 0;
+    driveStraight(*e, 2.0, t, ticks, [](double tt) { return reading(tt, 0.0); });
+    const double frame_before = t;
+    const auto half = static_cast<std::uint32_t>(std::lround(0.5 * degToRad(30) * odometry().wheel_base_m / kMetresPerTick));
+    std::uint32_t left = ticks - half, right = ticks + half;
+    t += 0.05;
+    e->updateEncoders(EncoderReading{t, left, right});
+    const ReadingStatus s = e->updateVisual(VisualHeadingReading{t, frame_before, 0.0, 100});
+    if (kind == EstimatorKind::kComplex) {
+      EXPECT_EQ(s, ReadingStatus::kNotUsed);
+      EXPECT_NEAR(radToDeg(e->pose().yaw_rad), 30.0, 0.5);
+      continue;
+    }
+    EXPECT_EQ(s, ReadingStatus::kUsed);
+    EXPECT_NEAR(radToDeg(e->pose().yaw_rad), 0.0, 0.01);
+    driveOn(*e, 1.0, t, left, right, [](double tt) { return reading(tt, 0.0); });  // and the compass agrees
+    EXPECT_NEAR(radToDeg(e->pose().yaw_rad), 0.0, 0.01);
+    EXPECT_EQ(e->stats().visual_used, 1);
+  }
+}
+
+TEST(ComplexPositioningVisual, ItsCompassMeanForgetsOverALongerStretch) {
+  // The camera's relative heading drifts little, so complex_vo lets iron pull it less: 3 m of a
+  // compass 15 degrees off (inside the gate, a clean-looking field) moves it a fraction of what it
+  // moves plain complex positioning.
+  auto plain = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{});
+  auto visual = makeEstimator(EstimatorKind::kComplexVisual, odometry(), Pose2{});
+  for (Estimator* e : {plain.get(), visual.get()}) {
+    double t = 0;
+    std::uint32_t ticks = 0;
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    driveStraight(*e, 3.0, t, ticks, [](double tt) { return reading(tt, degToRad(15)); });
+  }
+  EXPECT_GT(radToDeg(plain->pose().yaw_rad), 5.0);
+  EXPECT_LT(std::abs(radToDeg(visual->pose().yaw_rad)), 0.1 * radToDeg(plain->pose().yaw_rad));
+}
+
+TEST(ComplexPositioningVisual, BadCameraReadingsAreRejectedWithAReason) {
+  auto e = makeEstimator(EstimatorKind::kComplexVisual, odometry(), Pose2{});
+  e->updateEncoders(EncoderReading{1.0, 0, 0});
+  e->updateEncoders(EncoderReading{2.0, 500, 500});
+  EXPECT_EQ(e->updateVisual({2.0, 1.0, std::nan(""), 50}), ReadingStatus::kRejectedNotFinite);
+  EXPECT_EQ(e->updateVisual({2.0, 1.0, 4.0, 50}), ReadingStatus::kRejectedOutOfRange);
+  EXPECT_EQ(e->updateVisual({2.0, 0.5, 0.0, 50}), ReadingStatus::kRejectedNoHistory);  // before the first encoder reading
+  EXPECT_EQ(e->updateVisual({1.0, 2.0, 0.0, 50}), ReadingStatus::kRejectedTimeReversed);
+  EXPECT_EQ(e->updateVisual({2.0, 1.0, degToRad(90), 50}), ReadingStatus::kRejectedGate);  // a flipped solve
+  EXPECT_EQ(e->updateVisual({2.0, 1.0, degToRad(2), 50}), ReadingStatus::kUsed);
+  EXPECT_EQ(e->updateVisual({1.5, 1.0, 0.0, 50}), ReadingStatus::kRejectedTimeReversed);  // older than the last one used
+  EXPECT_EQ(e->stats().visual_used, 1);
+  EXPECT_EQ(e->stats().visual_rejected, 6);
+  const Pose3 p = e->pose();
+  EXPECT_TRUE(std::isfinite(p.x_m) && std::isfinite(p.yaw_rad));
+  EXPECT_NEAR(radToDeg(p.yaw_rad), 2.0, 1e-9);
+}
+
 TEST(ComplexPositioning, StandingStillWithABadCompassChangesNothing) {
   auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{1, 1, 0.5});
   e->updateEncoders(EncoderReading{0, 0, 0});
@@ -163,7 +225,7 @@ TEST(ComplexPositioning, CorrectsEncoderDriftOverDistance) {
 }
 
 TEST(Estimators, BadReadingsAreReportedNeverPropagated) {
-  for (const EstimatorKind kind : {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass, EstimatorKind::kComplex, EstimatorKind::kEkf}) {
+  for (const EstimatorKind kind : kEstimatorKinds) {
     auto e = makeEstimator(kind, odometry(), Pose2{0, 0, 0});
     e->updateEncoders(EncoderReading{0, 0, 0});
     e->updateEncoders(EncoderReading{1, 500, 500});

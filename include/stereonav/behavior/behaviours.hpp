@@ -98,6 +98,9 @@ struct AvoidOptions {
   int max_recoveries = 24;          ///< consecutive steps without a feasible arc before 'unreachable'
   double keep_margin_m = 0.05;
   double no_progress_s = 90.0;      ///< 'unreachable' when the goal distance has not improved by 0.2 m for this long
+  /// An obstacle cell this near makes a recovery back up before it turns: half the 30 cm body's
+  /// diagonal (what its corners sweep turning in place), and half a 10 cm cell.
+  double turn_sweep_radius_m = 0.26;
   void validate() const;
 };
 class Avoid {
@@ -115,7 +118,7 @@ class Avoid {
   int chosen_ = -1;            ///< the arc being driven
   int recovery_step_ = 0;      ///< consecutive plans without a feasible arc
   int recoveries_total_ = 0;
-  double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0;
+  double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0, backup_distance_ = 0;
   bool backing_up_ = false;
   double best_goal_distance_ = 1e300, best_time_s_ = 0;
 };

@@ -16,10 +16,13 @@
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
+#include "stereonav/vo/visual_odometry.hpp"
 
 namespace stereonav::behavior {
 
-inline positioning::ComplexOptions trendFollowing() {
+/// Complex positioning as the mission runs it: following the corrections' trend (complex; complex_vo
+/// has no trend to follow).
+inline positioning::ComplexOptions missionComplexOptions() {
   positioning::ComplexOptions o;
   o.follow_trend = true;
   return o;
@@ -35,7 +38,7 @@ struct MissionOptions {
   positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
   /// Complex positioning follows the corrections' trend: on a mission's mostly straight drive the
   /// plain mean's lag behind the encoders' drift (Ed) adds up to ~3 % of the distance (README).
-  positioning::ComplexOptions complex = trendFollowing();
+  positioning::ComplexOptions complex = missionComplexOptions();
   positioning::EkfOptions ekf;
   positioning::OdometryGeometry odometry;  ///< what the robot believes of its wheels and encoders
   geometry::CameraMount mount;
@@ -50,6 +53,10 @@ struct MissionOptions {
   /// only when it is almost too late). 0 = never.
   double look_up_tilt_rad = 0.20943951023931953;  ///< 12 degrees
   int look_up_every = 2;
+  /// complex_vo: a stereo pair every this many control cycles for visual odometry (mapped only at
+  /// the pace, as for the other estimators).
+  int visual_every_cycles = 2;
+  vo::VisualOdometryOptions visual;
   bool calibrate_compass = true;
   double declination_rad = 0.0;
   void validate() const;
@@ -83,6 +90,7 @@ struct MissionResult {
   Pose3 final_estimate;
   bool compass_calibrated = false;
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
+  long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< world grid fusion and window, per frame
@@ -100,12 +108,16 @@ class Mission {
   void calibrationTurn(MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
   void mapFrame(const SensorFrame& frame, MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
+  void feedCamera(const SensorFrame& frame);
 
   RobotIO& io_;
   MissionOptions o_;
   Pose2 start_;
   Eigen::Vector2d goal_;
   std::unique_ptr<positioning::Estimator> estimator_;
+  std::optional<vo::VisualOdometry> visual_;  ///< complex_vo's camera heading
+  Pose2 visual_last_pose_;                    ///< the estimate at the camera's previous frame
+  long long visual_frames_ = 0, visual_measured_ = 0;
   std::optional<positioning::CompassCalibration> calibration_;
   perception::FramePipeline pipeline_;
   mapping::WorldGrid world_grid_;

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "stereonav/core/angles.hpp"
+
 namespace stereonav {
 
 /// A planar pose: position on the ground and heading.
@@ -44,5 +46,11 @@ struct PlanarFrame {
   Eigen::Vector2d origin;
   double c, s;
 };
+
+/// `to` seen from `from`: its position in from's frame and the heading turned (counter-clockwise).
+inline Pose2 relativePose(const Pose2& from, const Pose2& to) {
+  const Eigen::Vector2d local = PlanarFrame(from).toLocal({to.x_m, to.y_m});
+  return {local.x(), local.y(), angleDifference(to.yaw_rad, from.yaw_rad)};
+}
 
 }  // namespace stereonav

@@ -19,4 +19,12 @@ struct CompassReading {
   Eigen::Vector3d field_body = Eigen::Vector3d::Zero();  ///< the 3-axis magnetometer [earth field units]
 };
 
+/// Beyond the paper: a heading change the camera measured (visual odometry) between two of its frames.
+struct VisualHeadingReading {
+  double time_s = 0;            ///< the later frame's time
+  double reference_time_s = 0;  ///< the earlier frame's time
+  double yaw_change_rad = 0;    ///< counter-clockwise, from the earlier frame to the later
+  int inliers = 0;              ///< the corners that agreed on it
+};
+
 }  // namespace stereonav

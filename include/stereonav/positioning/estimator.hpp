@@ -23,13 +23,16 @@ enum class ReadingStatus {
   kRejectedTimeReversed,  ///< older than the last one
   kRejectedGate,          ///< the correction departs from the running mean by more than the gate
   kRejectedField,         ///< field magnitude or inclination off: the sign of nearby iron
+  kRejectedNoHistory,     ///< a visual heading change from before the encoder history kept
+  kNotUsed,               ///< this estimator does not use such readings
 };
 std::string_view toString(ReadingStatus s);
 
 struct EstimatorStats {
   long long compass_used = 0, compass_rejected = 0, encoder_rejected = 0;
   long long compass_reacquired = 0;  ///< complex positioning: restarts of the mean on a steady compass
-  std::array<long long, 6> by_status{};
+  std::array<long long, 8> by_status{};
+  long long visual_used = 0, visual_rejected = 0;
 };
 
 /// The earth's field as the calibrated compass sees it away from iron (for the field gate).
@@ -46,13 +49,16 @@ class Estimator {
   virtual std::string_view name() const = 0;
   virtual ReadingStatus updateEncoders(const EncoderReading& reading) = 0;
   virtual ReadingStatus updateCompass(const CompassReading& reading) = 0;
+  /// Beyond the paper: a heading change the camera measured; only the visual estimator uses it.
+  virtual ReadingStatus updateVisual(const VisualHeadingReading&) { return ReadingStatus::kNotUsed; }
   virtual Pose3 pose() const = 0;
   /// 3x3 covariance of (x, y, yaw) where the estimator has one.
   virtual std::optional<Eigen::Matrix3d> covariance() const { return std::nullopt; }
   const EstimatorStats& stats() const { return stats_; }
 
  protected:
-  ReadingStatus count(ReadingStatus s, bool compass);
+  enum class Sensor { kEncoders, kCompass, kCamera };
+  ReadingStatus count(ReadingStatus s, Sensor sensor);
   /// Checks a compass reading's values and time; kUsed when it may be used.
   ReadingStatus screenCompass(const CompassReading& r);
   ReadingStatus screenEncoders(const EncoderReading& r);
@@ -84,6 +90,19 @@ struct ComplexOptions {
   double reacquire_spread_rad = 0.05;
   bool field_gate = true;
   ExpectedField field;
+  /// The visual estimator (complex_vo): a camera heading change whose difference from the encoders'
+  /// over the same frames exceeds this is taken for a failed solve (a flipped pose) and rejected.
+  /// Wide, because the differences it must let through are the encoders' own errors: a wheel that
+  /// slipped on a bump can turn their heading by tens of degrees in one frame.
+  double visual_gate_rad = 0.7853981633974483;  ///< 45 degrees
+  /// ... and its mean of eq. 8 forgets over this distance, the start heading weighing as if measured
+  /// over the prior distance: with the camera's heading changes the relative heading drifts far less
+  /// than the encoders' (about 0.3 degrees in 30 m against 3-30), so the compass only has to bound
+  /// that drift, and its local errors (iron, 20 degrees and more) are averaged over a long stretch.
+  double visual_averaging_distance_m = 100.0;
+  /// A start heading that is known (positioning-eval starts from the true pose) weighs as much as the
+  /// whole window; the mission, which starts from the compass's own heading, sets prior_distance_m.
+  double visual_prior_distance_m = 100.0;
   void validate() const;
 };
 
@@ -100,14 +119,19 @@ struct EkfOptions {
   void validate() const;
 };
 
-enum class EstimatorKind { kDeadReckoning, kCompass, kComplex, kEkf };
-inline constexpr std::array<EstimatorKind, 4> kEstimatorKinds = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass,
-                                                                 EstimatorKind::kComplex, EstimatorKind::kEkf};
+enum class EstimatorKind { kDeadReckoning, kCompass, kComplex, kEkf, kComplexVisual };
+inline constexpr std::array<EstimatorKind, 5> kEstimatorKinds = {EstimatorKind::kDeadReckoning, EstimatorKind::kCompass,
+                                                                 EstimatorKind::kComplex, EstimatorKind::kEkf,
+                                                                 EstimatorKind::kComplexVisual};
+/// Whether an estimator wants the camera's heading changes (the caller runs visual odometry for it).
+inline bool usesCamera(EstimatorKind k) { return k == EstimatorKind::kComplexVisual; }
 std::string_view toString(EstimatorKind k);
 std::optional<EstimatorKind> estimatorKindFromString(std::string_view s);
 
 /// The estimators: encoders alone (eq. 2-5), compass heading with encoder distance (§II.B),
-/// complex positioning (§II.C, eq. 6-8, with gating), and an EKF over pose + compass bias.
+/// complex positioning (§II.C, eq. 6-8, with gating), an EKF over pose + compass bias, and (beyond the
+/// paper) complex positioning whose relative heading is the encoders' corrected by the camera's
+/// heading changes (visual odometry) between frames.
 std::unique_ptr<Estimator> makeEstimator(EstimatorKind kind, const OdometryGeometry& odometry, const Pose2& start,
                                          const ComplexOptions& complex = {}, const EkfOptions& ekf = {});
 

@@ -1,0 +1,64 @@
+#pragma once
+// Beyond the paper: stereo visual odometry, a second source of the robot's heading change beside the
+// encoders (eq. 4), one that wheel slip and a wrong wheel base do not bend and iron does not distort.
+//
+// Keyframe tracking: corners of a keyframe's left image get their depth from a sparse stereo match
+// (eq. 9-11 at the corners), are tracked through the following left images (pyramidal Lucas-Kanade,
+// forward-backward checked) and the camera's pose against the keyframe is solved by PnP with RANSAC.
+// Each frame's motion is measured against the keyframe, not chained frame to frame, so the error does
+// not grow with the frame rate; a new keyframe is taken when too few corners survive.
+#include <memory>
+#include <optional>
+
+#include "stereonav/core/robot_io.hpp"
+#include "stereonav/core/sensors.hpp"
+#include "stereonav/geometry/camera_mount.hpp"
+
+namespace stereonav::vo {
+
+struct VisualOdometryOptions {
+  int max_corners = 300;
+  double min_corner_distance_px = 12.0;
+  int stereo_window_px = 11;          ///< odd: the correlation window of the sparse stereo match
+  double max_disparity_px = 128.0;
+  double min_stereo_score = 0.85;     ///< normalised cross-correlation a stereo match must reach
+  double max_depth_m = 12.0;          ///< farther corners have too little parallax for translation
+  int track_window_px = 21;           ///< Lucas-Kanade window
+  int pyramid_levels = 3;
+  double max_forward_backward_px = 0.5;
+  double ransac_threshold_px = 1.0;
+  int min_inliers = 25;               ///< fewer: no measurement this frame
+  int keyframe_min_tracks = 80;       ///< fewer corners left: the current frame becomes the keyframe
+  void validate() const;
+};
+
+/// One frame's result. `measured` is false when the frame could not be placed (too few corners, a
+/// blank image, a failed solve): the caller then relies on the encoders alone.
+struct VisualOdometryResult {
+  bool measured = false;
+  VisualHeadingReading reading;  ///< the heading change since the previous frame
+  geometry::Transform robot_now_in_keyframe = geometry::Transform::Identity();
+  int tracked = 0, inliers = 0;
+  bool new_keyframe = false;
+};
+
+class VisualOdometry {
+ public:
+  explicit VisualOdometry(const VisualOdometryOptions& options = {});
+  ~VisualOdometry();
+  VisualOdometry(VisualOdometry&&) noexcept;
+  VisualOdometry& operator=(VisualOdometry&&) noexcept;
+  /// A rectified pair taken with the left camera at `left_camera_to_robot`. `predicted_motion`: the
+  /// robot's motion since the previous frame as the encoders see it (the previous robot frame ->
+  /// this one, a pose of this frame in the previous), used to seed the tracker and the solve.
+  VisualOdometryResult process(const StereoFrame& frame, const geometry::Transform& left_camera_to_robot,
+                               const std::optional<Pose2>& predicted_motion = std::nullopt);
+  void reset();
+
+ private:
+  struct State;
+  VisualOdometryOptions o_;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace stereonav::vo

@@ -1,0 +1,1 @@
+stereonav_add_test(vo visual_odometry stereonav::vo stereonav::sim)

@@ -1,0 +1,112 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/core/angles.hpp"
+#include "stereonav/sim/stereo_renderer.hpp"
+#include "stereonav/vo/visual_odometry.hpp"
+
+namespace stereonav::vo {
+namespace {
+
+constexpr double kTiltRad = 0.26;  // 15 degrees down, as the robot's head
+
+/// The simulator's camera on a robot at `robot`, its frame as RobotIO delivers it.
+struct Camera {
+  explicit Camera(const std::string& world) : w(sim::loadWorld(world)), renderer(w, sim::StereoCameraModel{}) {}
+  StereoFrame frame(const Pose2& robot, double time_s, std::uint64_t seed, double pan_rad = 0.0) const {
+    const Pose3 p{robot.x_m, robot.y_m, 0.05, robot.yaw_rad, 0, 0};
+    const sim::RenderedStereo r = renderer.render(geometry::robotToWorld(p) * mount(pan_rad), seed);
+    return StereoFrame{time_s, r.left, r.right, r.geometry};
+  }
+  static geometry::Transform mount(double pan_rad = 0.0) { return geometry::cameraToRobot({}, pan_rad, kTiltRad); }
+  sim::World w;
+  sim::StereoRenderer renderer;
+};
+
+TEST(VisualOdometry, MeasuresAKnownTurnAndStepBetweenTwoFrames) {
+  const Camera cam("room");
+  const Pose2 a = cam.w.start, b{a.x_m + 0.08 * std::cos(a.yaw_rad), a.y_m + 0.08 * std::sin(a.yaw_rad), a.yaw_rad + degToRad(4)};
+  VisualOdometry vo;
+  const VisualOdometryResult first = vo.process(cam.frame(a, 0.0, 1), Camera::mount());
+  EXPECT_FALSE(first.measured);  // nothing to measure against yet
+  EXPECT_TRUE(first.new_keyframe);
+  const VisualOdometryResult r = vo.process(cam.frame(b, 0.2, 2), Camera::mount());
+  ASSERT_TRUE(r.measured);
+  EXPECT_GE(r.inliers, 80);
+  EXPECT_NEAR(radToDeg(r.reading.yaw_change_rad), 4.0, 0.05);
+  EXPECT_DOUBLE_EQ(r.reading.reference_time_s, 0.0);
+  EXPECT_DOUBLE_EQ(r.reading.time_s, 0.2);
+  const Pose2 truth = relativePose(a, b);
+  EXPECT_NEAR(r.robot_now_in_keyframe.translation().x(), truth.x_m, 0.01);
+  EXPECT_NEAR(r.robot_now_in_keyframe.translation().y(), truth.y_m, 0.01);
+}
+
+TEST(VisualOdometry, ATurnInPlaceOfNinetyDegreesSumsToWithinATenthOfADegree) {
+  // 3 degrees a frame (0.9 rad/s at 5 frames a second would be 10; the head's view keeps most corners),
+  // seeded by encoders that see 10 % too much turn: the camera, not the prior, decides.
+  const Camera cam("room");
+  VisualOdometry vo;
+  Pose2 p = cam.w.start;
+  vo.process(cam.frame(p, 0.0, 1), Camera::mount());
+  double sum = 0;
+  int measured = 0, keyframes = 0;
+  for (int i = 1; i <= 30; ++i) {
+    p.yaw_rad += degToRad(3);
+    const VisualOdometryResult r = vo.process(cam.frame(p, 0.2 * i, 1 + i), Camera::mount(), Pose2{0, 0, degToRad(3.3)});
+    if (!r.measured) continue;
+    ++measured;
+    keyframes += r.new_keyframe;
+    sum += r.reading.yaw_change_rad;
+  }
+  EXPECT_EQ(measured, 30);
+  EXPECT_GE(keyframes, 1);  // 90 degrees is more than the field of view: the keyframe must move on
+  EXPECT_NEAR(radToDeg(sum), 90.0, 0.1);
+}
+
+TEST(VisualOdometry, TheHeadsPanIsNotTakenForARobotTurn) {
+  const Camera cam("room");
+  VisualOdometry vo;
+  const Pose2 p = cam.w.start;
+  vo.process(cam.frame(p, 0.0, 1, 0.0), Camera::mount(0.0));
+  const VisualOdometryResult r = vo.process(cam.frame(p, 0.2, 2, degToRad(6)), Camera::mount(degToRad(6)));
+  ASSERT_TRUE(r.measured);
+  EXPECT_NEAR(radToDeg(r.reading.yaw_change_rad), 0.0, 0.05);
+}
+
+TEST(VisualOdometry, BlankBrokenOrRepeatedFramesAreNotMeasurements) {
+  const Camera cam("room");
+  VisualOdometry vo;
+  StereoFrame good = cam.frame(cam.w.start, 0.0, 1);
+  StereoFrame blank = good;
+  blank.time_s = 0.2;
+  std::fill(blank.left.pixels().begin(), blank.left.pixels().end(), 128);
+  std::fill(blank.right.pixels().begin(), blank.right.pixels().end(), 128);
+  EXPECT_FALSE(vo.process(good, Camera::mount()).measured);
+  EXPECT_FALSE(vo.process(blank, Camera::mount()).measured);  // lens cap: nothing to track, no crash
+  StereoFrame odd = good;
+  odd.time_s = 0.4;
+  odd.right = ImageU8(10, 10);  // a broken pair
+  EXPECT_FALSE(vo.process(odd, Camera::mount()).measured);
+  StereoFrame nan_time = good;
+  nan_time.time_s = std::nan("");
+  EXPECT_FALSE(vo.process(nan_time, Camera::mount()).measured);
+  // After the faults it starts again: a keyframe, then a measurement.
+  good.time_s = 0.6;
+  EXPECT_FALSE(vo.process(good, Camera::mount()).measured);
+  StereoFrame same = good;  // the same time again: not a new frame
+  EXPECT_FALSE(vo.process(same, Camera::mount()).measured);
+  same.time_s = 0.8;
+  const VisualOdometryResult r = vo.process(same, Camera::mount());
+  ASSERT_TRUE(r.measured);
+  EXPECT_NEAR(r.reading.yaw_change_rad, 0.0, 1e-3);
+}
+
+TEST(VisualOdometry, OptionsAreChecked) {
+  EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.stereo_window_px = 10}), Error);
+  EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.min_inliers = 3}), Error);
+  EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.keyframe_min_tracks = 10}), Error);
+}
+
+}  // namespace
+}  // namespace stereonav::vo
