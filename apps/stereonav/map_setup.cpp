@@ -65,7 +65,7 @@ void requireFreeSpot(const sim::World& world, const Eigen::Vector2d& where, cons
 
 positioning::EstimatorKind parseEstimatorKind(const std::string& name) {
   const auto kind = positioning::estimatorKindFromString(name);
-  if (!kind) throw Error(fmt::format("--estimator '{}': use dead_reckoning, compass, complex or ekf", name));
+  if (!kind) throw Error(fmt::format("--estimator '{}': use one of {}", name, positioning::estimatorKindNames()));
   return *kind;
 }
 

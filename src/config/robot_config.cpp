@@ -97,13 +97,6 @@ const std::vector<Section>& sections() {
   return s;
 }
 
-std::string estimatorNames() {
-  std::string names;
-  for (const auto k : positioning::kEstimatorKinds)
-    names += (names.empty() ? "" : ", ") + std::string(positioning::toString(k));
-  return names;
-}
-
 }  // namespace
 
 void RobotConfig::validate() const {
@@ -120,7 +113,7 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
   rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field"});
   if (const YAML::Node e = root["estimator"]) {
     const auto kind = e.IsScalar() ? positioning::estimatorKindFromString(e.Scalar()) : std::nullopt;
-    if (!kind) rd.fail(e, "estimator", fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", estimatorNames()));
+    if (!kind) rd.fail(e, "estimator", fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", positioning::estimatorKindNames()));
     c.estimator = *kind;
   }
   for (const Section& s : sections()) {
@@ -170,7 +163,7 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
   std::string out =
       "# stereonav robot configuration (docs/formats.md). Angles in degrees, lengths in metres;\n"
       "# a key left out keeps the command's default.\n";
-  if (want("estimator")) out += fmt::format("estimator: {}   # {}\n", positioning::toString(c.estimator), estimatorNames());
+  if (want("estimator")) out += fmt::format("estimator: {}   # {}\n", positioning::toString(c.estimator), positioning::estimatorKindNames());
   for (const Section& s : sections()) {
     if (!want(s.name)) continue;
     out += fmt::format("\n{}:   # {}\n", s.name, s.help);

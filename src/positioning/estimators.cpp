@@ -43,6 +43,12 @@ std::optional<EstimatorKind> estimatorKindFromString(std::string_view s) {
   return std::nullopt;
 }
 
+std::string estimatorKindNames() {
+  std::string names;
+  for (const auto k : kEstimatorKinds) names += (names.empty() ? "" : ", ") + std::string(toString(k));
+  return names;
+}
+
 void ComplexOptions::validate() const {
   requireThat(averaging_distance_m > 0.0, "complex.averaging_distance_m", averaging_distance_m, "> 0");
   requireThat(gate_rad > 0.0 && gate_rad <= std::numbers::pi, "complex.gate_rad", gate_rad, "in (0, pi]");
@@ -188,7 +194,9 @@ class VisualHeadingCorrection {
       return ReadingStatus::kRejectedNotFinite;
     }
     if (std::abs(r.yaw_change_rad) > std::numbers::pi) return ReadingStatus::kRejectedOutOfRange;
-    if (r.time_s < r.reference_time_s || r.time_s < last_time_s_) return ReadingStatus::kRejectedTimeReversed;
+    // Intervals must follow one another: one that began before the last one used ended would count
+    // the turn between twice.
+    if (r.time_s < r.reference_time_s || r.reference_time_s < last_time_s_) return ReadingStatus::kRejectedTimeReversed;
     const auto before = headingAt(r.reference_time_s), after = headingAt(r.time_s);
     if (!before || !after) return ReadingStatus::kRejectedNoHistory;
     const double difference = r.yaw_change_rad - (*after - *before);

@@ -183,8 +183,10 @@ TEST(ComplexPositioningVisual, BadCameraReadingsAreRejectedWithAReason) {
   EXPECT_EQ(e->updateVisual({2.0, 1.0, degToRad(90), 50}), ReadingStatus::kRejectedGate);  // a flipped solve
   EXPECT_EQ(e->updateVisual({2.0, 1.0, degToRad(2), 50}), ReadingStatus::kUsed);
   EXPECT_EQ(e->updateVisual({1.5, 1.0, 0.0, 50}), ReadingStatus::kRejectedTimeReversed);  // older than the last one used
+  e->updateEncoders(EncoderReading{3.0, 1000, 1000});
+  EXPECT_EQ(e->updateVisual({3.0, 1.5, 0.0, 50}), ReadingStatus::kRejectedTimeReversed);  // overlaps it
   EXPECT_EQ(e->stats().visual_used, 1);
-  EXPECT_EQ(e->stats().visual_rejected, 6);
+  EXPECT_EQ(e->stats().visual_rejected, 7);
   const Pose3 p = e->pose();
   EXPECT_TRUE(std::isfinite(p.x_m) && std::isfinite(p.yaw_rad));
   EXPECT_NEAR(radToDeg(p.yaw_rad), 2.0, 1e-9);

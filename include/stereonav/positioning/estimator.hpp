@@ -127,6 +127,8 @@ inline constexpr std::array<EstimatorKind, 5> kEstimatorKinds = {EstimatorKind::
 inline bool usesCamera(EstimatorKind k) { return k == EstimatorKind::kComplexVisual; }
 std::string_view toString(EstimatorKind k);
 std::optional<EstimatorKind> estimatorKindFromString(std::string_view s);
+/// Every kind's name, comma-separated (for messages).
+std::string estimatorKindNames();
 
 /// The estimators: encoders alone (eq. 2-5), compass heading with encoder distance (§II.B),
 /// complex positioning (§II.C, eq. 6-8, with gating), an EKF over pose + compass bias, and (beyond the
