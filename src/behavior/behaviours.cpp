@@ -86,14 +86,16 @@ void AvoidOptions::validate() const {
 }
 
 namespace {
+constexpr double kHalfBodyM = 0.15;  ///< the 30 cm body, centred on the wheel axis
+
 /// Whether the strip the body would sweep when backing up `distance_m` is seen free on the map (the
 /// camera looks forward: usually it is not known, and the robot does not back up blind). With
 /// `near_obstacles`, ground seen free within an obstacle's mask counts too: the robot has just come
 /// from there, and it backs up to get its corners away from the obstacle ahead.
-bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_obstacles = false) {
+bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_obstacles) {
   const mapping::GridGeometry& g = map.geometry;
-  for (double x = -0.15 - distance_m; x <= 0.0; x += 0.5 * g.cell_m)
-    for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.5 * g.cell_m) {
+  for (double x = -kHalfBodyM - distance_m; x <= 0.0; x += 0.5 * g.cell_m)
+    for (double y = -kHalfBodyM; y <= kHalfBodyM + 1e-9; y += 0.5 * g.cell_m) {
       const auto cell = g.cellAt(x, y);
       if (!cell) return false;
       const mapping::CellClass c = map.cls[*cell];
@@ -141,10 +143,10 @@ void Avoid::onNewPlan(const Situation& s) {
   recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
   // Every third step, and whenever an obstacle is within the circle the body's corners sweep (the
   // arcs may end nearer than that to one), it first backs up where the map behind is seen free.
-  // The map reaches only so far behind the wheel axis (0.3 m); the body's rear is 0.15 m behind it,
-  // and the strip checked must stay on the map.
+  // The map reaches only so far behind the wheel axis (0.3 m); the body's rear is kHalfBodyM behind
+  // it, and the strip checked must stay on the map (1 cm short of its edge).
   const bool cramped = s.map && turnCramped(*s.map, o_.turn_sweep_radius_m);
-  backup_distance_ = s.map ? std::min(o_.backup_m, -s.map->geometry.x_min_m - 0.15 - 0.01) : 0.0;
+  backup_distance_ = s.map ? std::min(o_.backup_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
   backing_up_ = (recovery_step_ % 3 == 0 || cramped) && backup_distance_ >= kMinBackupM &&
                 clearBehind(*s.map, backup_distance_, cramped);
   backup_from_ = s.distance_m;
