@@ -61,7 +61,8 @@ struct VisualOdometry::State {
   bool has_keyframe = false;
   std::vector<cv::Point3f> key_points_robot;  ///< the keyframe's corners in its robot frame [m]
   std::vector<cv::Point2f> previous_pixels;   ///< where they were in the previous frame
-  cv::Mat previous_left;                      ///< the previous frame's left image (owned)
+  std::vector<cv::Mat> previous_pyramid;      ///< the previous frame's left image pyramid (owned)
+  cv::Size previous_size;
   double previous_time_s = 0;
   geometry::Transform previous_in_keyframe = geometry::Transform::Identity();  ///< robot pose, keyframe frame
 };
@@ -133,6 +134,13 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
     return result;
   }
   const cv::Mat left = view(frame.left);
+  // The left image's pyramid, built once: the tracker uses it forwards and backwards, now and as the
+  // previous frame next time.
+  const cv::Size window(o_.track_window_px, o_.track_window_px);
+  std::vector<cv::Mat> pyramid;
+  // (Its own padded copy of the image at level 0, never a view of the caller's: it is kept.)
+  cv::buildOpticalFlowPyramid(left, pyramid, window, o_.pyramid_levels, /*withDerivatives=*/true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, /*tryReuseInputImage=*/false);
   const auto startKeyframe = [&] {
     std::vector<cv::Point2f> pixels;
     keyframeCorners(frame, left_to_robot, o_, pixels, st.key_points_robot);
@@ -142,10 +150,11 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
     result.new_keyframe = st.has_keyframe;
   };
   const auto keepFrame = [&] {
-    left.copyTo(st.previous_left);
+    st.previous_pyramid = std::move(pyramid);
+    st.previous_size = left.size();
     st.previous_time_s = frame.time_s;
   };
-  if (!st.has_keyframe || st.previous_left.size() != left.size() || !(frame.time_s > st.previous_time_s)) {
+  if (!st.has_keyframe || st.previous_size != left.size() || !(frame.time_s > st.previous_time_s)) {
     startKeyframe();
     keepFrame();
     return result;
@@ -164,14 +173,13 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
                                          static_cast<float>(K(1, 1) * c.y() / c.z() + K(1, 2)))
                            : st.previous_pixels[i];
   }
-  const cv::Size window(o_.track_window_px, o_.track_window_px);
   const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   std::vector<unsigned char> ok, ok_back;
   std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(st.previous_left, left, st.previous_pixels, next, ok, err, window, o_.pyramid_levels, stop,
+  cv::calcOpticalFlowPyrLK(st.previous_pyramid, pyramid, st.previous_pixels, next, ok, err, window, o_.pyramid_levels, stop,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<cv::Point2f> back = st.previous_pixels;
-  cv::calcOpticalFlowPyrLK(left, st.previous_left, next, back, ok_back, err, window, o_.pyramid_levels, stop,
+  cv::calcOpticalFlowPyrLK(pyramid, st.previous_pyramid, next, back, ok_back, err, window, o_.pyramid_levels, stop,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
