@@ -91,7 +91,9 @@ constexpr double kHalfBodyM = 0.15;  ///< the 30 cm body, centred on the wheel a
 /// Whether the strip the body would sweep when backing up `distance_m` is seen free on the map (the
 /// camera looks forward: usually it is not known, and the robot does not back up blind). With
 /// `near_obstacles`, ground seen free within an obstacle's mask counts too: the robot has just come
-/// from there, and it backs up to get its corners away from the obstacle ahead.
+/// from there, and it backs up to get its corners away from the obstacle ahead. The mask also covers
+/// Unknown cells (Blocked, no ground height): those are not seen free, and stop the back-up (one hid
+/// a low table top's edge, which the robot backed into).
 bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_obstacles) {
   const mapping::GridGeometry& g = map.geometry;
   for (double x = -kHalfBodyM - distance_m; x <= 0.0; x += 0.5 * g.cell_m)
@@ -100,7 +102,8 @@ bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_ob
       if (!cell) return false;
       const mapping::CellClass c = map.cls[*cell];
       const bool free = c == mapping::CellClass::kPassable ||
-                        (near_obstacles && (c == mapping::CellClass::kBlocked || c == mapping::CellClass::kFrontier));
+                        (near_obstacles && (c == mapping::CellClass::kBlocked || c == mapping::CellClass::kFrontier) &&
+                         std::isfinite(map.ground_m[*cell]));
       if (!free) return false;
     }
   return true;

@@ -29,6 +29,7 @@ WorldGrid::WorldGrid(const WorldGridOptions& options) : options_(options) {
   top_m_.assign(n, 0.0f);
   ground_m_.assign(n, std::numeric_limits<float>::quiet_NaN());
   cause_.assign(n, ObstacleCause::kNone);
+  seen_obstacle_.assign(n, 0);
 }
 
 int WorldGrid::cellAt(double x_m, double y_m) const {
@@ -60,6 +61,10 @@ void requireFiniteCamera(const Eigen::Vector3d& c) {
   if (c.allFinite()) return;
   requireThat(false, "camera position", fmt::format("({}, {}, {})", c.x(), c.y(), c.z()), "finite");
 }
+/// A cell index from a coordinate in cells, clamped to [-1, hi] in double before the conversion, so a
+/// pose far outside the grid touches nothing (and converts no out-of-range double).
+int clampedIndex(double cells, int hi) { return static_cast<int>(std::clamp(std::floor(cells), -1.0, static_cast<double>(hi))); }
+
 /// How far below its highest point an overhang (a table top) is taken to reach.
 constexpr double kOverhangBandM = 0.1;
 
@@ -77,13 +82,16 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
     box.extend(frame.toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
   }
   const double cw = options_.cell_m;
-  // Clamped in double before the conversion, so a pose far outside the grid integrates nothing.
-  auto clampIndex = [](double v, int hi) { return static_cast<int>(std::clamp(std::floor(v), -1.0, static_cast<double>(hi))); };
-  const int i_lo = std::max(0, clampIndex((box.min().x() - options_.x_min_m) / cw, cols_));
-  const int j_lo = std::max(0, clampIndex((box.min().y() - options_.y_min_m) / cw, rows_));
-  const int i_hi = std::min(cols_ - 1, clampIndex((box.max().x() - options_.x_min_m) / cw, cols_));
-  const int j_hi = std::min(rows_ - 1, clampIndex((box.max().y() - options_.y_min_m) / cw, rows_));
+  const int i_lo = std::max(0, clampedIndex((box.min().x() - options_.x_min_m) / cw, cols_));
+  const int j_lo = std::max(0, clampedIndex((box.min().y() - options_.y_min_m) / cw, rows_));
+  const int i_hi = std::min(cols_ - 1, clampedIndex((box.max().x() - options_.x_min_m) / cw, cols_));
+  const int j_hi = std::min(rows_ - 1, clampedIndex((box.max().y() - options_.y_min_m) / cw, rows_));
   const Eigen::Vector2d camera_world = frame.toWorld(camera_level_m.head<2>());
+  // Every world cell that this frame's obstacle cells overlap keeps its evidence: the rotated local
+  // cells fall across the world cells differently every frame, and a thin obstacle (a table leg, 5 cm
+  // in a 10 cm cell) may land in either of two world cells; the other must not be cleared by the
+  // floor beside the leg or by the rays passing it within the same cell.
+  markSeenObstacles(local, frame);
   for (int j = j_lo; j <= j_hi; ++j)
     for (int i = i_lo; i <= i_hi; ++i) {
       const double x = options_.x_min_m + (i + 0.5) * cw, y = options_.y_min_m + (j + 0.5) * cw;
@@ -98,7 +106,7 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
         log_odds_[cell] = std::min(log_odds_[cell] + options_.hit, options_.clamp);
         top_m_[cell] = std::max(top_m_[cell], local.top_m[*lc]);
         cause_[cell] = local.cause[*lc];
-      } else {
+      } else if (seen_obstacle_[cell] != frame_stamp_) {
         // The floor seen under a remembered overhang (a table top) says nothing of the top: a frame
         // tilted down sees the floor and not what is above it. Only a ray through the top clears it.
         if (!(cause_[cell] == ObstacleCause::kOverhang && log_odds_[cell] > 0.0f)) {
@@ -117,10 +125,7 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
           const Eigen::Vector2d q = camera_world + t * (end - camera_world);
           const int other = cellAt(q.x(), q.y());
           if (other < 0 || other == cell || log_odds_[other] <= 0.0f) continue;
-          const Eigen::Vector2d po = frame.toLocal({options_.x_min_m + (other % cols_ + 0.5) * cw,
-                                                    options_.y_min_m + (other / cols_ + 0.5) * cw});
-          const auto lo = g.cellAt(po.x(), po.y());
-          if (lo && local.cls[*lo] == CellClass::kObstacle) continue;  // seen there now: a grazing ray
+          if (seen_obstacle_[other] == frame_stamp_) continue;  // seen there now: a grazing ray
           const double ray_height = camera_level_m.z() + t * (local.ground_m[*lc] - camera_level_m.z());
           const double other_ground = std::isfinite(ground_m_[other]) ? ground_m_[other] : local.ground_m[*lc];
           // A standing obstacle hides everything below its top; an overhang only what passes
@@ -137,6 +142,28 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
     }
 }
 
+void WorldGrid::markSeenObstacles(const TerrainMap& local, const PlanarFrame& frame) {
+  ++frame_stamp_;
+  const GridGeometry& g = local.geometry;
+  const double cw = options_.cell_m;
+  for (int lc = 0; lc < g.size(); ++lc) {
+    if (local.cls[lc] != CellClass::kObstacle) continue;
+    // The world cells under the local cell's bounding box: its overlap, generously (a cell turned by
+    // 45 degrees holds the corners of up to nine). An exact overlap test measured no better (README).
+    const Eigen::Vector2d c = g.centre(lc);
+    Eigen::AlignedBox2d box;
+    for (int corner = 0; corner < 4; ++corner) {
+      box.extend(frame.toWorld(c + 0.5 * g.cell_m * Eigen::Vector2d((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1)));
+    }
+    const int i0 = std::max(0, clampedIndex((box.min().x() - options_.x_min_m) / cw, cols_));
+    const int j0 = std::max(0, clampedIndex((box.min().y() - options_.y_min_m) / cw, rows_));
+    const int i1 = std::min(cols_ - 1, clampedIndex((box.max().x() - options_.x_min_m) / cw, cols_));
+    const int j1 = std::min(rows_ - 1, clampedIndex((box.max().y() - options_.y_min_m) / cw, rows_));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) seen_obstacle_[index(i, j)] = frame_stamp_;
+  }
+}
+
 void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {
   requireFinitePose(robot);
   const double cw = options_.cell_m;
@@ -146,6 +173,7 @@ void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {
       const int cell = cellAt(robot.x_m + dx, robot.y_m + dy);
       if (cell < 0 || log_odds_[cell] > options_.obstacle_threshold) continue;
       log_odds_[cell] = std::min(log_odds_[cell], options_.free_threshold - 0.1f);
+      if (!std::isfinite(ground_m_[cell])) ground_m_[cell] = 0.0f;  // the ground the robot stands on
     }
 }
 

@@ -152,7 +152,9 @@ else
 fi
 if "$bin" map-eval --world room --poses 2 --seeds 1 --out "$work/me" >"$work/me.txt" 2>&1 &&
   grep -q '"obstacle_recall": 0\.[0-9]\|"obstacle_recall": 1\.0' "$work/me/summary.json" &&
-  grep -q '"false_obstacle_rate"' "$work/me/summary.json" && grep -q '"unknown_share"' "$work/me/summary.json"; then
+  grep -q '"false_obstacle_rate"' "$work/me/summary.json" && grep -q '"unknown_share"' "$work/me/summary.json" &&
+  grep -q '"obstacle_recall_left_view"' "$work/me/summary.json" &&
+  head -1 "$work/me/misses.csv" | grep -qx 'world,seed,pose,robot_x,robot_y,robot_yaw_deg,pan_deg,cell_x,cell_y,forward_m,left_m,class,points'; then
   ok
 else
   bad "map-eval: $(tail -3 "$work/me.txt")"

@@ -131,27 +131,39 @@ TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
 }
 
-TEST(Avoid, BacksUpBeforeTurningInPlaceWhenTheBodysCornersWouldSweepAnObstacle) {
-  // No feasible arc; the ground around and behind the robot seen free but within masks (Blocked).
-  const planning::ArcPlanner planner(kGrid);
+/// A cramped place: no feasible arc, every cell within masks (Blocked), the ground seen free or not,
+/// one obstacle cell ahead; the avoid layer's first recovery command there.
+class CrampedAvoid : public ::testing::Test {
+ protected:
+  std::optional<Proposal> start(double obstacle_x, bool ground_seen) {
+    map_.reset(kGrid);
+    std::fill(map_.cls.begin(), map_.cls.end(), mapping::CellClass::kBlocked);
+    if (ground_seen) std::fill(map_.ground_m.begin(), map_.ground_m.end(), 0.0f);
+    map_.cls[*kGrid.cellAt(obstacle_x, 0.1)] = mapping::CellClass::kObstacle;
+    plan_ = planOn(planner_, map_, {2.0, 0.5});
+    EXPECT_EQ(plan_.status, planning::PlanStatus::kNoFeasibleArc);
+    avoid_ = Avoid();
+    s_ = planned(plan_, planner_, map_, {2.0, 0.5});
+    avoid_.onNewPlan(s_);
+    return avoid_.propose(s_);
+  }
+  const planning::ArcPlanner planner_{kGrid};
+  mapping::TerrainMap map_;
+  planning::Plan plan_;
+  Avoid avoid_;
+  Situation s_;
+};
+
+TEST_F(CrampedAvoid, BacksUpBeforeTurningInPlaceWhenTheBodysCornersWouldSweepAnObstacle) {
   for (const double obstacle_x : {0.2, 0.5}) {
-    mapping::TerrainMap map;
-    map.reset(kGrid);
-    std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
-    map.cls[*kGrid.cellAt(obstacle_x, 0.1)] = mapping::CellClass::kObstacle;
-    const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
-    ASSERT_EQ(plan.status, planning::PlanStatus::kNoFeasibleArc);
-    Avoid avoid;
-    Situation s = planned(plan, planner, map, {2.0, 0.5});
-    avoid.onNewPlan(s);
-    const auto first = avoid.propose(s);
+    const auto first = start(obstacle_x, true);
     ASSERT_TRUE(first);
     if (obstacle_x < AvoidOptions{}.turn_sweep_radius_m) {
       // 0.22 m from the axis: inside the 0.21 m a corner sweeps, and half a cell. Back up first ...
       EXPECT_LT(first->command.v_mps, 0) << first->reason;
       EXPECT_EQ(first->command.omega_radps, 0);
-      s.distance_m = 0.2;  // ... as far as the map reaches behind the body, then turn.
-      const auto then = avoid.propose(s);
+      s_.distance_m = 0.2;  // ... as far as the map reaches behind the body, then turn.
+      const auto then = avoid_.propose(s_);
       ASSERT_TRUE(then);
       EXPECT_EQ(then->command.v_mps, 0);
       EXPECT_GT(then->command.omega_radps, 0);
@@ -160,6 +172,14 @@ TEST(Avoid, BacksUpBeforeTurningInPlaceWhenTheBodysCornersWouldSweepAnObstacle) 
       EXPECT_GT(first->command.omega_radps, 0);
     }
   }
+}
+
+TEST_F(CrampedAvoid, DoesNotBackUpIntoCellsTheMaskCoversButNobodySaw) {
+  // The same cramped place, but the ground behind was never seen (Unknown under the mask): a low
+  // table top's edge may be there. No back-up.
+  const auto first = start(0.2, false);
+  ASSERT_TRUE(first);
+  EXPECT_GE(first->command.v_mps, 0) << first->reason;
 }
 
 TEST(Avoid, NoProgressForTooLongIsUnreachable) {

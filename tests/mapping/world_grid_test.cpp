@@ -84,6 +84,20 @@ TEST(WorldGrid, RaysThroughARememberedObstacleClearIt) {
             b.logOdds(static_cast<int>((1.05 + 10) / 0.1), static_cast<int>((0.05 + 10) / 0.1)));
 }
 
+TEST(WorldGrid, AThinObstacleIsNotForgottenWhenTheLocalCellsFallAcrossItsWorldCellDifferently) {
+  // A table leg at x = 1.52 m, in the world cell [1.5, 1.6). Seen from the origin its local cell is
+  // that world cell; seen from 4 cm further on, its local cell covers world [1.44, 1.54), and the
+  // local cell at the world cell's centre is the floor beside the leg. That floor says nothing of the
+  // leg, which is still seen: the world cell keeps it (it had been cleared in five frames).
+  WorldGrid grid;
+  for (int k = 0; k < 2; ++k) grid.integrate(frame(Eigen::Vector2d(1.52, 0.05)), Pose2{}, kCamera);
+  ASSERT_EQ(grid.classAt(1.52, 0.05), CellClass::kObstacle);
+  for (int k = 0; k < 10; ++k) grid.integrate(frame(Eigen::Vector2d(1.48, 0.05)), Pose2{0.04, 0, 0}, kCamera);
+  EXPECT_EQ(grid.classAt(1.52, 0.05), CellClass::kObstacle);
+  EXPECT_EQ(grid.classAt(1.45, 0.05), CellClass::kObstacle);  // where the shifted view puts it
+  EXPECT_EQ(grid.classAt(1.65, 0.05), CellClass::kPassable);  // the floor beyond is still cleared
+}
+
 TEST(WorldGrid, ATableTopIsNotForgottenForTheFloorSeenUnderIt) {
   // A table top 0.47 m up, seen once (a frame looking up); then frames tilted down see only the floor
   // under it and beyond it, the rays passing under the top: no evidence that the top has gone.

@@ -34,7 +34,8 @@ class WorldGrid {
   void integrate(const TerrainMap& local, const Pose2& robot, const Eigen::Vector3d& camera_level_m);
 
   /// The robot's own footprint is free: it stands there. Cells within `radius_m` of the pose that are
-  /// not remembered as obstacles are made Passable (the camera never sees under the robot).
+  /// not remembered as obstacles are made Passable, on ground at the robot's level (the camera never
+  /// sees under the robot).
   void markFootprintFree(const Pose2& robot, double radius_m);
 
   /// The remembered cells around a pose, in that pose's level frame (Obstacle / Passable / Unknown;
@@ -51,6 +52,8 @@ class WorldGrid {
   int index(int i, int j) const { return j * cols_ + i; }
   int cellAt(double x_m, double y_m) const;  ///< -1 outside
   CellClass classify(int cell) const;
+  /// Stamps the world cells this frame's obstacle cells overlap (seen_obstacle_ = frame_stamp_).
+  void markSeenObstacles(const TerrainMap& local, const PlanarFrame& frame);
 
   WorldGridOptions options_;
   int cols_ = 0, rows_ = 0;
@@ -58,6 +61,8 @@ class WorldGrid {
   std::vector<float> top_m_;     ///< highest obstacle point seen in the cell, above its ground
   std::vector<float> ground_m_;  ///< last ground height seen (level frame of the robot that saw it)
   std::vector<ObstacleCause> cause_;
+  std::vector<std::uint32_t> seen_obstacle_;  ///< the frame that last saw an obstacle over the cell
+  std::uint32_t frame_stamp_ = 0;
 };
 
 }  // namespace stereonav::mapping
