@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <regex>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -112,6 +114,18 @@ cv::Mat missionMap(const sim::World& w, const Eigen::Vector2d& goal, const Missi
   return pic.base;
 }
 
+/// A run into a directory a previous run wrote leaves only its own frames there: the files named as
+/// this command names them (NNN_left.png, NNN_disparity.png, NNN_local_map.png); nothing else.
+void removeStaleFrames(const std::filesystem::path& frames_dir) {
+  static const std::regex kFrameName(R"(\d{3}_(left|disparity|local_map)\.png)");
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(frames_dir, ec)) {
+    if (entry.is_regular_file(ec) && std::regex_match(entry.path().filename().string(), kFrameName)) {
+      std::filesystem::remove(entry.path(), ec);
+    }
+  }
+}
+
 void runRun(const RunArgs& a) {
   // Everything that can be wrong with the input is checked before the run and before DIR exists.
   const sim::World world = sim::loadWorld(a.world);
@@ -132,6 +146,7 @@ void runRun(const RunArgs& a) {
   requireFreeSpot(world, goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir / "frames");
+  removeStaleFrames(dir / "frames");
 
   fmt::print("mission in world '{}' ({}): start ({:.2f}, {:.2f}), goal ({:.2f}, {:.2f}), seed {}\n", world.name, world.source,
              world.start.x_m, world.start.y_m, goal.x(), goal.y(), a.seed);

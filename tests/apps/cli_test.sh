@@ -169,9 +169,11 @@ expect_error "map-eval poses" "--poses 0" - -- map-eval --poses 0
 
 # The mission: a short one in a small world, its report, and bad input caught before anything is written.
 printf 'bounds: [0, 0, 5, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 3.5, y: 2}\n' >"$work/small_world.yaml"
+mkdir -p "$work/run/frames" && touch "$work/run/frames/999_left.png" "$work/run/frames/notes.txt"  # a previous run's frame; the user's file
 if "$bin" run --world "$work/small_world.yaml" --out "$work/run" >"$work/run.txt" 2>&1 &&
   grep -q '"success": true' "$work/run/report.json" && grep -q '"goal_error_m"' "$work/run/report.json" &&
   [ -s "$work/run/map.png" ] && [ -s "$work/run/report.md" ] && [ -s "$work/run/frames/001_local_map.png" ] &&
+  [ ! -e "$work/run/frames/999_left.png" ] && [ -e "$work/run/frames/notes.txt" ] &&
   head -1 "$work/run/trajectory.csv" | grep -q '^t,true_x,true_y,true_yaw,est_x,est_y,est_yaw'; then
   ok
 else
