@@ -68,26 +68,21 @@ void writeArcsCsv(const std::filesystem::path& path, const perception::FramePipe
   io::writeFileAtomically(path, csv);
 }
 
-void printSummary(const perception::FramePipeline& p) {
-  const mapping::TerrainMap& m = p.terrain();
-  std::map<std::string, int> causes, reasons;
-  for (int c = 0; c < m.geometry.size(); ++c)
-    if (m.cls[c] == mapping::CellClass::kObstacle) ++causes[std::string(mapping::toString(m.cause[c]))];
+std::string joinCounts(const std::map<std::string, int>& m) {
+  std::string s;
+  for (const auto& [k, n] : m) s += fmt::format("{}{} {}", s.empty() ? "" : ", ", n, k);
+  return s.empty() ? std::string("none") : s;
+}
+
+/// The plan's arcs: how many are feasible, why the others are not, the chosen one.
+void printArcs(const perception::FramePipeline& p) {
+  std::map<std::string, int> reasons;
   int feasible = 0;
   for (const auto& v : p.plan().verdicts) {
     feasible += v.feasible;
     if (!v.feasible) ++reasons[std::string(planning::toString(v.reason))];
   }
-  auto join = [](const std::map<std::string, int>& m) {
-    std::string s;
-    for (const auto& [k, n] : m) s += fmt::format("{}{} {}", s.empty() ? "" : ", ", n, k);
-    return s.empty() ? std::string("none") : s;
-  };
-  fmt::print("local map {}x{} cells of {:.0f} cm: {} passable, {} obstacle ({}), {} masked, {} unknown\n", m.geometry.cols,
-             m.geometry.rows, 100 * m.geometry.cell_m, m.countOf(mapping::CellClass::kPassable),
-             m.countOf(mapping::CellClass::kObstacle), join(causes), m.countOf(mapping::CellClass::kBlocked),
-             m.countOf(mapping::CellClass::kUnknown));
-  fmt::print("arcs: {} of {} feasible; rejected: {}\n", feasible, p.planner().arcs().size(), join(reasons));
+  fmt::print("arcs: {} of {} feasible; rejected: {}\n", feasible, p.planner().arcs().size(), joinCounts(reasons));
   if (p.plan().chosen >= 0) {
     const planning::Arc& a = p.planner().arcs()[p.plan().chosen];
     fmt::print("chosen ({} rule): arc {} (diameter {}), v {:.2f} m/s, omega {:+.3f} rad/s, ends {:.2f} m from the goal\n",
@@ -97,6 +92,18 @@ void printSummary(const perception::FramePipeline& p) {
   } else {
     fmt::print("status: {} (the robot would stop and recover)\n", planning::toString(p.plan().status));
   }
+}
+
+void printSummary(const perception::FramePipeline& p) {
+  const mapping::TerrainMap& m = p.terrain();
+  std::map<std::string, int> causes;
+  for (int c = 0; c < m.geometry.size(); ++c)
+    if (m.cls[c] == mapping::CellClass::kObstacle) ++causes[std::string(mapping::toString(m.cause[c]))];
+  fmt::print("local map {}x{} cells of {:.0f} cm: {} passable, {} obstacle ({}), {} masked, {} unknown\n", m.geometry.cols,
+             m.geometry.rows, 100 * m.geometry.cell_m, m.countOf(mapping::CellClass::kPassable),
+             m.countOf(mapping::CellClass::kObstacle), joinCounts(causes), m.countOf(mapping::CellClass::kBlocked),
+             m.countOf(mapping::CellClass::kUnknown));
+  printArcs(p);
   const auto& t = p.times();
   fmt::print("timing: match {:.2f} ms, grid {:.2f} ms, evaluate {:.2f} ms, plan {:.3f} ms\n", t.match_ms, t.grid_ms,
              t.evaluate_ms, t.plan_ms);
@@ -193,7 +200,16 @@ void runMap(const MapArgs& a) {
              view.robot.x_m, view.robot.y_m, radToDeg(view.robot.yaw_rad), radToDeg(view.pan_rad), radToDeg(view.tilt_rad),
              goal.x(), goal.y(), goal_level.x(), goal_level.y());
   printSummary(pipe);
-  fmt::print("wrote {}/{{local_map.png,world_map.png,left.png,disparity.png,arcs.csv}}\n", a.out);
+  // What the mission plans on: the remembered window around the robot (the scan and this frame fused),
+  // the mask and the frontiers re-applied. The single frame above has unseen space at its view's edges.
+  mapping::TerrainMap window;
+  mapping::plannableWindow(world_grid, view.robot.planar(), pipe.terrain().geometry, view.level(), a.pipeline.obstacles,
+                           sim::RobotGeometry{}.body_width_m / 2, window);
+  pipe.planOn(window, goal_level);
+  io::writePng(dir / "window_map.png", viz::drawLocalMap(window, pic));
+  fmt::print("remembered window ({} frame{} fused, as the mission plans): ", scan.size() + 1, scan.empty() ? "" : "s");
+  printArcs(pipe);
+  fmt::print("wrote {}/{{local_map.png,window_map.png,world_map.png,left.png,disparity.png,arcs.csv}}\n", a.out);
 }
 
 }  // namespace

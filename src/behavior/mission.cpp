@@ -108,13 +108,8 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there.
-  world_grid_.window(pose.planar(), pipeline_.terrain().geometry, window_);
-  mapping::applyRobotMask(o_.perception.obstacles.mask_cells, window_);
-  if (o_.perception.obstacles.frontiers) {
-    mapping::markFrontiers(o_.perception.obstacles.frontier_cells, level.camera_level_m.head<2>(),
-                           level.camera_to_level.linear().col(2).head<2>().normalized(), window_,
-                           o_.body_radius_m + 0.5 * o_.perception.window.cell_m);
-  }
+  mapping::plannableWindow(world_grid_, pose.planar(), pipeline_.terrain().geometry, level, o_.perception.obstacles,
+                           o_.body_radius_m, window_);
   const double fuse_ms = msSince(t0);
   pipeline_.planOn(window_, goal_level);
   direct_clear_ = directPathClear(window_, goal_level, o_.perception.planner.blind_zone_m);

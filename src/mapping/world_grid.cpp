@@ -194,4 +194,14 @@ void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& ou
   }
 }
 
+void plannableWindow(const WorldGrid& grid, const Pose2& robot, const GridGeometry& geometry, const FrameTransform& level,
+                     const ObstacleOptions& options, double body_radius_m, TerrainMap& out) {
+  grid.window(robot, geometry, out);
+  applyRobotMask(options.mask_cells, out);
+  if (options.frontiers) {
+    markFrontiers(options.frontier_cells, level.camera_level_m.head<2>(),
+                  level.camera_to_level.linear().col(2).head<2>().normalized(), out, body_radius_m + 0.5 * out.geometry.cell_m);
+  }
+}
+
 }  // namespace stereonav::mapping

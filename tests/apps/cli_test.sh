@@ -139,7 +139,8 @@ expect_error "umbmark bad row" "umb_bad.csv' line 1" - -- calibrate-odometry --r
 
 # Mapping and planning: a simulated frame, then the same frame from the files sim render writes.
 if "$bin" map --world room --out "$work/map" >"$work/map.txt" 2>&1 && [ -s "$work/map/local_map.png" ] &&
-  [ -s "$work/map/world_map.png" ] && [ "$(wc -l <"$work/map/arcs.csv")" -eq 24 ] && grep -q "arcs: .* of 23 feasible" "$work/map.txt"; then
+  [ -s "$work/map/world_map.png" ] && [ -s "$work/map/window_map.png" ] && [ "$(wc -l <"$work/map/arcs.csv")" -eq 24 ] &&
+  grep -q "^arcs: .* of 23 feasible" "$work/map.txt" && grep -q "^remembered window (3 frames fused.*arcs: .* of 23 feasible" "$work/map.txt"; then
   ok
 else
   bad "map --world: $(tail -3 "$work/map.txt")"
