@@ -148,8 +148,8 @@ void WorldGrid::markSeenObstacles(const TerrainMap& local, const PlanarFrame& fr
   const double cw = options_.cell_m;
   for (int lc = 0; lc < g.size(); ++lc) {
     if (local.cls[lc] != CellClass::kObstacle) continue;
-    // The world cells under the local cell's bounding box: its overlap, generously (a cell turned by
-    // 45 degrees holds the corners of up to nine). An exact overlap test measured no better (README).
+    // The world cells under the local cell's bounding box: its overlap, generously (the box of a cell
+    // turned by 45 degrees touches up to nine). An exact overlap test measured no better (README).
     const Eigen::Vector2d c = g.centre(lc);
     Eigen::AlignedBox2d box;
     for (int corner = 0; corner < 4; ++corner) {

@@ -66,9 +66,9 @@ class WorldGrid {
 };
 
 /// The window the robot plans on: the remembered cells around `robot` (WorldGrid::window, `geometry`
-/// in the robot's level frame), the robot
-/// mask re-applied and, with options.frontiers, the frontiers seen from this frame's camera (`level`),
-/// none within the body's own place (`body_radius_m` and half a cell).
+/// in the robot's level frame), the robot mask re-applied and, with options.frontiers, the frontiers
+/// seen from this frame's camera (`level`), none within the body's own place (`body_radius_m` and
+/// half a cell).
 void plannableWindow(const WorldGrid& grid, const Pose2& robot, const GridGeometry& geometry, const FrameTransform& level,
                      const ObstacleOptions& options, double body_radius_m, TerrainMap& out);
 
