@@ -65,6 +65,15 @@ void requireFiniteCamera(const Eigen::Vector3d& c) {
 /// pose far outside the grid touches nothing (and converts no out-of-range double).
 int clampedIndex(double cells, int hi) { return static_cast<int>(std::clamp(std::floor(cells), -1.0, static_cast<double>(hi))); }
 
+/// The world-frame bounding box of the rectangle [lo, hi] of a pose's level frame.
+Eigen::AlignedBox2d worldBox(const PlanarFrame& frame, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  Eigen::AlignedBox2d box;
+  for (int corner = 0; corner < 4; ++corner) {
+    box.extend(frame.toWorld({(corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y()}));
+  }
+  return box;
+}
+
 /// How far below its highest point an overhang (a table top) is taken to reach.
 constexpr double kOverhangBandM = 0.1;
 
@@ -77,23 +86,17 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
   const PlanarFrame frame(robot);
   // Every world cell under the window takes the local cell at its centre (inverse mapping: no holes
   // and no double counts when the window is rotated).
-  Eigen::AlignedBox2d box;
-  for (int corner = 0; corner < 4; ++corner) {
-    box.extend(frame.toWorld({g.x_min_m + (corner & 1) * g.cols * g.cell_m, g.y_min_m + (corner >> 1) * g.rows * g.cell_m}));
-  }
+  const CellRange under = cellsUnder(worldBox(frame, {g.x_min_m, g.y_min_m},
+                                              {g.x_min_m + g.cols * g.cell_m, g.y_min_m + g.rows * g.cell_m}));
   const double cw = options_.cell_m;
-  const int i_lo = std::max(0, clampedIndex((box.min().x() - options_.x_min_m) / cw, cols_));
-  const int j_lo = std::max(0, clampedIndex((box.min().y() - options_.y_min_m) / cw, rows_));
-  const int i_hi = std::min(cols_ - 1, clampedIndex((box.max().x() - options_.x_min_m) / cw, cols_));
-  const int j_hi = std::min(rows_ - 1, clampedIndex((box.max().y() - options_.y_min_m) / cw, rows_));
   const Eigen::Vector2d camera_world = frame.toWorld(camera_level_m.head<2>());
   // Every world cell that this frame's obstacle cells overlap keeps its evidence: the rotated local
   // cells fall across the world cells differently every frame, and a thin obstacle (a table leg, 5 cm
   // in a 10 cm cell) may land in either of two world cells; the other must not be cleared by the
   // floor beside the leg or by the rays passing it within the same cell.
   markSeenObstacles(local, frame);
-  for (int j = j_lo; j <= j_hi; ++j)
-    for (int i = i_lo; i <= i_hi; ++i) {
+  for (int j = under.j0; j <= under.j1; ++j)
+    for (int i = under.i0; i <= under.i1; ++i) {
       const double x = options_.x_min_m + (i + 0.5) * cw, y = options_.y_min_m + (j + 0.5) * cw;
       const Eigen::Vector2d p = frame.toLocal({x, y});
       const auto lc = g.cellAt(p.x(), p.y());
@@ -145,23 +148,24 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
 void WorldGrid::markSeenObstacles(const TerrainMap& local, const PlanarFrame& frame) {
   ++frame_stamp_;
   const GridGeometry& g = local.geometry;
-  const double cw = options_.cell_m;
+  const Eigen::Vector2d half = Eigen::Vector2d::Constant(0.5 * g.cell_m);
   for (int lc = 0; lc < g.size(); ++lc) {
     if (local.cls[lc] != CellClass::kObstacle) continue;
     // The world cells under the local cell's bounding box: its overlap, generously (the box of a cell
     // turned by 45 degrees touches up to nine). An exact overlap test measured no better (README).
     const Eigen::Vector2d c = g.centre(lc);
-    Eigen::AlignedBox2d box;
-    for (int corner = 0; corner < 4; ++corner) {
-      box.extend(frame.toWorld(c + 0.5 * g.cell_m * Eigen::Vector2d((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1)));
-    }
-    const int i0 = std::max(0, clampedIndex((box.min().x() - options_.x_min_m) / cw, cols_));
-    const int j0 = std::max(0, clampedIndex((box.min().y() - options_.y_min_m) / cw, rows_));
-    const int i1 = std::min(cols_ - 1, clampedIndex((box.max().x() - options_.x_min_m) / cw, cols_));
-    const int j1 = std::min(rows_ - 1, clampedIndex((box.max().y() - options_.y_min_m) / cw, rows_));
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) seen_obstacle_[index(i, j)] = frame_stamp_;
+    const CellRange r = cellsUnder(worldBox(frame, c - half, c + half));
+    for (int j = r.j0; j <= r.j1; ++j)
+      for (int i = r.i0; i <= r.i1; ++i) seen_obstacle_[index(i, j)] = frame_stamp_;
   }
+}
+
+WorldGrid::CellRange WorldGrid::cellsUnder(const Eigen::AlignedBox2d& box) const {
+  const double cw = options_.cell_m;
+  return {std::max(0, clampedIndex((box.min().x() - options_.x_min_m) / cw, cols_)),
+          std::max(0, clampedIndex((box.min().y() - options_.y_min_m) / cw, rows_)),
+          std::min(cols_ - 1, clampedIndex((box.max().x() - options_.x_min_m) / cw, cols_)),
+          std::min(rows_ - 1, clampedIndex((box.max().y() - options_.y_min_m) / cw, rows_))};
 }
 
 void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {

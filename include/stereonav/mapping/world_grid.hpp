@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "stereonav/core/pose.hpp"
 #include "stereonav/mapping/terrain_map.hpp"
 
@@ -51,6 +53,12 @@ class WorldGrid {
  private:
   int index(int i, int j) const { return j * cols_ + i; }
   int cellAt(double x_m, double y_m) const;  ///< -1 outside
+  /// The cells a world-frame box covers, inclusive, clamped to the grid (empty, i0 > i1 or j0 > j1,
+  /// when the box lies outside it).
+  struct CellRange {
+    int i0, j0, i1, j1;
+  };
+  CellRange cellsUnder(const Eigen::AlignedBox2d& box) const;
   CellClass classify(int cell) const;
   /// Stamps the world cells this frame's obstacle cells overlap (seen_obstacle_ = frame_stamp_).
   void markSeenObstacles(const TerrainMap& local, const PlanarFrame& frame);
