@@ -205,7 +205,7 @@ void runMap(const MapArgs& a) {
   mapping::TerrainMap window;
   mapping::plannableWindow(world_grid, view.robot.planar(), pipe.terrain().geometry, view.level(), a.pipeline.obstacles,
                            sim::RobotGeometry{}.body_width_m / 2, window);
-  pipe.planOn(window, goal_level);
+  pipe.planOn(window, goal_level);  // replaces the frame's plan, which `pic` points at: it now draws the window's
   io::writePng(dir / "window_map.png", viz::drawLocalMap(window, pic));
   fmt::print("remembered window ({} frame{} fused, as the mission plans): ", scan.size() + 1, scan.empty() ? "" : "s");
   printArcs(pipe);
