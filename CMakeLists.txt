@@ -21,6 +21,7 @@ include(StereonavHelpers)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+add_subdirectory(examples)
 if(STEREONAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -2,8 +2,9 @@
 stereonav_add_module(core
   SOURCES
     core/error.cpp
+    core/parallel.cpp
     core/stereo_geometry.cpp
-  PUBLIC_DEPS Eigen3::Eigen fmt::fmt)
+  PUBLIC_DEPS Eigen3::Eigen fmt::fmt Threads::Threads)
 
 stereonav_add_module(io
   SOURCES
@@ -17,6 +18,8 @@ stereonav_add_module(io
     io/json.cpp
     io/pfm.cpp
     io/ply.cpp
+    io/stereo_products_io.cpp
+    io/wheel_commands.cpp
     io/yaml_reader.cpp
   PUBLIC_DEPS stereonav::core opencv_core yaml-cpp
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
@@ -32,6 +35,7 @@ stereonav_add_module(stereo
     stereo/reprojection.cpp
     stereo/sad_kernel_avx512.cpp
     stereo/sad_matcher.cpp
+    stereo/stereo_products.cpp
   PUBLIC_DEPS stereonav::core opencv_core Threads::Threads
   PRIVATE_DEPS opencv_calib3d opencv_imgproc)
 # The hot loops rely on auto-vectorisation.
@@ -89,6 +93,7 @@ stereonav_add_module(behavior
   SOURCES
     behavior/behaviours.cpp
     behavior/mission.cpp
+    behavior/mission_control.cpp
   PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::vo)
 
 # Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.
@@ -120,3 +125,23 @@ stereonav_add_module(sim
     ${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
   PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
   PRIVATE_DEPS stereonav::io opencv_imgproc)
+
+# The mission's wiring as a library (what every front end shares): options from the robot config,
+# a simulated mission measured against the truth, its reports, the parallel benchmark.
+stereonav_add_module(mission
+  SOURCES
+    mission/bench.cpp
+    mission/report.cpp
+    mission/setup.cpp
+    mission/sim_view.cpp
+    mission/simulated_mission.cpp
+  PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::sim stereonav::viz stereonav::io opencv_core
+  PRIVATE_DEPS opencv_imgproc)
+
+# The stages against ground truth: mapping (map-eval) and positioning (positioning-eval).
+stereonav_add_module(eval
+  SOURCES
+    eval/map_eval.cpp
+    eval/positioning_eval.cpp
+  PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::sim
+  PRIVATE_DEPS stereonav::mission stereonav::io stereonav::stereo stereonav::vo opencv_imgproc)

@@ -5,8 +5,10 @@
 
 #include <fmt/format.h>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "robot_setup.hpp"
+#include "stereonav/io/wheel_commands.hpp"
+#include "stereonav/mission/setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -15,6 +17,9 @@
 #include "stereonav/sim/robot.hpp"
 
 namespace stereonav::app {
+
+using io::forEachCsvRow;
+using mission::nominalOdometry;
 namespace {
 
 struct OdoArgs {

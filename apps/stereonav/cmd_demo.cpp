@@ -5,9 +5,11 @@
 
 #include <fmt/format.h>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "map_setup.hpp"
-#include "stereo_pipeline.hpp"
+#include "stereonav/io/stereo_products_io.hpp"
+#include "stereonav/mission/sim_view.hpp"
+#include "stereonav/stereo/stereo_products.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -19,6 +21,11 @@
 #include "stereonav/stereo/opencv_peer.hpp"
 
 namespace stereonav::app {
+
+using mission::renderView;
+using stereo::runStereo;
+using mission::viewFrom;
+using io::writeStereoProducts;
 namespace {
 
 struct DemoArgs {

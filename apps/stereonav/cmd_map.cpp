@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "map_setup.hpp"
-#include "robot_setup.hpp"
+#include "stereonav/mission/sim_view.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -19,6 +19,11 @@
 #include "stereonav/viz/map_view.hpp"
 
 namespace stereonav::app {
+
+using mission::SimView;
+using mission::renderView;
+using mission::requireFreeSpot;
+using mission::viewFrom;
 namespace {
 
 struct MapArgs {

@@ -3,8 +3,8 @@
 
 #include <fmt/format.h>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "robot_setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"

@@ -6,8 +6,10 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "robot_setup.hpp"
+#include "stereonav/io/wheel_commands.hpp"
+#include "stereonav/mission/setup.hpp"
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
@@ -18,6 +20,10 @@
 #include "stereonav/sim/top_view.hpp"
 
 namespace stereonav::app {
+
+using io::WheelCommand;
+using mission::nominalOdometry;
+using io::readWheelCommands;
 namespace {
 
 struct DriveArgs {

@@ -4,14 +4,19 @@
 
 #include <fmt/format.h>
 
+#include "cli_flags.hpp"
 #include "commands.hpp"
-#include "stereo_pipeline.hpp"
+#include "stereonav/io/stereo_products_io.hpp"
+#include "stereonav/stereo/stereo_products.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/calibration_io.hpp"
 #include "stereonav/io/image_io.hpp"
 #include "stereonav/stereo/rectification.hpp"
 
 namespace stereonav::app {
+
+using stereo::runStereo;
+using io::writeStereoProducts;
 namespace {
 
 struct StereoArgs {

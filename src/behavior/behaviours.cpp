@@ -17,6 +17,7 @@ std::string_view toString(MissionStatus s) {
     case MissionStatus::kEmergencyStop: return "emergency_stop";
     case MissionStatus::kTimeout: return "timeout";
     case MissionStatus::kUnreachable: return "unreachable";
+    case MissionStatus::kStopped: return "stopped";
   }
   return "?";
 }
@@ -124,6 +125,12 @@ bool turnCramped(const mapping::TerrainMap& map, double sweep_radius_m) {
   return false;
 }
 }  // namespace
+
+void Avoid::resetForNewGoal() {
+  const int total = recoveries_total_;
+  *this = Avoid(o_);
+  recoveries_total_ = total;
+}
 
 void Avoid::onNewPlan(const Situation& s) {
   if (!s.plan || !s.planner) return;

@@ -96,8 +96,7 @@ void Mission::feedCamera(const SensorFrame& frame) {
   else if (first) ++visual_measured_;  // the first frame has nothing to be measured against
 }
 
-void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
-                       const std::function<void(const FrameRecord&)>& on_frame) {
+void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
   const StereoFrame& stereo = *frame.stereo;
   const Pose3 pose = estimator_->pose();
   const mapping::FrameTransform level =
@@ -119,13 +118,43 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result,
   fuse_ms_sum_ += fuse_ms;
   const perception::StageTimes& t = pipeline_.times();
   frame_sum_ += t;
-  if (on_frame) {
-    on_frame(FrameRecord{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
-                         &pipeline_.planner(), goal_level});
+  if (control_) {
+    auto view = std::make_shared<PixelGoalView>();
+    view->time_s = frame.time_s;
+    view->disparity = pipeline_.disparity();
+    view->geometry = stereo.geometry;
+    view->level = level;
+    view->robot = pose;
+    view->wheel_radius_m = o_.wheel_radius_m;
+    control_->publish(std::move(view));
   }
+  const FrameRecord record{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
+                           &pipeline_.planner(), goal_level, pose};
+  const PlanRecord plan{frame.time_s, pose, goal_level, &pipeline_.plan(), &pipeline_.planner(), direct_clear_};
+  for (MissionObserver* o : observers_) o->onFrame(record);
+  for (MissionObserver* o : observers_) o->onPlan(plan);
 }
 
-void Mission::calibrationTurn(MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame) {
+MissionControl::Pending Mission::takeRequests(double time_s) {
+  if (!control_) return {};
+  MissionControl::Pending p = control_->take();
+  if (p.goal_m) setGoal(*p.goal_m, time_s);
+  return p;
+}
+
+void Mission::setGoal(const Eigen::Vector2d& goal_m, double time_s) {
+  goal_ = goal_m;
+  goal_seek_.reset();
+  avoid_.resetForNewGoal();
+  replan_now_ = true;
+  for (MissionObserver* o : observers_) o->onGoal(GoalRecord{time_s, goal_});
+}
+
+void Mission::notifyCycle(const CycleRecord& record) {
+  for (MissionObserver* o : observers_) o->onCycle(record);
+}
+
+void Mission::calibrationTurn(MissionResult& result) {
   // One turn in place at a gentle rate; the compass's field traces the ellipse the calibration fits,
   // and the head looks all around every 45 degrees.
   const double omega = 0.6, dt = o_.control_dt_s;
@@ -136,14 +165,36 @@ void Mission::calibrationTurn(MissionResult& result, const std::function<void(co
   c.tilt_target_rad = o_.tilt_rad;
   io_.command(c);
   const int frame_every = std::max(1, static_cast<int>(std::lround(0.785 / omega / dt)));
-  for (int i = 0; i < steps; ++i) {
+  for (int i = 0; i < steps;) {
+    const MissionControl::Pending request = takeRequests(clock_s_);
+    if (request.stop) {
+      stopped_ = true;
+      return;
+    }
+    if (request.hold) {  // the turn waits, standing, and goes on where it was after a resume
+      io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
+      const SensorFrame f = io_.advance(dt, false);
+      feedPositioning(f, false);
+      result.time_s = clock_s_ = f.time_s;
+      ++result.cycles;
+      notifyCycle(CycleRecord{f.time_s, estimator_->pose(), MotorCommand{.tilt_target_rad = o_.tilt_rad}, "hold", goal_});
+      held_in_turn_ = true;
+      continue;
+    }
+    if (held_in_turn_) {
+      io_.command(c);
+      held_in_turn_ = false;
+    }
     const bool want_map = i % frame_every == 0;
     const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
     feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
-    if (f.stereo && want_map) mapFrame(f, result, on_frame);
+    if (f.stereo && want_map) mapFrame(f, result);
+    result.time_s = clock_s_ = f.time_s;
     ++result.cycles;
+    if (!observers_.empty()) notifyCycle(CycleRecord{f.time_s, estimator_->pose(), c, "calibrate", goal_});
+    ++i;
   }
   c.omega_radps = 0;
   io_.command(c);
@@ -190,21 +241,25 @@ double Mission::tiltForNextFrame() const {
   return o_.look_up_every > 0 && (frames_taken_ + 1) % o_.look_up_every == 0 ? o_.look_up_tilt_rad : o_.tilt_rad;
 }
 
-MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cycle,
-                           const std::function<void(const FrameRecord&)>& on_frame) {
+MissionResult Mission::run() {
   MissionResult result;
+  for (MissionObserver* o : observers_) o->onGoal(GoalRecord{0.0, goal_});
   // One still cycle first: the encoders' first reading is their counters' zero (dead reckoning counts
   // from it), so the robot must not move before it; a turn started at once would go uncounted.
   io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
   feedPositioning(io_.advance(o_.control_dt_s, false), false);
   ++result.cycles;
-  if (o_.calibrate_compass) calibrationTurn(result, on_frame);
+  if (o_.calibrate_compass) calibrationTurn(result);
   double cycle_ms_sum = 0;
   int driving_cycles = 0;
-  for (;;) {
+  while (!stopped_) {
+    const MissionControl::Pending request = takeRequests(clock_s_);
+    if (request.stop) break;
+    if (held_ && !request.hold) replan_now_ = true;  // resumed: replan before driving again
+    held_ = request.hold;
     const Pose3 before = estimator_->pose();
     const double travelled = result.estimated_distance_m;
-    const bool want_map = !have_plan_ || travelled - last_plan_distance_ >= o_.pace_m ||
+    const bool want_map = !have_plan_ || replan_now_ || travelled - last_plan_distance_ >= o_.pace_m ||
                           result.time_s - last_plan_time_ >= o_.replan_period_s;
     const bool want_visual = visual_ && result.cycles % o_.visual_every_cycles == 0;
     const SensorFrame frame = io_.advance(o_.control_dt_s, want_map || want_visual);
@@ -213,10 +268,11 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
     feedCamera(frame);
     const Pose3 pose = estimator_->pose();
     if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
-    result.time_s = frame.time_s;
+    result.time_s = clock_s_ = frame.time_s;
     const bool mapped = frame.stereo && want_map && finitePose(pose);
     if (mapped) {
-      mapFrame(frame, result, on_frame);
+      replan_now_ = false;
+      mapFrame(frame, result);
       last_plan_distance_ = result.estimated_distance_m;
       last_plan_time_ = frame.time_s;
     }
@@ -233,15 +289,23 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
       s.planner = &pipeline_.planner();
       s.map = &window_;
       s.direct_path_clear = direct_clear_;
-      if (mapped) avoid_.onNewPlan(s);
+      if (mapped && !request.hold) avoid_.onNewPlan(s);  // held, the avoid layer does not drive
     }
     std::string layer;
     const std::optional<Proposal> survive = survive_.propose(s);
-    const std::optional<Proposal> reached = s.pose_valid ? goal_seek_.reached(s) : std::nullopt;
-    const std::optional<Proposal> avoid = s.pose_valid ? avoid_.propose(s) : std::nullopt;
-    const std::optional<Proposal> seek = s.pose_valid ? goal_seek_.propose(s) : std::nullopt;
-    const Proposal p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}},
-                                          o_.control_dt_s, &layer);
+    Proposal p;
+    if (request.hold) {  // an emergency stop: at once, no ramp; the survive layer still ends the mission
+      if (survive && survive->ends != MissionStatus::kRunning) p = *survive;
+      p.command = MotorCommand{};
+      layer = survive && survive->ends != MissionStatus::kRunning ? "survive" : "hold";
+      arbiter_.reset();
+    } else {
+      const std::optional<Proposal> reached = s.pose_valid ? goal_seek_.reached(s) : std::nullopt;
+      const std::optional<Proposal> avoid = s.pose_valid ? avoid_.propose(s) : std::nullopt;
+      const std::optional<Proposal> seek = s.pose_valid ? goal_seek_.propose(s) : std::nullopt;
+      p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}}, o_.control_dt_s,
+                             &layer);
+    }
     command_ = p.command;
     command_.tilt_target_rad = tiltForNextFrame();
     io_.command(command_);
@@ -250,14 +314,19 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
     ++driving_cycles;
     result.worst_cycle_ms = std::max(result.worst_cycle_ms, ms);
     ++result.cycles;
-    if (on_cycle) on_cycle(CycleRecord{frame.time_s, pose, command_, layer});
+    if (!observers_.empty()) notifyCycle(CycleRecord{frame.time_s, pose, command_, layer, goal_});
     if (p.ends != MissionStatus::kRunning) {
       result.status = p.ends;
       result.reason = p.reason;
       break;
     }
+    if (control_ && control_->state() == ControlState::kStopping) break;  // within the cycle it was asked in
   }
   io_.command(MotorCommand{});
+  if (result.status == MissionStatus::kRunning) {
+    result.status = MissionStatus::kStopped;
+    result.reason = "stopped through the mission control";
+  }
   result.final_estimate = estimator_->pose();
   result.recoveries = avoid_.recoveries();
   result.compass_used = estimator_->stats().compass_used;
@@ -270,6 +339,7 @@ MissionResult Mission::run(const std::function<void(const CycleRecord&)>& on_cyc
     result.mean_frame = frame_sum_.per(n);
     result.mean_fuse_ms = fuse_ms_sum_ / n;
   }
+  for (MissionObserver* o : observers_) o->onEnd(result, world_grid_);
   return result;
 }
 

@@ -46,7 +46,7 @@ const std::vector<Section>& sections() {
        {{"ticks_per_rev", [](RobotConfig& c) -> int& { return c.odometry.ticks_per_rev; }},
         {"counter_bits", [](RobotConfig& c) -> int& { return c.odometry.counter_bits; }}}},
       {"complex",
-       "complex positioning, eq. 6-8 (README: Complex positioning)",
+       "complex positioning, eq. 6-8 (docs/positioning.md)",
        {{"averaging_distance_m", [](RobotConfig& c) -> double& { return c.complex.averaging_distance_m; }, 1, 0.01, 1000,
          "eq. 8's mean forgets over this distance travelled [m]"},
         {"gate_deg", [](RobotConfig& c) -> double& { return c.complex.gate_rad; }, kDeg, 0.1, 180,

@@ -152,7 +152,7 @@ void WorldGrid::markSeenObstacles(const TerrainMap& local, const PlanarFrame& fr
   for (int lc = 0; lc < g.size(); ++lc) {
     if (local.cls[lc] != CellClass::kObstacle) continue;
     // The world cells under the local cell's bounding box: its overlap, generously (the box of a cell
-    // turned by 45 degrees touches up to nine). An exact overlap test measured no better (README).
+    // turned by 45 degrees touches up to nine). An exact overlap test measured no better (docs/mapping.md).
     const Eigen::Vector2d c = g.centre(lc);
     const CellRange r = cellsUnder(worldBox(frame, c - half, c + half));
     for (int j = r.j0; j <= r.j1; ++j)

@@ -4,3 +4,8 @@ add_test(NAME apps.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TA
 add_test(NAME apps.cli_shared_data COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:stereonav>
                                                 shared ${STEREONAV_SHARED_DATA_DIR})
 set_tests_properties(apps.cli apps.cli_shared_data PROPERTIES LABELS apps SKIP_RETURN_CODE 77)
+# The library example the README quotes: a mission stopped from a second thread after 2 s, its reports.
+add_test(NAME apps.mission_api_example
+         COMMAND bash -c "$<TARGET_FILE:mission_api_example> \"$1\" 2 && grep -q '\"status\": \"stopped\"' \"$1/report.json\" && test -s \"$1/map.png\""
+                 _ ${CMAKE_CURRENT_BINARY_DIR}/mission_api_example_out)
+set_tests_properties(apps.mission_api_example PROPERTIES LABELS apps)

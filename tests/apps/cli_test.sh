@@ -188,6 +188,20 @@ if "$bin" run --world "$work/small_world.yaml" --out "$work/run" >"$work/run.txt
 else
   bad "run: $(tail -5 "$work/run.txt")"
 fi
+# Ctrl-C during a mission stops the robot and still writes complete reports (exit 0, status stopped).
+printf 'bounds: [0, 0, 40, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 39, y: 2}\n' >"$work/long_world.yaml"
+"$bin" run --world "$work/long_world.yaml" --out "$work/int" >"$work/int.txt" 2>&1 &
+int_pid=$!
+for _ in $(seq 1 100); do [ -s "$work/int/frames/001_left.png" ] && break; sleep 0.1; done
+kill -INT "$int_pid"
+wait "$int_pid"
+int_rc=$?
+if [ "$int_rc" -eq 0 ] && grep -q '"status": "stopped"' "$work/int/report.json" && [ -s "$work/int/map.png" ] &&
+  [ -s "$work/int/report.md" ] && [ "$(wc -l <"$work/int/trajectory.csv")" -ge 2 ]; then
+  ok
+else
+  bad "run interrupted: exit $int_rc, $(tail -3 "$work/int.txt")"
+fi
 if "$bin" bench-nav --worlds "$work/small_world.yaml,$work/small_world.yaml" --jobs 2 --out "$work/bn" >"$work/bn.txt" 2>&1 &&
   grep -q '"missions": 2' "$work/bn/summary.json" && grep -q '"success_rate": 1.0000' "$work/bn/summary.json" &&
   [ "$(wc -l <"$work/bn/results.csv")" -eq 3 ]; then

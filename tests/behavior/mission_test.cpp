@@ -43,7 +43,7 @@ TEST(Mission, ShortMissionInAnEmptyWorldReachesTheGoal) {
   EXPECT_GT(o.result.frames, 5);
 }
 
-// A textured wall: a plain painted one is a known failure (README, "The mission").
+// A textured wall: a plain painted one is a known failure (docs/mission.md).
 TEST(Mission, WallAcrossTheDirectLineIsGoneRound) {
   const Outcome o = runMission(
       "bounds: [0, 0, 7, 5]\nstart: {x: 1, y: 2.5, yaw_deg: 0}\ngoal: {x: 5.5, y: 2.5}\n"

@@ -19,7 +19,7 @@
 namespace stereonav::behavior {
 
 /// Why a mission ended (or kRunning).
-enum class MissionStatus { kRunning, kReached, kCollision, kSensorFault, kEmergencyStop, kTimeout, kUnreachable };
+enum class MissionStatus { kRunning, kReached, kCollision, kSensorFault, kEmergencyStop, kTimeout, kUnreachable, kStopped };
 std::string_view toString(MissionStatus s);
 
 /// What every layer sees in a cycle.
@@ -80,6 +80,8 @@ class GoalSeek {
   std::optional<Proposal> reached(const Situation& s);
   /// A heading controller straight to the goal (the avoid layer overrides it unless the way is clear).
   std::optional<Proposal> propose(const Situation& s) const;
+  /// A new goal: closing in starts afresh.
+  void reset() { last_distance_m_ = 1e300; }
 
  private:
   GoalOptions o_;
@@ -111,6 +113,8 @@ class Avoid {
   /// Called when a new plan arrives (it changes what the layer does next).
   void onNewPlan(const Situation& s);
   int recoveries() const { return recoveries_total_; }
+  /// A new goal: the arc, the recovery and the progress clock start afresh (the count of recoveries stays).
+  void resetForNewGoal();
   bool recovering() const { return recovery_step_ > 0; }
 
  private:
@@ -140,6 +144,8 @@ class Arbiter {
   /// by the acceleration limits over dt, except a proposal that ends the mission, which stops at once.
   /// `winner` gets the winning layer's name.
   Proposal arbitrate(std::initializer_list<Layer> by_priority, double dt_s, std::string* winner = nullptr);
+  /// The motors were stopped outside the arbiter (an emergency stop): ramp up from standing.
+  void reset() { last_ = MotorCommand{}; }
 
  private:
   ArbiterOptions o_;

@@ -3,7 +3,8 @@
 // 20 cm pace a stereo frame is mapped, fused into the world grid and planned on (the arcs on the
 // remembered window around the robot); then the behaviour layers propose and the arbiter commands.
 // At the start the robot turns once in place: it calibrates the compass (hard and soft iron) and
-// looks all around (active sensing) before it drives.
+// looks all around (active sensing) before it drives. Observers see every cycle, frame and plan;
+// a MissionControl steers it from other threads.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "stereonav/behavior/behaviours.hpp"
+#include "stereonav/behavior/mission_control.hpp"
+#include "stereonav/behavior/mission_observer.hpp"
 #include "stereonav/core/robot_io.hpp"
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
@@ -37,7 +40,7 @@ struct MissionOptions {
   ArbiterOptions arbiter;
   positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
   /// Complex positioning follows the corrections' trend: on a mission's mostly straight drive the
-  /// plain mean's lag behind the encoders' drift (Ed) adds up to ~3 % of the distance (README).
+  /// plain mean's lag behind the encoders' drift (Ed) adds up to ~3 % of the distance (docs/mission.md).
   positioning::ComplexOptions complex = missionComplexOptions();
   positioning::EkfOptions ekf;
   positioning::OdometryGeometry odometry;  ///< what the robot believes of its wheels and encoders
@@ -62,25 +65,6 @@ struct MissionOptions {
   void validate() const;
 };
 
-/// One control cycle, for trajectories and progress.
-struct CycleRecord {
-  double time_s = 0;
-  Pose3 estimated;
-  MotorCommand command;
-  std::string layer;  ///< which behaviour commanded
-};
-
-/// One mapped frame, for pictures.
-struct FrameRecord {
-  double time_s = 0;
-  const ImageU8* left = nullptr;
-  const DisparityImage* disparity = nullptr;
-  const mapping::TerrainMap* window = nullptr;  ///< the remembered window the arcs were checked on
-  const planning::Plan* plan = nullptr;
-  const planning::ArcPlanner* planner = nullptr;
-  Eigen::Vector2d goal_level = Eigen::Vector2d::Zero();
-};
-
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;
   std::string reason;
@@ -100,13 +84,22 @@ class Mission {
  public:
   Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal_m);
   ~Mission();
-  MissionResult run(const std::function<void(const CycleRecord&)>& on_cycle = {},
-                    const std::function<void(const FrameRecord&)>& on_frame = {});
+  /// Observers are called in the order added; they must outlive run().
+  void addObserver(MissionObserver& observer) { observers_.push_back(&observer); }
+  /// Requests from `control` (which must outlive run()) are taken up every cycle; nullptr: none.
+  void setControl(MissionControl* control) { control_ = control; }
+  /// Runs to the end: the goal reached, a layer's stop, or a stop through the control.
+  MissionResult run();
   const mapping::WorldGrid& worldGrid() const { return world_grid_; }
+  const Eigen::Vector2d& goal() const { return goal_; }
 
  private:
-  void calibrationTurn(MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
-  void mapFrame(const SensorFrame& frame, MissionResult& result, const std::function<void(const FrameRecord&)>& on_frame);
+  void calibrationTurn(MissionResult& result);
+  void mapFrame(const SensorFrame& frame, MissionResult& result);
+  /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
+  MissionControl::Pending takeRequests(double time_s);
+  void setGoal(const Eigen::Vector2d& goal_m, double time_s);
+  void notifyCycle(const CycleRecord& record);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
 
@@ -132,6 +125,13 @@ class Mission {
   Arbiter arbiter_;
   MotorCommand command_;
   int frames_taken_ = 0;
+  bool replan_now_ = false;
+  bool stopped_ = false;        ///< a stop came during the calibration turn
+  bool held_in_turn_ = false;
+  bool held_ = false;           ///< the previous cycle was held by an emergency stop
+  double clock_s_ = 0;          ///< the robot's time at the latest cycle  ///< a new goal or a resume: map and plan in the next cycle
+  std::vector<MissionObserver*> observers_;
+  MissionControl* control_ = nullptr;
   double tiltForNextFrame() const;
 };
 

@@ -49,7 +49,7 @@ struct ObstacleOptions {
   /// ... and, from stereo, one with fewer than this share of the pixels a floor cell at its range
   /// covers (about f^2 c^2 H / r^3), so that a few stray matches on a plain wall cannot pass for seen
   /// floor. Off by default: at 0.15 it did not stop the painted-wall collision it was meant for and
-  /// lowered bench-nav's success from 88 % to 82 % (README).
+  /// lowered bench-nav's success from 88 % to 82 % (docs/mapping.md).
   double min_coverage = 0.0;
   int obstacle_min_points = 4;   ///< points in the obstacle band needed for Obstacle_flag ...
   double obstacle_min_fraction = 0.04;  ///< ... and as a share of the cell's points

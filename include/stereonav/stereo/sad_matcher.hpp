@@ -14,7 +14,7 @@
 //    part of the range that stays inside it (cv::StereoBM marks them all invalid).
 // The last two filters trade density for reliability: off by default they would only lower the dense
 // bad-pixel scores (an invalid pixel counts as bad), on for a robot, where a false match is a phantom
-// obstacle (README, "Stereo accuracy"). Invalid pixels are NaN: never guessed.
+// obstacle (docs/matcher.md). Invalid pixels are NaN: never guessed.
 #include <memory>
 #include <optional>
 #include <string_view>

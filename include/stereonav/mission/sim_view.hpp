@@ -1,20 +1,17 @@
 #pragma once
-// What `map`, `map-eval` and the benchmarks share: the perception pipeline's flags, and a simulator
-// frame rendered from a robot standing on the terrain.
-#include <CLI/CLI.hpp>
+// The simulated robot standing somewhere in a world and looking: a rendered frame from a pose, a free
+// spot check, goal picking by pixel of the start view. What `map`, `map-eval`, `run --goal-pixel`
+// and the benchmarks share.
+#include <cstdint>
 
-#include "stereonav/geometry/camera_mount.hpp"
+#include <Eigen/Core>
+
+#include "stereonav/behavior/mission.hpp"
 #include "stereonav/mapping/local_grid.hpp"
-#include "stereonav/perception/frame_pipeline.hpp"
-#include "stereonav/positioning/estimator.hpp"
-#include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
+#include "stereonav/sim/world.hpp"
 
-namespace stereonav::app {
-
-/// The matcher's flags (robust preset, 128 disparities by default), then --cell --range --slope-limit --step-limit --overhang-limit --no-noise-widening --rule
-/// --unknown-passable --arc-length --speed --stride, bound to `options`.
-void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
+namespace stereonav::mission {
 
 /// A view from the simulated robot: where it stands and where its head points.
 struct SimView {
@@ -34,7 +31,10 @@ void renderView(const sim::StereoRenderer& renderer, const SimView& view, std::u
 /// outside the world; `flag` names the option in the message.
 void requireFreeSpot(const sim::World& world, const Eigen::Vector2d& where, const char* flag);
 
-/// --estimator's value; throws Error naming the choices.
-positioning::EstimatorKind parseEstimatorKind(const std::string& name);
+/// Goal picking by pixel: the world point under left pixel (u, v) of the start view (head at the
+/// mission's tilt), through the robot's matcher. Throws Error outside the image or on an invalid
+/// disparity.
+Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOptions& options, int u, int v,
+                              std::uint64_t seed);
 
-}  // namespace stereonav::app
+}  // namespace stereonav::mission

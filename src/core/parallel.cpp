@@ -1,4 +1,4 @@
-#include "parallel.hpp"
+#include "stereonav/core/parallel.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -8,7 +8,7 @@
 
 #include "stereonav/core/error.hpp"
 
-namespace stereonav::app {
+namespace stereonav {
 
 int resolveJobs(int jobs) {
   if (jobs < 0 || jobs > 256) throw Error(fmt::format("--jobs {}: must be in [0, 256] (0 = one per core)", jobs));
@@ -34,4 +34,4 @@ std::vector<std::string> runInParallel(std::size_t count, int jobs, const std::f
   return errors;
 }
 
-}  // namespace stereonav::app
+}  // namespace stereonav

@@ -1,0 +1,45 @@
+#pragma once
+// The command line's shared flags, bound to the library's option structs, and small value parsers.
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+
+#include "stereonav/core/pose.hpp"
+#include "stereonav/core/stereo_products.hpp"
+#include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/positioning/estimator.hpp"
+#include "stereonav/sim/robot.hpp"
+#include "stereonav/stereo/sad_matcher.hpp"
+
+namespace stereonav::app {
+
+/// Adds --min-disp --num-disp --block --threads --prefilter ... bound to `options`.
+void addMatcherFlags(CLI::App& cmd, stereo::SadMatcherOptions& options);
+
+/// The matcher's flags, then --cell --range --slope-limit --step-limit --overhang-limit
+/// --no-noise-widening --rule --unknown-passable --arc-length --stride, bound to `options`.
+void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
+
+/// --ed --eb --slip --compass-noise-deg --hard-iron-x --hard-iron-y, bound to `errors` (the simulator's
+/// truth, which the stack does not know); validated by the caller with errors.validate().
+void addRobotErrorFlags(CLI::App& cmd, sim::RobotErrors& errors);
+
+/// --averaging-distance, --gate-deg and --plain-mean / --trend, bound to complex positioning's
+/// options (validated when the estimator is made). `trend_by_default` picks which of the two flags
+/// the command offers.
+void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& options, bool trend_by_default);
+
+/// --config FILE (a robot config, docs/formats.md), bound to `path`. It cannot be combined with the
+/// command's positioning flags (--estimator and the complex-positioning ones): put those in the file.
+void addRobotConfigFlag(CLI::App& cmd, std::string& path);
+
+/// "x,y,yaw_deg" (metres, degrees); `flag` names the option in errors.
+Pose2 parsePose(const std::string& text, const char* flag);
+/// "x,y" (metres).
+Eigen::Vector2d parsePoint(const std::string& text, const char* flag);
+
+void printTimings(const std::vector<StageTime>& timings);
+
+}  // namespace stereonav::app

@@ -1,0 +1,18 @@
+#pragma once
+// A rectified pair through the SAD matcher (eq. 9) and, with a geometry, reprojection (eq. 10-11).
+#include <optional>
+
+#include "stereonav/core/stereo_geometry.hpp"
+#include "stereonav/core/stereo_products.hpp"
+#include "stereonav/stereo/sad_matcher.hpp"
+
+namespace stereonav::stereo {
+
+/// Matches (and, with a geometry, reprojects, coloured by `left_colour`). Throws Error on bad input.
+/// With `warm_up`, the matcher first runs once untimed, so the timings are those of a robot's steady
+/// state (buffers allocated) rather than of a first frame.
+StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
+                         const SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         bool warm_up = false);
+
+}  // namespace stereonav::stereo

@@ -1,0 +1,49 @@
+#include "stereonav/mission/setup.hpp"
+
+#include <fmt/format.h>
+
+#include "stereonav/core/error.hpp"
+
+namespace stereonav::mission {
+
+config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags) {
+  if (!path.empty()) return config::loadRobotConfig(path, flags);  // validated there
+  flags.validate();
+  return flags;
+}
+
+positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot) {
+  positioning::OdometryGeometry odo;
+  odo.wheel_base_m = robot.wheel_base_m;
+  odo.left_wheel_radius_m = odo.right_wheel_radius_m = robot.wheel_radius_m;
+  odo.ticks_per_rev = robot.encoder_ticks_per_rev;
+  odo.counter_bits = robot.encoder_counter_bits;
+  return odo;
+}
+
+positioning::EstimatorKind parseEstimatorKind(const std::string& name) {
+  const auto kind = positioning::estimatorKindFromString(name);
+  if (!kind) throw Error(fmt::format("--estimator '{}': use one of {}", name, positioning::estimatorKindNames()));
+  return *kind;
+}
+
+behavior::MissionOptions defaultMissionOptions() {
+  behavior::MissionOptions o;
+  const sim::RobotGeometry robot;
+  o.odometry = nominalOdometry(robot);
+  o.wheel_radius_m = robot.wheel_radius_m;
+  return o;
+}
+
+void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
+                      const positioning::ComplexOptions& complex) {
+  const config::RobotConfig robot =
+      robotConfig(config_path, {parseEstimatorKind(estimator), options.odometry, complex, options.ekf});
+  options.estimator = robot.estimator;
+  options.odometry = robot.odometry;
+  options.complex = robot.complex;
+  options.ekf = robot.ekf;
+  options.validate();
+}
+
+}  // namespace stereonav::mission

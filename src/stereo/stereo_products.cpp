@@ -1,0 +1,43 @@
+#include "stereonav/stereo/stereo_products.hpp"
+
+#include <chrono>
+
+#include "stereonav/stereo/reprojection.hpp"
+
+namespace stereonav::stereo {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
+                         const SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         bool warm_up) {
+  StereoProducts out;
+  SadMatcher matcher(options);
+  if (warm_up) matcher.compute(left, right, out.disparity);
+  MatchTimings t;
+  matcher.compute(left, right, out.disparity, &t);
+  out.timings.push_back({"prefilter", t.prefilter_ms});
+  out.timings.push_back({"SAD matching + filters (eq. 9)", t.matching_ms});
+  out.timings.push_back({"speckle removal", t.speckle_ms});
+  if (geometry) {
+    out.depth.emplace();
+    out.points.emplace();
+    const auto reproject = [&] {
+      depthFromDisparity(out.disparity, *geometry, *out.depth);
+      reprojectToPoints(out.disparity, *geometry, &left_colour, {}, *out.points);
+    };
+    if (warm_up) reproject();
+    const auto t0 = std::chrono::steady_clock::now();
+    reproject();
+    out.timings.push_back({"depth + 3D points (eq. 10-11)", msSince(t0)});
+  }
+  return out;
+}
+
+}  // namespace stereonav::stereo

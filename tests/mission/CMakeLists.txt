@@ -1,0 +1,1 @@
+stereonav_add_test(mission mission_api stereonav::mission)

@@ -1,0 +1,229 @@
+// The mission through the library's public API: observers see it, a MissionControl steers it from
+// another thread, and the reports are written by the library.
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/io/image_io.hpp"
+#include "stereonav/mission/report.hpp"
+#include "stereonav/mission/setup.hpp"
+#include "stereonav/mission/simulated_mission.hpp"
+
+namespace stereonav::mission {
+namespace {
+
+using behavior::CycleRecord;
+using behavior::MissionControl;
+using behavior::MissionStatus;
+
+const char* kLongRoom = "bounds: [0, 0, 12, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 11, y: 2}\n";
+
+behavior::MissionOptions quickOptions() {
+  behavior::MissionOptions o = defaultMissionOptions();
+  o.calibrate_compass = false;  // the turn is exercised by the behaviour tests; here it only costs time
+  return o;
+}
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Counts cycles, frames, plans and ends; lets a test wait for a cycle count from another thread.
+class CountingObserver final : public behavior::MissionObserver {
+ public:
+  void onCycle(const CycleRecord& c) override {
+    {
+      const std::lock_guard lock(mutex_);
+      last_ = c;
+      ++cycles_;
+    }
+    changed_.notify_all();
+  }
+  void onFrame(const behavior::FrameRecord& f) override {
+    ++frames;
+    EXPECT_NE(f.left, nullptr);
+    EXPECT_NE(f.disparity, nullptr);
+    EXPECT_NE(f.window, nullptr);
+  }
+  void onPlan(const behavior::PlanRecord& p) override {
+    ++plans;
+    ASSERT_NE(p.plan, nullptr);
+    EXPECT_EQ(p.plan->verdicts.size(), p.planner->arcs().size());  // one verdict per arc: why each was not taken
+  }
+  void onEnd(const behavior::MissionResult& r, const mapping::WorldGrid&) override {
+    ++ends;
+    end_status = r.status;
+  }
+  long waitForCycles(long n) {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return cycles_ >= n; });
+    return cycles_;
+  }
+  long cycles() const {
+    const std::lock_guard lock(mutex_);
+    return cycles_;
+  }
+  std::atomic<int> frames{0}, plans{0}, ends{0};
+  MissionStatus end_status = MissionStatus::kRunning;
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  long cycles_ = 0;
+  CycleRecord last_;
+};
+
+TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReportsAreComplete) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  const behavior::MissionOptions options = quickOptions();
+  CountingObserver counter;
+  MissionControl control;
+  std::atomic<long> cycles_at_stop{-1};
+  std::thread operator_thread([&] {
+    counter.waitForCycles(40);  // driving by then
+    cycles_at_stop = counter.cycles();
+    control.stop();
+  });
+  const MissionOutcome m = simulateMission(
+      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control});
+  operator_thread.join();
+
+  EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
+  EXPECT_LE(counter.cycles(), cycles_at_stop + 1);  // the cycle under way finishes, no further one
+  EXPECT_GE(counter.cycles(), cycles_at_stop);
+  EXPECT_EQ(counter.ends, 1);
+  EXPECT_EQ(counter.end_status, MissionStatus::kStopped);
+  EXPECT_GT(counter.frames, 0);
+  EXPECT_EQ(counter.plans.load(), counter.frames.load());
+  EXPECT_FALSE(m.success());
+  EXPECT_GT(m.goal_error_m, 1.0);  // stopped far from the goal
+  EXPECT_TRUE(std::isfinite(m.result.final_estimate.x_m));
+
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "stereonav_mission_api_stop";
+  std::filesystem::remove_all(dir);
+  writeRunReport(dir, RunReport{world, 2, options, "", m, {}});
+  const std::string json = readFile(dir / "report.json");
+  EXPECT_NE(json.find("\"status\": \"stopped\""), std::string::npos) << json;
+  EXPECT_EQ(json.back(), '\n');
+  const std::string csv = readFile(dir / "trajectory.csv");
+  EXPECT_EQ(static_cast<long>(std::count(csv.begin(), csv.end(), '\n')), counter.cycles() + 1);  // header + one per cycle
+  EXPECT_NE(readFile(dir / "report.md").find("stopped"), std::string::npos);
+  EXPECT_GT(io::readColourImage(dir / "map.png").width(), 100);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MissionApi, AStopDuringTheCalibrationTurnEndsTheMission) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  MissionControl control;
+  behavior::CallbackObserver stopper;
+  long cycles = 0;
+  stopper.cycle = [&](const CycleRecord& c) {
+    ++cycles;
+    EXPECT_EQ(c.layer, "calibrate");
+    if (cycles == 5) control.stop();
+  };
+  const MissionOutcome m =
+      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control});
+  EXPECT_EQ(m.result.status, MissionStatus::kStopped);
+  EXPECT_EQ(cycles, 5);
+}
+
+TEST(MissionApi, AnEmergencyStopHoldsTheRobotAtOnceAndResumeDrivesOnToTheGoal) {
+  const sim::World world = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 4.5, y: 2}\n", "room");
+  MissionControl control;
+  behavior::CallbackObserver op;
+  long cycle = 0, held_at = -1;
+  op.cycle = [&](const CycleRecord& c) {
+    ++cycle;
+    if (held_at < 0 && c.command.v_mps > 0.15) {  // driving at speed: stop now
+      held_at = cycle;
+      control.emergencyStop();
+    } else if (held_at > 0 && cycle <= held_at + 30) {
+      EXPECT_EQ(c.layer, "hold");
+      EXPECT_EQ(c.command.v_mps, 0.0);  // at once, no ramp down
+      EXPECT_EQ(c.command.omega_radps, 0.0);
+      if (cycle == held_at + 30) control.resume();
+    }
+  };
+  const MissionOutcome m =
+      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control});
+  ASSERT_GT(held_at, 0);
+  ASSERT_GT(static_cast<long>(m.track.size()), held_at + 40) << behavior::toString(m.result.status) << ": " << m.result.reason;
+  // Standing still while held, after the first held cycle's braking.
+  const Pose3& a = m.track[held_at + 2].truth;
+  const Pose3& b = m.track[held_at + 29].truth;
+  EXPECT_LT(std::hypot(a.x_m - b.x_m, a.y_m - b.y_m), 0.005);
+  EXPECT_GT(m.track.back().truth.x_m, b.x_m + 0.5);  // and drove on after the resume
+  EXPECT_EQ(m.result.status, MissionStatus::kReached) << m.result.reason;
+  EXPECT_TRUE(m.success());
+}
+
+TEST(MissionApi, ANewGoalReplacesTheOldOne) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  MissionControl control;
+  behavior::CallbackObserver op;
+  long cycle = 0;
+  op.cycle = [&](const CycleRecord&) {
+    if (++cycle == 20) {
+      EXPECT_FALSE(control.setGoal({NAN, 1.0}).accepted);
+      EXPECT_TRUE(control.setGoal({3.5, 1.2}).accepted);
+    }
+  };
+  const MissionOutcome m =
+      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control});
+  EXPECT_EQ(m.result.status, MissionStatus::kReached) << m.result.reason;
+  EXPECT_EQ(m.goal_m, Eigen::Vector2d(3.5, 1.2));
+  EXPECT_LT(m.goal_error_m, 0.2);
+}
+
+TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithTheReason) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  MissionControl control;
+  const behavior::GoalAnswer early = control.setGoalPixel(320, 400);
+  EXPECT_FALSE(early.accepted);
+  EXPECT_NE(early.reason.find("no frame"), std::string::npos);
+  behavior::CallbackObserver op;
+  behavior::GoalAnswer outside, invalid, valid;
+  bool asked = false;
+  op.frame = [&](const behavior::FrameRecord& f) {
+    if (asked) return;
+    asked = true;
+    outside = control.setGoalPixel(-1, 10);
+    const DisparityImage& d = *f.disparity;
+    int iu = -1, iv = -1, vu = -1, vv = -1;
+    for (int v = d.height() - 1; v >= d.height() / 2 && (vu < 0 || iu < 0); --v)
+      for (int u = d.width() / 4; u < 3 * d.width() / 4; ++u) {
+        if (std::isfinite(d(u, v)) && vu < 0) vu = u, vv = v;
+        if (!std::isfinite(d(u, v)) && iu < 0) iu = u, iv = v;
+      }
+    ASSERT_GE(vu, 0);
+    ASSERT_GE(iu, 0);
+    invalid = control.setGoalPixel(iu, iv);
+    valid = control.setGoalPixel(vu, vv);
+    control.stop();
+  };
+  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control});
+  ASSERT_TRUE(asked);
+  EXPECT_FALSE(outside.accepted);
+  EXPECT_NE(outside.reason.find("outside"), std::string::npos);
+  EXPECT_FALSE(invalid.accepted);
+  EXPECT_NE(invalid.reason.find("no valid disparity"), std::string::npos);
+  ASSERT_TRUE(valid.accepted) << valid.reason;
+  // A floor pixel low in the image of a robot at (1, 2) looking along +x: a point ahead, on the axis.
+  EXPECT_GT(valid.goal_m.x(), 1.3);
+  EXPECT_LT(valid.goal_m.x(), 4.0);
+  EXPECT_NEAR(valid.goal_m.y(), 2.0, 1.0);
+}
+
+}  // namespace
+}  // namespace stereonav::mission
