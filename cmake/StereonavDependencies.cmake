@@ -18,6 +18,14 @@ set_package_properties(fmt PROPERTIES TYPE REQUIRED PURPOSE "Message and report 
 find_package(CLI11 REQUIRED)
 set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "Command-line parsing of the stereonav tool")
 
+find_package(nlohmann_json 3.10 REQUIRED)
+set_package_properties(nlohmann_json PROPERTIES TYPE REQUIRED PURPOSE "The viewer's JSON requests")
+
+# cpp-httplib: Debian builds it as a shared library; pkg-config carries the defines it was built with.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
+set_package_properties(cpp-httplib PROPERTIES TYPE REQUIRED PURPOSE "The live view's HTTP server (Server-Sent Events)")
+
 find_package(Threads REQUIRED)
 
 if(STEREONAV_BUILD_TESTS)

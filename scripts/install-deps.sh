@@ -12,16 +12,30 @@ packages=(
   libyaml-cpp-dev                    # config and world files
   libgtest-dev libgmock-dev          # tests
   libbenchmark-dev                   # benchmarks
+  libcpp-httplib-dev                 # the live view's HTTP server
+  nlohmann-json3-dev                 # the live view's JSON requests
+  chromium                           # the live view's browser test (driven by puppeteer-core)
 )
+# Node.js and npm for the page's tests, unless a Node is already installed.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=()
+  if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+  echo "install-deps: installing ${missing[*]}"
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
 
-sudo=()
-if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
-echo "install-deps: installing ${missing[*]}"
-"${sudo[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# The npm packages of the page's tests (puppeteer-core), from the committed lock file; again only
+# when the lock file is newer than what is installed.
+web="$(cd "$(dirname "$0")/.." && pwd)/tests/web"
+if [ ! -f "$web/node_modules/.package-lock.json" ] || [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+  echo "install-deps: npm ci in tests/web"
+  (cd "$web" && npm ci --no-audit --no-fund --silent)
+fi

@@ -9,6 +9,7 @@ stereonav_add_module(core
 stereonav_add_module(io
   SOURCES
     io/atomic_file.cpp
+    io/base64.cpp
     io/calibration_io.cpp
     io/colormap.cpp
     io/csv.cpp
@@ -103,8 +104,9 @@ stereonav_add_module(viz
   PUBLIC_DEPS stereonav::mapping stereonav::planning opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
-include(EmbedWorlds)
-stereonav_embed_worlds(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp
+include(EmbedFiles)
+stereonav_embed_text(${CMAKE_CURRENT_BINARY_DIR}/sim/worlds_embedded.cpp NAMESPACE stereonav::sim::detail
+  ARRAY kBuiltinWorlds KEY NAME_WE FILES
   ${PROJECT_SOURCE_DIR}/worlds/corridor.yaml
   ${PROJECT_SOURCE_DIR}/worlds/ferrous.yaml
   ${PROJECT_SOURCE_DIR}/worlds/hall.yaml
@@ -145,3 +147,21 @@ stereonav_add_module(eval
     eval/positioning_eval.cpp
   PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::sim
   PRIVATE_DEPS stereonav::mission stereonav::io stereonav::stereo stereonav::vo opencv_imgproc)
+
+# The live view: the page (web/, compiled in) served over HTTP with Server-Sent Events (cpp-httplib).
+stereonav_embed_text(${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp NAMESPACE stereonav::viewer::detail
+  ARRAY kWebAssets KEY NAME CONTENT_TYPES FILES
+  ${PROJECT_SOURCE_DIR}/web/index.html
+  ${PROJECT_SOURCE_DIR}/web/app.js
+  ${PROJECT_SOURCE_DIR}/web/style.css)
+stereonav_add_module(viewer
+  SOURCES
+    viewer/live_view.cpp
+    viewer/web_assets.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp
+  PUBLIC_DEPS stereonav::behavior opencv_core
+  PRIVATE_DEPS stereonav::io stereonav::viz PkgConfig::HTTPLIB nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc Threads::Threads)
+# GCC 12's false -Wrestrict on std::string concatenation (GCC bug 105329), seen in this file only.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(viewer/live_view.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
+endif()

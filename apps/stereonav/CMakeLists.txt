@@ -15,4 +15,4 @@ add_executable(stereonav
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
   main.cpp)
-target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)
+target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval stereonav::viewer CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

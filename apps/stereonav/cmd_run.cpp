@@ -15,7 +15,10 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/mission/report.hpp"
 #include "stereonav/mission/setup.hpp"
+#include "stereonav/mission/real_time_pacer.hpp"
 #include "stereonav/mission/sim_view.hpp"
+#include "stereonav/sim/top_view.hpp"
+#include "stereonav/viewer/live_view.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -28,6 +31,9 @@ struct RunArgs {
   std::uint64_t seed = 1;
   double goal_threshold_m = 0.2, time_limit_s = 600;
   std::string estimator = kMissionEstimator, config;
+  std::string serve, token;  ///< the live view
+  double speed = 1.0;        ///< robot seconds per wall second with --serve
+  bool time_limit_given = false;
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
 };
 
@@ -103,25 +109,66 @@ void runRun(const RunArgs& a) {
   o.declination_rad = world.magnetic_declination_rad;
   mission::applyRobotConfig(o, a.config, a.estimator, a.complex);
   if (!a.goal.empty() && !a.goal_pixel.empty()) throw Error("give --goal or --goal-pixel, not both");
-  Eigen::Vector2d goal = world.goal;
+  const bool serve = !a.serve.empty();
+  if (!serve && !a.token.empty()) throw Error("--token is for --serve: give --serve ADDR:PORT too");
+  if (!(a.speed > 0 && a.speed <= 100)) throw Error(fmt::format("--speed {}: must be in (0, 100]", a.speed));
+  // Served, the robot is driven from the page: it waits for a goal unless one is given, and waits for
+  // the next after reaching one; no time limit unless one is given.
+  std::optional<Eigen::Vector2d> goal;
+  if (!serve) goal = world.goal;
+  if (serve) {
+    o.wait_for_goals = true;
+    if (!a.time_limit_given) o.survive.time_limit_s = 1e9;
+  }
   if (!a.goal.empty()) goal = parsePoint(a.goal, "--goal");
   if (!a.goal_pixel.empty()) {
     const auto [u, v] = parsePixel(a.goal_pixel);
     goal = mission::goalFromPixel(world, o, u, v, a.seed);
-    fmt::print("goal from pixel ({}, {}): world ({:.2f}, {:.2f})\n", u, v, goal.x(), goal.y());
+    fmt::print("goal from pixel ({}, {}): world ({:.2f}, {:.2f})\n", u, v, goal->x(), goal->y());
   }
-  mission::requireFreeSpot(world, goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
+  if (goal) mission::requireFreeSpot(world, *goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
+  std::optional<viewer::LiveViewOptions> view_options;
+  if (serve) {
+    view_options.emplace();
+    view_options->address = viewer::parseServeAddress(a.serve);
+    view_options->token = a.token;
+    view_options->title = world.name;
+    const sim::TopView top = sim::drawTopView(world, 60.0);
+    view_options->backdrop = viewer::Backdrop{top.image, top.px_per_m, top.x0_m, top.y0_m};
+    view_options->check_goal = [&world](const Eigen::Vector2d& g) -> std::string {
+      try {
+        mission::requireFreeSpot(world, g, "goal");
+      } catch (const Error& e) {
+        return e.what();
+      }
+      return "";
+    };
+  }
   const std::filesystem::path dir(a.out);
 
-  fmt::print("mission in world '{}' ({}): start ({:.2f}, {:.2f}), goal ({:.2f}, {:.2f}), seed {}\n", world.name, world.source,
-             world.start.x_m, world.start.y_m, goal.x(), goal.y(), a.seed);
-  mission::FrameWriter frames(dir);
-  ProgressBar progress(world.start, isatty(STDERR_FILENO) != 0);
+  fmt::print("mission in world '{}' ({}): start ({:.2f}, {:.2f}), {}, seed {}\n", world.name, world.source, world.start.x_m,
+             world.start.y_m, goal ? fmt::format("goal ({:.2f}, {:.2f})", goal->x(), goal->y()) : "waiting for a goal from the page",
+             a.seed);
   behavior::MissionControl control;
+  std::unique_ptr<viewer::LiveView> live;  // bound before DIR is made: a port in use leaves nothing behind
+  if (view_options) live = std::make_unique<viewer::LiveView>(control, std::move(*view_options));
+  mission::FrameWriter frames(dir);
+  ProgressBar progress(world.start, isatty(STDERR_FILENO) != 0 && !serve);
   InterruptStop interrupt(control);
+  mission::RealTimePacer pacer(a.speed);
+  std::vector<behavior::MissionObserver*> observers{&progress, &frames, &interrupt};
+  std::function<void(double, const Pose3&)> on_truth;
+  if (live) {
+    observers.push_back(live.get());
+    observers.push_back(&pacer);
+    on_truth = [&live](double t, const Pose3& p) { live->onTruth(t, p); };
+    fmt::print("live view: {}\n", live->url());
+    std::fflush(stdout);
+  }
   const mission::MissionOutcome m = mission::simulateMission(
       world, goal, o,
-      mission::SimulatedMissionOptions{.seed = a.seed, .keep_track = true, .observers = {&progress, &frames, &interrupt}, .control = &control});
+      mission::SimulatedMissionOptions{.seed = a.seed, .keep_track = true, .observers = observers, .control = &control,
+                                       .on_truth = on_truth});
   progress.finish();
   mission::writeRunReport(dir, mission::RunReport{world, a.seed, o, a.config, m, frames.files()});
 
@@ -159,13 +206,19 @@ void registerRun(CLI::App& app) {
   cmd->add_option("--goal-pixel", a->goal_pixel, "or the goal as pixel u,v of the start view's left image");
   cmd->add_option("--seed", a->seed, "simulation seed (sensor noise, slip)")->capture_default_str();
   cmd->add_option("--goal-threshold", a->goal_threshold_m, "stop inside this distance of the goal [m]")->capture_default_str();
-  cmd->add_option("--time-limit", a->time_limit_s, "simulated seconds before the survive layer stops the mission")
-      ->capture_default_str();
+  cmd->add_option_function<double>(
+         "--time-limit", [a](double t) { a->time_limit_s = t, a->time_limit_given = true; },
+         "simulated seconds before the survive layer stops the mission (default 600; none with --serve)");
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
+  cmd->add_option("--serve", a->serve,
+                  "serve the live view at [ADDR:]PORT (e.g. 8080 or 127.0.0.1:8080; 0 = a free port): watch, and send goals "
+                  "by a click; the robot waits for a goal, and after each the next");
+  cmd->add_option("--token", a->token, "--serve: a token every request must carry (needed for a non-loopback address)");
+  cmd->add_option("--speed", a->speed, "--serve: robot seconds per wall second")->capture_default_str();
   cmd->callback([a] { runRun(*a); });
 }
 

@@ -56,18 +56,20 @@ void MissionOptions::validate() const {
   visual.validate();
 }
 
-Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal)
+Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const std::optional<Eigen::Vector2d>& goal)
     : io_(io),
       o_((options.validate(), options)),
       start_(start),
-      goal_(goal),
+      goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
       world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception.window.cell_m)),
       survive_(options.survive),
       goal_seek_(options.goal),
       avoid_(options.avoid),
       arbiter_(options.arbiter) {
-  requireThat(goal.allFinite(), "goal", fmt::format("({}, {})", goal.x(), goal.y()), "finite");
+  requireThat(goal_.allFinite(), "goal", fmt::format("({}, {})", goal_.x(), goal_.y()), "finite");
+  has_goal_ = goal.has_value();
+  requireThat(has_goal_ || o_.wait_for_goals, "goal", "none", "given (or mission.wait_for_goals on)");
   estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, start_, o_.complex, o_.ekf);
   if (positioning::usesCamera(o_.estimator)) visual_.emplace(o_.visual);
   command_.tilt_target_rad = o_.tilt_rad;
@@ -129,7 +131,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
     control_->publish(std::move(view));
   }
   const FrameRecord record{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
-                           &pipeline_.planner(), goal_level, pose};
+                           &pipeline_.planner(), goal_level, pose, t, fuse_ms, &world_grid_};
   const PlanRecord plan{frame.time_s, pose, goal_level, &pipeline_.plan(), &pipeline_.planner(), direct_clear_};
   for (MissionObserver* o : observers_) o->onFrame(record);
   for (MissionObserver* o : observers_) o->onPlan(plan);
@@ -144,13 +146,16 @@ MissionControl::Pending Mission::takeRequests(double time_s) {
 
 void Mission::setGoal(const Eigen::Vector2d& goal_m, double time_s) {
   goal_ = goal_m;
+  has_goal_ = true;
   goal_seek_.reset();
   avoid_.resetForNewGoal();
   replan_now_ = true;
   for (MissionObserver* o : observers_) o->onGoal(GoalRecord{time_s, goal_});
 }
 
-void Mission::notifyCycle(const CycleRecord& record) {
+void Mission::notifyCycle(CycleRecord record) {
+  record.has_goal = has_goal_;
+  record.positioning = estimator_->stats();
   for (MissionObserver* o : observers_) o->onCycle(record);
 }
 
@@ -177,7 +182,7 @@ void Mission::calibrationTurn(MissionResult& result) {
       feedPositioning(f, false);
       result.time_s = clock_s_ = f.time_s;
       ++result.cycles;
-      notifyCycle(CycleRecord{f.time_s, estimator_->pose(), MotorCommand{.tilt_target_rad = o_.tilt_rad}, "hold", goal_});
+      notifyCycle(CycleRecord{f.time_s, estimator_->pose(), MotorCommand{.tilt_target_rad = o_.tilt_rad}, "hold", goal_, has_goal_, 0, {}});
       held_in_turn_ = true;
       continue;
     }
@@ -193,7 +198,7 @@ void Mission::calibrationTurn(MissionResult& result) {
     if (f.stereo && want_map) mapFrame(f, result);
     result.time_s = clock_s_ = f.time_s;
     ++result.cycles;
-    if (!observers_.empty()) notifyCycle(CycleRecord{f.time_s, estimator_->pose(), c, "calibrate", goal_});
+    if (!observers_.empty()) notifyCycle(CycleRecord{f.time_s, estimator_->pose(), c, "calibrate", goal_, has_goal_, 0, {}});
     ++i;
   }
   c.omega_radps = 0;
@@ -243,7 +248,8 @@ double Mission::tiltForNextFrame() const {
 
 MissionResult Mission::run() {
   MissionResult result;
-  for (MissionObserver* o : observers_) o->onGoal(GoalRecord{0.0, goal_});
+  if (has_goal_)
+    for (MissionObserver* o : observers_) o->onGoal(GoalRecord{0.0, goal_});
   // One still cycle first: the encoders' first reading is their counters' zero (dead reckoning counts
   // from it), so the robot must not move before it; a turn started at once would go uncounted.
   io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
@@ -289,15 +295,16 @@ MissionResult Mission::run() {
       s.planner = &pipeline_.planner();
       s.map = &window_;
       s.direct_path_clear = direct_clear_;
-      if (mapped && !request.hold) avoid_.onNewPlan(s);  // held, the avoid layer does not drive
+      if (mapped && !request.hold && has_goal_) avoid_.onNewPlan(s);  // held or waiting, the avoid layer does not drive
     }
     std::string layer;
     const std::optional<Proposal> survive = survive_.propose(s);
     Proposal p;
-    if (request.hold) {  // an emergency stop: at once, no ramp; the survive layer still ends the mission
+    if (request.hold || !has_goal_) {  // an emergency stop, or waiting for a goal: standing, at once, no
+                                       // ramp; the survive layer still ends the mission
       if (survive && survive->ends != MissionStatus::kRunning) p = *survive;
       p.command = MotorCommand{};
-      layer = survive && survive->ends != MissionStatus::kRunning ? "survive" : "hold";
+      layer = survive && survive->ends != MissionStatus::kRunning ? "survive" : request.hold ? "hold" : "wait";
       arbiter_.reset();
     } else {
       const std::optional<Proposal> reached = s.pose_valid ? goal_seek_.reached(s) : std::nullopt;
@@ -305,6 +312,12 @@ MissionResult Mission::run() {
       const std::optional<Proposal> seek = s.pose_valid ? goal_seek_.propose(s) : std::nullopt;
       p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}}, o_.control_dt_s,
                              &layer);
+    }
+    if (!request.hold && control_ && control_->state() == ControlState::kHeld) {
+      // An emergency stop that came during this cycle stops this cycle's command already.
+      p.command = MotorCommand{};
+      layer = "hold";
+      arbiter_.reset();
     }
     command_ = p.command;
     command_.tilt_target_rad = tiltForNextFrame();
@@ -314,7 +327,14 @@ MissionResult Mission::run() {
     ++driving_cycles;
     result.worst_cycle_ms = std::max(result.worst_cycle_ms, ms);
     ++result.cycles;
-    if (!observers_.empty()) notifyCycle(CycleRecord{frame.time_s, pose, command_, layer, goal_});
+    if (p.ends == MissionStatus::kReached) ++result.goals_reached;
+    if (p.ends == MissionStatus::kReached && o_.wait_for_goals) {
+      has_goal_ = false;  // stands and waits for the next goal
+      p.ends = MissionStatus::kRunning;
+    }
+    if (!observers_.empty()) {
+      notifyCycle(CycleRecord{frame.time_s, pose, command_, layer, goal_, has_goal_, result.goals_reached, {}});
+    }
     if (p.ends != MissionStatus::kRunning) {
       result.status = p.ends;
       result.reason = p.reason;

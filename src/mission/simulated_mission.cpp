@@ -12,14 +12,18 @@ namespace {
 /// Records the truth beside each cycle's estimate.
 class TruthRecorder final : public behavior::MissionObserver {
  public:
-  TruthRecorder(const sim::SimulatedRobotIO& io, std::vector<TrackRow>& track) : io_(io), track_(track) {}
+  TruthRecorder(const sim::SimulatedRobotIO& io, std::vector<TrackRow>* track,
+                const std::function<void(double, const Pose3&)>& on_truth)
+      : io_(io), track_(track), on_truth_(on_truth) {}
   void onCycle(const behavior::CycleRecord& c) override {
-    track_.push_back(TrackRow{c.time_s, io_.robot().truePose(), c.estimated, c.command, c.layer});
+    if (track_) track_->push_back(TrackRow{c.time_s, io_.robot().truePose(), c.estimated, c.command, c.layer});
+    if (on_truth_) on_truth_(c.time_s, io_.robot().truePose());
   }
 
  private:
   const sim::SimulatedRobotIO& io_;
-  std::vector<TrackRow>& track_;
+  std::vector<TrackRow>* track_;
+  const std::function<void(double, const Pose3&)>& on_truth_;
 };
 
 }  // namespace
@@ -29,19 +33,19 @@ double MissionOutcome::spl() const {
   return *shortest_m / std::max(*shortest_m, path_length_m);
 }
 
-MissionOutcome simulateMission(const sim::World& world, const Eigen::Vector2d& goal, const behavior::MissionOptions& options,
-                               const SimulatedMissionOptions& run) {
+MissionOutcome simulateMission(const sim::World& world, const std::optional<Eigen::Vector2d>& goal,
+                               const behavior::MissionOptions& options, const SimulatedMissionOptions& run) {
   const auto wall0 = std::chrono::steady_clock::now();
   sim::World w = world;
-  w.goal = goal;
+  if (goal) w.goal = *goal;
   sim::SimulationOptions so;
   so.seed = run.seed;
   sim::SimulatedRobotIO io(w, so);
   behavior::Mission mission(io, options, w.start, goal);
   MissionOutcome out;
-  out.shortest_m = sim::shortestPathLength(w, so.robot);
-  TruthRecorder truth(io, out.track);
-  if (run.keep_track) mission.addObserver(truth);
+  if (goal) out.shortest_m = sim::shortestPathLength(w, so.robot);
+  TruthRecorder truth(io, run.keep_track ? &out.track : nullptr, run.on_truth);
+  if (run.keep_track || run.on_truth) mission.addObserver(truth);
   for (behavior::MissionObserver* o : run.observers) mission.addObserver(*o);
   mission.setControl(run.control);
   out.result = mission.run();

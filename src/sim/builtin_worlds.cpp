@@ -3,23 +3,24 @@
 #include <utility>
 #include <vector>
 
+#include "stereonav/core/embedded_text.hpp"
 #include "stereonav/sim/world.hpp"
 
 namespace stereonav::sim {
 namespace detail {
-extern const std::pair<std::string_view, std::string_view> kBuiltinWorlds[];
-extern const int kBuiltinWorldCount;
+extern const stereonav::EmbeddedText kBuiltinWorlds[];
+extern const int kBuiltinWorlds_count;
 }  // namespace detail
 
 std::vector<std::string> builtinWorldNames() {
   std::vector<std::string> names;
-  for (int i = 0; i < detail::kBuiltinWorldCount; ++i) names.emplace_back(detail::kBuiltinWorlds[i].first);
+  for (int i = 0; i < detail::kBuiltinWorlds_count; ++i) names.emplace_back(detail::kBuiltinWorlds[i].name);
   return names;
 }
 
 std::optional<std::string_view> builtinWorldText(std::string_view name) {
-  for (int i = 0; i < detail::kBuiltinWorldCount; ++i)
-    if (detail::kBuiltinWorlds[i].first == name) return detail::kBuiltinWorlds[i].second;
+  for (int i = 0; i < detail::kBuiltinWorlds_count; ++i)
+    if (detail::kBuiltinWorlds[i].name == name) return detail::kBuiltinWorlds[i].text;
   return std::nullopt;
 }
 

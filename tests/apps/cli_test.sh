@@ -209,6 +209,10 @@ if "$bin" bench-nav --worlds "$work/small_world.yaml,$work/small_world.yaml" --j
 else
   bad "bench-nav: $(tail -5 "$work/bn.txt")"
 fi
+expect_error "serve bad port" "--serve '99999': write \[ADDR:\]PORT" "$work/sv1" -- run --serve 99999 --out "$work/sv1"
+expect_error "serve open address" "non-loopback address needs --token" "$work/sv2" -- run --serve 0.0.0.0:0 --out "$work/sv2"
+expect_error "token without serve" "--token is for --serve" "$work/sv3" -- run --token abc --out "$work/sv3"
+expect_error "serve speed" "--speed 0: must be in" "$work/sv4" -- run --serve 0 --speed 0 --out "$work/sv4"
 expect_error "run goal outside" "lies outside world" "$work/ro1" -- run --goal 50,50 --out "$work/ro1"
 expect_error "run goal in obstacle" "inside an obstacle" "$work/ro2" -- run --goal 3,2.2 --out "$work/ro2"
 expect_error "run pixel outside" "outside the 640x480 left image" "$work/ro3" -- run --goal-pixel 700,10 --out "$work/ro3"

@@ -95,7 +95,7 @@ TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReports
     control.stop();
   });
   const MissionOutcome m = simulateMission(
-      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control});
+      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control, .on_truth = {}});
   operator_thread.join();
 
   EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
@@ -133,7 +133,7 @@ TEST(MissionApi, AStopDuringTheCalibrationTurnEndsTheMission) {
     if (cycles == 5) control.stop();
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control});
+      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control, .on_truth = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kStopped);
   EXPECT_EQ(cycles, 5);
 }
@@ -156,7 +156,7 @@ TEST(MissionApi, AnEmergencyStopHoldsTheRobotAtOnceAndResumeDrivesOnToTheGoal) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}});
   ASSERT_GT(held_at, 0);
   ASSERT_GT(static_cast<long>(m.track.size()), held_at + 40) << behavior::toString(m.result.status) << ": " << m.result.reason;
   // Standing still while held, after the first held cycle's braking.
@@ -180,10 +180,42 @@ TEST(MissionApi, ANewGoalReplacesTheOldOne) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kReached) << m.result.reason;
   EXPECT_EQ(m.goal_m, Eigen::Vector2d(3.5, 1.2));
   EXPECT_LT(m.goal_error_m, 0.2);
+}
+
+TEST(MissionApi, WaitingForGoalsTheRobotStandsUntilOneComesAndWaitsAgainAfterReachingIt) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  behavior::MissionOptions options = quickOptions();
+  options.wait_for_goals = true;
+  MissionControl control;
+  behavior::CallbackObserver op;
+  long cycle = 0, reached_at = -1;
+  std::vector<std::string> layers;
+  op.cycle = [&](const CycleRecord& c) {
+    ++cycle;
+    layers.push_back(c.layer);
+    if (cycle <= 20) {
+      EXPECT_EQ(c.layer, "wait");
+      EXPECT_FALSE(c.has_goal);
+      EXPECT_EQ(c.command.v_mps, 0.0);
+    }
+    if (cycle == 20) {
+      EXPECT_TRUE(control.setGoal({3.0, 2.0}).accepted);
+    }
+    if (reached_at < 0 && c.goals_reached == 1) reached_at = cycle;
+    if (reached_at > 0 && cycle == reached_at + 15) control.stop();  // stood there, waiting, for 1.5 s
+  };
+  const MissionOutcome m =
+      simulateMission(world, std::nullopt, options, {.seed = 3, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}});
+  EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
+  EXPECT_EQ(m.result.goals_reached, 1);
+  ASSERT_GT(reached_at, 20);
+  EXPECT_LT(m.goal_error_m, 0.2);
+  for (long i = reached_at; i < static_cast<long>(layers.size()); ++i) EXPECT_EQ(layers[i], "wait") << "cycle " << i + 1;
+  EXPECT_FALSE(m.shortest_m.has_value());  // no first goal to measure a path to
 }
 
 TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithTheReason) {
@@ -212,7 +244,7 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
     valid = control.setGoalPixel(vu, vv);
     control.stop();
   };
-  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control});
+  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}});
   ASSERT_TRUE(asked);
   EXPECT_FALSE(outside.accepted);
   EXPECT_NE(outside.reason.find("outside"), std::string::npos);

@@ -61,6 +61,9 @@ struct MissionOptions {
   int visual_every_cycles = 2;
   vo::VisualOdometryOptions visual;
   bool calibrate_compass = true;
+  /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
+  /// standing, for the next goal through the MissionControl instead of ending the mission.
+  bool wait_for_goals = false;
   double declination_rad = 0.0;
   void validate() const;
 };
@@ -70,6 +73,7 @@ struct MissionResult {
   std::string reason;
   double time_s = 0;
   int cycles = 0, frames = 0, recoveries = 0;
+  int goals_reached = 0;  ///< with wait_for_goals, every goal reached; else 1 when reached
   double estimated_distance_m = 0;
   Pose3 final_estimate;
   bool compass_calibrated = false;
@@ -82,7 +86,8 @@ struct MissionResult {
 
 class Mission {
  public:
-  Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const Eigen::Vector2d& goal_m);
+  /// Without a goal the robot waits for one through the control (after its calibration turn).
+  Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const std::optional<Eigen::Vector2d>& goal_m);
   ~Mission();
   /// Observers are called in the order added; they must outlive run().
   void addObserver(MissionObserver& observer) { observers_.push_back(&observer); }
@@ -91,7 +96,9 @@ class Mission {
   /// Runs to the end: the goal reached, a layer's stop, or a stop through the control.
   MissionResult run();
   const mapping::WorldGrid& worldGrid() const { return world_grid_; }
+  /// The goal being driven to, or the last one; the start before any.
   const Eigen::Vector2d& goal() const { return goal_; }
+  bool hasGoal() const { return has_goal_; }
 
  private:
   void calibrationTurn(MissionResult& result);
@@ -99,7 +106,7 @@ class Mission {
   /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
   MissionControl::Pending takeRequests(double time_s);
   void setGoal(const Eigen::Vector2d& goal_m, double time_s);
-  void notifyCycle(const CycleRecord& record);
+  void notifyCycle(CycleRecord record);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
 
@@ -129,6 +136,7 @@ class Mission {
   bool stopped_ = false;        ///< a stop came during the calibration turn
   bool held_in_turn_ = false;
   bool held_ = false;           ///< the previous cycle was held by an emergency stop
+  bool has_goal_ = true;        ///< false while waiting for a goal (wait_for_goals)
   double clock_s_ = 0;          ///< the robot's time at the latest cycle  ///< a new goal or a resume: map and plan in the next cycle
   std::vector<MissionObserver*> observers_;
   MissionControl* control_ = nullptr;

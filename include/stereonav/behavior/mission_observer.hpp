@@ -14,6 +14,7 @@
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/planning/arc_planner.hpp"
+#include "stereonav/positioning/estimator.hpp"
 
 namespace stereonav::behavior {
 
@@ -24,8 +25,12 @@ struct CycleRecord {
   double time_s = 0;
   Pose3 estimated;
   MotorCommand command;
-  std::string layer;  ///< which behaviour commanded ("hold" while an emergency stop holds the robot)
+  std::string layer;  ///< which behaviour commanded ("hold" while an emergency stop holds the robot,
+                      ///< "wait" while waiting for a goal)
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< the goal being driven to (world)
+  bool has_goal = true;
+  int goals_reached = 0;
+  positioning::EstimatorStats positioning;  ///< the compass readings and camera headings used so far
 };
 
 /// One mapped frame, for pictures: the images, the remembered local map and the arcs checked on it.
@@ -38,6 +43,9 @@ struct FrameRecord {
   const planning::ArcPlanner* planner = nullptr;
   Eigen::Vector2d goal_level = Eigen::Vector2d::Zero();
   Pose3 estimated;  ///< the pose the frame was mapped from
+  perception::StageTimes times;  ///< this frame's stages
+  double fuse_ms = 0;            ///< world grid fusion and window
+  const mapping::WorldGrid* world_grid = nullptr;  ///< with this frame fused
 };
 
 /// One plan: which arc was chosen of the 23 and why each other one was not (the verdicts).

@@ -2,6 +2,7 @@
 // A mission in the simulator, measured against its ground truth: what `run`, `bench-nav` and the
 // tests share. The stack sees only RobotIO; this wrapper reads the truth beside it.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,10 +45,14 @@ struct SimulatedMissionOptions {
   bool keep_track = false;       ///< record every cycle and keep the world grid (for the reports)
   std::vector<behavior::MissionObserver*> observers;  ///< called on the mission's thread
   behavior::MissionControl* control = nullptr;        ///< requests from other threads
+  /// Called on the mission's thread after every cycle with the true pose (a viewer's true track).
+  std::function<void(double time_s, const Pose3& truth)> on_truth;
 };
 
-/// Runs one mission from the world's start to `goal` on the simulator with realistic errors.
-MissionOutcome simulateMission(const sim::World& world, const Eigen::Vector2d& goal, const behavior::MissionOptions& options,
-                               const SimulatedMissionOptions& run = {});
+/// Runs one mission from the world's start to `goal` on the simulator with realistic errors. Without
+/// a goal (options.wait_for_goals) the robot waits for one through the control; shortest_m is that
+/// of the first goal given here.
+MissionOutcome simulateMission(const sim::World& world, const std::optional<Eigen::Vector2d>& goal,
+                               const behavior::MissionOptions& options, const SimulatedMissionOptions& run = {});
 
 }  // namespace stereonav::mission
