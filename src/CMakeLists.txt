@@ -136,6 +136,7 @@ stereonav_add_module(mission
     mission/report.cpp
     mission/setup.cpp
     mission/sim_view.cpp
+    mission/view_map.cpp
     mission/simulated_mission.cpp
   PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::sim stereonav::viz stereonav::io opencv_core
   PRIVATE_DEPS opencv_imgproc)

@@ -20,8 +20,10 @@
 #include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::sim {
-
 namespace {
+
+constexpr double kMaxWorldSideM = 200.0;          ///< a world's largest side
+constexpr double kMaxWorldCoordinateM = 10000.0;  ///< and how far from the origin it may lie
 constexpr std::pair<Material, std::string_view> kMaterials[] = {
     {Material::kConcrete, "concrete"}, {Material::kWood, "wood"},   {Material::kPaint, "paint"},
     {Material::kFabric, "fabric"},     {Material::kMetal, "metal"}, {Material::kTile, "tile"}};
@@ -266,6 +268,13 @@ World parseWorld(std::string_view text, const std::string& source) {
   w.y_max_m = b[3];
   if (!(w.x_max_m - w.x_min_m > 1.0 && w.y_max_m - w.y_min_m > 1.0)) {
     rd.fail(root["bounds"], "bounds", "need x_max > x_min + 1 and y_max > y_min + 1 (x_min, y_min, x_max, y_max)");
+  }
+  // Sized before anything is allocated for it (ground-truth grids, top views): a robot's room or hall.
+  if (w.x_max_m - w.x_min_m > kMaxWorldSideM || w.y_max_m - w.y_min_m > kMaxWorldSideM ||
+      std::max({std::abs(w.x_min_m), std::abs(w.y_min_m), std::abs(w.x_max_m), std::abs(w.y_max_m)}) > kMaxWorldCoordinateM) {
+    rd.fail(root["bounds"], "bounds",
+            fmt::format("the world may span at most {:.0f} m a side within +-{:.0f} m of the origin (got {:g} x {:g} m)",
+                        kMaxWorldSideM, kMaxWorldCoordinateM, w.x_max_m - w.x_min_m, w.y_max_m - w.y_min_m));
   }
   w.wall_height_m = rd.positive(root, "world", "wall_height", 2.2, 20.0);
   if (const YAML::Node t = root["texture"]) {

@@ -52,6 +52,14 @@ TEST(World, ErrorsNameFileLineAndKey) {
   EXPECT_NE(errorOf("bounds: [0, 0\n").find("not valid YAML"), std::string::npos);
 }
 
+TEST(World, AWorldTooLargeToAllocateIsAnErrorNamingTheBounds) {
+  // Once an internal error ("image size must not be negative") after the ground truth's grids overflowed.
+  const std::string huge = errorOf("bounds: [0, 0, 1e308, 5]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 3, y: 2}\n");
+  EXPECT_NE(huge.find("line 1: bounds: the world may span at most 200 m a side"), std::string::npos) << huge;
+  const std::string far = errorOf("bounds: [1e6, 0, 1000010, 5]\nstart: {x: 1000001, y: 2, yaw_deg: 0}\ngoal: {x: 1000003, y: 2}\n");
+  EXPECT_NE(far.find("within +-10000 m of the origin"), std::string::npos) << far;
+}
+
 TEST(World, StartOrGoalInsideAnObstacleIsAnError) {
   const std::string in_box =
       errorOf(kHeader + "objects:\n  - box: {name: crate, center: [1, 1], size: [0.6, 0.6, 0.5]}\n");
