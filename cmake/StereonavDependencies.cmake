@@ -26,6 +26,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 set_package_properties(cpp-httplib PROPERTIES TYPE REQUIRED PURPOSE "The live view's HTTP server (Server-Sent Events)")
 
+find_package(Boost 1.74 REQUIRED)
+set_package_properties(Boost PROPERTIES TYPE REQUIRED PURPOSE "Boost.Beast: the Foxglove WebSocket bridge")
+
 find_package(Threads REQUIRED)
 
 if(STEREONAV_BUILD_TESTS)

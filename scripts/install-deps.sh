@@ -14,6 +14,7 @@ packages=(
   libbenchmark-dev                   # benchmarks
   libcpp-httplib-dev                 # the live view's HTTP server
   nlohmann-json3-dev                 # the live view's JSON requests
+  libboost-dev                       # Boost.Beast: the Foxglove WebSocket bridge
   chromium                           # the live view's browser test (driven by puppeteer-core)
 )
 # Node.js and npm for the page's tests, unless a Node is already installed.

@@ -157,11 +157,12 @@ stereonav_embed_text(${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp NAMESPA
   ${PROJECT_SOURCE_DIR}/web/style.css)
 stereonav_add_module(viewer
   SOURCES
+    viewer/foxglove_bridge.cpp
     viewer/live_view.cpp
     viewer/web_assets.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp
   PUBLIC_DEPS stereonav::behavior opencv_core
-  PRIVATE_DEPS stereonav::io stereonav::viz PkgConfig::HTTPLIB nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc Threads::Threads)
+  PRIVATE_DEPS stereonav::io stereonav::viz PkgConfig::HTTPLIB Boost::headers nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc Threads::Threads)
 # GCC 12's false -Wrestrict on std::string concatenation (GCC bug 105329), seen in this file only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(viewer/live_view.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")

@@ -18,6 +18,7 @@
 #include "stereonav/mission/real_time_pacer.hpp"
 #include "stereonav/mission/sim_view.hpp"
 #include "stereonav/sim/top_view.hpp"
+#include "stereonav/viewer/foxglove_bridge.hpp"
 #include "stereonav/viewer/live_view.hpp"
 
 namespace stereonav::app {
@@ -32,6 +33,7 @@ struct RunArgs {
   double goal_threshold_m = 0.2, time_limit_s = 600;
   std::string estimator = kMissionEstimator, config;
   std::string serve, token;  ///< the live view
+  std::string foxglove;      ///< the Foxglove WebSocket bridge
   double speed = 1.0;        ///< robot seconds per wall second with --serve
   bool time_limit_given = false;
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
@@ -152,19 +154,26 @@ void runRun(const RunArgs& a) {
   behavior::MissionControl control;
   std::unique_ptr<viewer::LiveView> live;  // bound before DIR is made: a port in use leaves nothing behind
   if (view_options) live = std::make_unique<viewer::LiveView>(control, std::move(*view_options));
+  std::unique_ptr<viewer::FoxgloveBridge> foxglove;
+  if (!a.foxglove.empty()) foxglove = std::make_unique<viewer::FoxgloveBridge>(viewer::parseServeAddress(a.foxglove));
   mission::FrameWriter frames(dir);
   ProgressBar progress(world.start, isatty(STDERR_FILENO) != 0 && !serve);
   InterruptStop interrupt(control);
   mission::RealTimePacer pacer(a.speed);
   std::vector<behavior::MissionObserver*> observers{&progress, &frames, &interrupt};
   std::function<void(double, const Pose3&)> on_truth;
+  if (foxglove) {
+    observers.push_back(foxglove.get());
+    fmt::print("Foxglove WebSocket: {} (Foxglove Studio: Open connection, Foxglove WebSocket)\n", foxglove->url());
+    std::fflush(stdout);
+  }
   if (live) {
     observers.push_back(live.get());
-    observers.push_back(&pacer);
     on_truth = [&live](double t, const Pose3& p) { live->onTruth(t, p); };
     fmt::print("live view: {}\n", live->url());
     std::fflush(stdout);
   }
+  if (live || foxglove) observers.push_back(&pacer);  // watched: at the wall clock's pace
   const mission::MissionOutcome m = mission::simulateMission(
       world, goal, o,
       mission::SimulatedMissionOptions{.seed = a.seed, .keep_track = true, .observers = observers, .control = &control,
@@ -218,7 +227,10 @@ void registerRun(CLI::App& app) {
                   "serve the live view at [ADDR:]PORT (e.g. 8080 or 127.0.0.1:8080; 0 = a free port): watch, and send goals "
                   "by a click; the robot waits for a goal, and after each the next");
   cmd->add_option("--token", a->token, "--serve: a token every request must carry (needed for a non-loopback address)");
-  cmd->add_option("--speed", a->speed, "--serve: robot seconds per wall second")->capture_default_str();
+  cmd->add_option("--speed", a->speed, "--serve, --foxglove: robot seconds per wall second")->capture_default_str();
+  cmd->add_option("--foxglove", a->foxglove,
+                  "also stream over Foxglove's WebSocket protocol at [ADDR:]PORT (e.g. 8765; loopback only): "
+                  "/camera/left, /pose, /map");
   cmd->callback([a] { runRun(*a); });
 }
 

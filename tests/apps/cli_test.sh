@@ -211,6 +211,7 @@ else
 fi
 expect_error "serve bad port" "--serve '99999': write \[ADDR:\]PORT" "$work/sv1" -- run --serve 99999 --out "$work/sv1"
 expect_error "serve open address" "non-loopback address needs --token" "$work/sv2" -- run --serve 0.0.0.0:0 --out "$work/sv2"
+expect_error "foxglove open address" "Foxglove bridge has no token" "$work/fx1" -- run --foxglove 0.0.0.0:0 --out "$work/fx1"
 expect_error "token without serve" "--token is for --serve" "$work/sv3" -- run --token abc --out "$work/sv3"
 expect_error "serve speed" "--speed 0: must be in" "$work/sv4" -- run --serve 0 --speed 0 --out "$work/sv4"
 expect_error "run goal outside" "lies outside world" "$work/ro1" -- run --goal 50,50 --out "$work/ro1"

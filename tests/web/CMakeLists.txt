@@ -1,9 +1,12 @@
-# The live view through its HTTP interface (Node) and in a real browser (chromium + puppeteer-core);
+# The live view through its HTTP interface (Node) and in a real browser (chromium + puppeteer-core),
+# the Foxglove bridge against Foxglove's own client (@foxglove/ws-protocol);
 # the screenshots land in the build tree (tests/web/screenshots).
-foreach(name http viewer)
+foreach(name http viewer foxglove)
   set(extra "")
   if(name STREQUAL viewer)
     set(extra needs-browser)
+  elseif(name STREQUAL foxglove)
+    set(extra needs-modules)
   endif()
   add_test(NAME web.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run.sh $<TARGET_FILE:stereonav> ${CMAKE_CURRENT_BINARY_DIR}/screenshots
