@@ -151,7 +151,7 @@ void runRun(const RunArgs& a) {
   fmt::print("mission in world '{}' ({}): start ({:.2f}, {:.2f}), {}, seed {}\n", world.name, world.source, world.start.x_m,
              world.start.y_m, goal ? fmt::format("goal ({:.2f}, {:.2f})", goal->x(), goal->y()) : "waiting for a goal from the page",
              a.seed);
-  behavior::MissionControl control;
+  behavior::MissionControl control(/*pixel_goals=*/serve);  // the page's clicks on the image
   std::unique_ptr<viewer::LiveView> live;  // bound before DIR is made: a port in use leaves nothing behind
   if (view_options) live = std::make_unique<viewer::LiveView>(control, std::move(*view_options));
   std::unique_ptr<viewer::FoxgloveBridge> foxglove;

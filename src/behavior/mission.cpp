@@ -120,7 +120,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
   fuse_ms_sum_ += fuse_ms;
   const perception::StageTimes& t = pipeline_.times();
   frame_sum_ += t;
-  if (control_) {
+  if (control_ && control_->pixelGoals()) {
     auto view = std::make_shared<PixelGoalView>();
     view->time_s = frame.time_s;
     view->disparity = pipeline_.disparity();
@@ -153,13 +153,14 @@ void Mission::setGoal(const Eigen::Vector2d& goal_m, double time_s) {
   for (MissionObserver* o : observers_) o->onGoal(GoalRecord{time_s, goal_});
 }
 
-void Mission::notifyCycle(CycleRecord record) {
-  record.has_goal = has_goal_;
-  record.positioning = estimator_->stats();
+void Mission::notifyCycle(double time_s, const Pose3& pose, const MotorCommand& command, std::string layer,
+                          int goals_reached) {
+  if (observers_.empty()) return;
+  const CycleRecord record{time_s, pose, command, std::move(layer), goal_, has_goal_, goals_reached, estimator_->stats()};
   for (MissionObserver* o : observers_) o->onCycle(record);
 }
 
-void Mission::calibrationTurn(MissionResult& result) {
+bool Mission::calibrationTurn(MissionResult& result) {
   // One turn in place at a gentle rate; the compass's field traces the ellipse the calibration fits,
   // and the head looks all around every 45 degrees.
   const double omega = 0.6, dt = o_.control_dt_s;
@@ -170,25 +171,24 @@ void Mission::calibrationTurn(MissionResult& result) {
   c.tilt_target_rad = o_.tilt_rad;
   io_.command(c);
   const int frame_every = std::max(1, static_cast<int>(std::lround(0.785 / omega / dt)));
+  bool held = false;
   for (int i = 0; i < steps;) {
     const MissionControl::Pending request = takeRequests(clock_s_);
-    if (request.stop) {
-      stopped_ = true;
-      return;
-    }
+    if (request.stop) return false;
     if (request.hold) {  // the turn waits, standing, and goes on where it was after a resume
-      io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
+      const MotorCommand stand{.tilt_target_rad = o_.tilt_rad};
+      io_.command(stand);
       const SensorFrame f = io_.advance(dt, false);
       feedPositioning(f, false);
       result.time_s = clock_s_ = f.time_s;
       ++result.cycles;
-      notifyCycle(CycleRecord{f.time_s, estimator_->pose(), MotorCommand{.tilt_target_rad = o_.tilt_rad}, "hold", goal_, has_goal_, 0, {}});
-      held_in_turn_ = true;
+      notifyCycle(f.time_s, estimator_->pose(), stand, "hold", 0);
+      held = true;
       continue;
     }
-    if (held_in_turn_) {
+    if (held) {
       io_.command(c);
-      held_in_turn_ = false;
+      held = false;
     }
     const bool want_map = i % frame_every == 0;
     const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
@@ -198,7 +198,7 @@ void Mission::calibrationTurn(MissionResult& result) {
     if (f.stereo && want_map) mapFrame(f, result);
     result.time_s = clock_s_ = f.time_s;
     ++result.cycles;
-    if (!observers_.empty()) notifyCycle(CycleRecord{f.time_s, estimator_->pose(), c, "calibrate", goal_, has_goal_, 0, {}});
+    notifyCycle(f.time_s, estimator_->pose(), c, "calibrate", 0);
     ++i;
   }
   c.omega_radps = 0;
@@ -240,6 +240,7 @@ void Mission::calibrationTurn(MissionResult& result) {
   if (visual_) visual_->reset();
   visual_frames_ = visual_measured_ = 0;
   last_encoder_time_ = last.time_s;
+  return true;
 }
 
 double Mission::tiltForNextFrame() const {
@@ -255,10 +256,10 @@ MissionResult Mission::run() {
   io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
   feedPositioning(io_.advance(o_.control_dt_s, false), false);
   ++result.cycles;
-  if (o_.calibrate_compass) calibrationTurn(result);
+  const bool turned = !o_.calibrate_compass || calibrationTurn(result);
   double cycle_ms_sum = 0;
   int driving_cycles = 0;
-  while (!stopped_) {
+  while (turned) {
     const MissionControl::Pending request = takeRequests(clock_s_);
     if (request.stop) break;
     if (held_ && !request.hold) replan_now_ = true;  // resumed: replan before driving again
@@ -300,12 +301,17 @@ MissionResult Mission::run() {
     std::string layer;
     const std::optional<Proposal> survive = survive_.propose(s);
     Proposal p;
-    if (request.hold || !has_goal_) {  // an emergency stop, or waiting for a goal: standing, at once, no
-                                       // ramp; the survive layer still ends the mission
-      if (survive && survive->ends != MissionStatus::kRunning) p = *survive;
+    // Standing, at once and without the arbiter's ramp (which then restarts from standing).
+    const auto standStill = [&](const char* why) {
       p.command = MotorCommand{};
-      layer = survive && survive->ends != MissionStatus::kRunning ? "survive" : request.hold ? "hold" : "wait";
+      layer = why;
       arbiter_.reset();
+    };
+    if (request.hold || !has_goal_) {  // an emergency stop, or waiting for a goal; the survive layer
+                                       // still ends the mission
+      const bool survive_ends = survive && survive->ends != MissionStatus::kRunning;
+      if (survive_ends) p = *survive;
+      standStill(survive_ends ? "survive" : request.hold ? "hold" : "wait");
     } else {
       const std::optional<Proposal> reached = s.pose_valid ? goal_seek_.reached(s) : std::nullopt;
       const std::optional<Proposal> avoid = s.pose_valid ? avoid_.propose(s) : std::nullopt;
@@ -313,12 +319,8 @@ MissionResult Mission::run() {
       p = arbiter_.arbitrate({{"survive", survive}, {"goal", reached}, {"avoid", avoid}, {"goal", seek}}, o_.control_dt_s,
                              &layer);
     }
-    if (!request.hold && control_ && control_->state() == ControlState::kHeld) {
-      // An emergency stop that came during this cycle stops this cycle's command already.
-      p.command = MotorCommand{};
-      layer = "hold";
-      arbiter_.reset();
-    }
+    // An emergency stop that came during this cycle stops this cycle's command already.
+    if (!request.hold && control_ && control_->state() == ControlState::kHeld) standStill("hold");
     command_ = p.command;
     command_.tilt_target_rad = tiltForNextFrame();
     io_.command(command_);
@@ -332,9 +334,7 @@ MissionResult Mission::run() {
       has_goal_ = false;  // stands and waits for the next goal
       p.ends = MissionStatus::kRunning;
     }
-    if (!observers_.empty()) {
-      notifyCycle(CycleRecord{frame.time_s, pose, command_, layer, goal_, has_goal_, result.goals_reached, {}});
-    }
+    notifyCycle(frame.time_s, pose, command_, std::move(layer), result.goals_reached);
     if (p.ends != MissionStatus::kRunning) {
       result.status = p.ends;
       result.reason = p.reason;

@@ -28,7 +28,8 @@ GoalAnswer MissionControl::setGoal(const Eigen::Vector2d& goal_m) {
   return {true, goal_m, ""};
 }
 
-GoalAnswer MissionControl::setGoalPixel(int u, int v) {
+GoalAnswer MissionControl::goalForPixel(int u, int v) const {
+  if (!pixel_goals_) return {false, {}, "this mission takes no pixel goals (its control was made without them)"};
   const std::shared_ptr<const PixelGoalView> view = latestView();
   if (!view) return {false, {}, "no frame has been mapped yet: wait for the first image"};
   if (!view->disparity.contains(u, v)) {
@@ -41,7 +42,12 @@ GoalAnswer MissionControl::setGoalPixel(int u, int v) {
     return {false, {}, fmt::format("pixel ({}, {}) has no valid disparity (weak texture or occluded): pick a textured spot",
                                    u, v)};
   }
-  return setGoal(p->head<2>());
+  return {true, p->head<2>(), ""};
+}
+
+GoalAnswer MissionControl::setGoalPixel(int u, int v) {
+  const GoalAnswer answer = goalForPixel(u, v);
+  return answer.accepted ? setGoal(answer.goal_m) : answer;
 }
 
 ControlState MissionControl::state() const {

@@ -288,20 +288,15 @@ struct LiveView::Impl {
         reply(res, 400, errorJson("u and v must be pixel coordinates"));
         return;
       }
-      const auto view = control.latestView();
-      if (view) {
-        // The pixel's world point must be a goal the robot may have: check it before sending it.
-        const auto p = perception::pixelToWorld(view->disparity, view->geometry, static_cast<int>(std::lround(*u)),
-                                                static_cast<int>(std::lround(*v)), view->level, view->robot,
-                                                view->wheel_radius_m);
-        if (p) {
-          if (const std::string why = goalRefusal(p->head<2>()); !why.empty()) {
-            reply(res, 422, errorJson(why));
-            return;
-          }
+      // The pixel's world point must be a goal the robot may have: check it before setting it.
+      answer = control.goalForPixel(static_cast<int>(std::lround(*u)), static_cast<int>(std::lround(*v)));
+      if (answer.accepted) {
+        if (const std::string why = goalRefusal(answer.goal_m); !why.empty()) {
+          reply(res, 422, errorJson(why));
+          return;
         }
+        answer = control.setGoal(answer.goal_m);
       }
-      answer = control.setGoalPixel(static_cast<int>(std::lround(*u)), static_cast<int>(std::lround(*v)));
     } else {
       reply(res, 400, errorJson("give {\"x\": metres, \"y\": metres} or {\"u\": px, \"v\": px}"));
       return;

@@ -224,6 +224,10 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
   const behavior::GoalAnswer early = control.setGoalPixel(320, 400);
   EXPECT_FALSE(early.accepted);
   EXPECT_NE(early.reason.find("no frame"), std::string::npos);
+  MissionControl without_pixels(/*pixel_goals=*/false);
+  const behavior::GoalAnswer refused = without_pixels.setGoalPixel(320, 400);
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_NE(refused.reason.find("no pixel goals"), std::string::npos) << refused.reason;
   behavior::CallbackObserver op;
   behavior::GoalAnswer outside, invalid, valid;
   bool asked = false;

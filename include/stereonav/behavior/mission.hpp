@@ -98,15 +98,15 @@ class Mission {
   const mapping::WorldGrid& worldGrid() const { return world_grid_; }
   /// The goal being driven to, or the last one; the start before any.
   const Eigen::Vector2d& goal() const { return goal_; }
-  bool hasGoal() const { return has_goal_; }
 
  private:
-  void calibrationTurn(MissionResult& result);
+  /// The start's turn in place; false when a stop through the control ended it.
+  bool calibrationTurn(MissionResult& result);
   void mapFrame(const SensorFrame& frame, MissionResult& result);
   /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
   MissionControl::Pending takeRequests(double time_s);
   void setGoal(const Eigen::Vector2d& goal_m, double time_s);
-  void notifyCycle(CycleRecord record);
+  void notifyCycle(double time_s, const Pose3& pose, const MotorCommand& command, std::string layer, int goals_reached);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
 
@@ -132,12 +132,10 @@ class Mission {
   Arbiter arbiter_;
   MotorCommand command_;
   int frames_taken_ = 0;
-  bool replan_now_ = false;
-  bool stopped_ = false;        ///< a stop came during the calibration turn
-  bool held_in_turn_ = false;
+  bool replan_now_ = false;     ///< a new goal or a resume: map and plan in the next cycle
   bool held_ = false;           ///< the previous cycle was held by an emergency stop
   bool has_goal_ = true;        ///< false while waiting for a goal (wait_for_goals)
-  double clock_s_ = 0;          ///< the robot's time at the latest cycle  ///< a new goal or a resume: map and plan in the next cycle
+  double clock_s_ = 0;          ///< the robot's time at the latest cycle
   std::vector<MissionObserver*> observers_;
   MissionControl* control_ = nullptr;
   double tiltForNextFrame() const;

@@ -40,6 +40,9 @@ enum class ControlState { kRunning, kHeld, kStopping };
 
 class MissionControl {
  public:
+  /// With `pixel_goals` the mission hands over a copy of each mapped frame's disparity (1.2 MB at
+  /// 640x480) for setGoalPixel; without, it copies nothing and pixel goals are refused.
+  explicit MissionControl(bool pixel_goals = true) : pixel_goals_(pixel_goals) {}
   /// Ends the mission at the next cycle boundary (status "stopped"), motors stopped; the reports are
   /// written as for any other end.
   void stop();
@@ -53,6 +56,9 @@ class MissionControl {
   /// 10-12) and the pose it was taken from; refused before the first frame, outside the image and
   /// where the disparity is invalid.
   GoalAnswer setGoalPixel(int u_px, int v_px);
+  /// The goal that setGoalPixel(u, v) would set, or why it would refuse; sets nothing.
+  GoalAnswer goalForPixel(int u_px, int v_px) const;
+  bool pixelGoals() const { return pixel_goals_; }
   ControlState state() const;
   /// The latest view for pixel goals (nullptr before the first mapped frame).
   std::shared_ptr<const PixelGoalView> latestView() const;
@@ -66,6 +72,7 @@ class MissionControl {
   void publish(std::shared_ptr<const PixelGoalView> view);
 
  private:
+  const bool pixel_goals_;
   mutable std::mutex mutex_;
   bool stop_ = false, hold_ = false;
   std::optional<Eigen::Vector2d> goal_m_;
