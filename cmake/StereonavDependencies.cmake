@@ -5,9 +5,9 @@ include(FeatureSummary)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 set_package_properties(Eigen3 PROPERTIES TYPE REQUIRED PURPOSE "Matrices and poses (core, calibration types)")
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video videoio)
 set_package_properties(OpenCV PROPERTIES TYPE REQUIRED
-  PURPOSE "Image I/O, calibration, rectification, speckle filter, corner tracking (visual odometry), and cv::StereoBM as the peer to beat")
+  PURPOSE "Image I/O, calibration, rectification, speckle filter, corner tracking (visual odometry), camera capture (VideoCapture), and cv::StereoBM as the peer to beat")
 
 find_package(yaml-cpp REQUIRED)
 set_package_properties(yaml-cpp PROPERTIES TYPE REQUIRED PURPOSE "World and config files")
@@ -28,6 +28,11 @@ set_package_properties(cpp-httplib PROPERTIES TYPE REQUIRED PURPOSE "The live vi
 
 find_package(Boost 1.74 REQUIRED)
 set_package_properties(Boost PROPERTIES TYPE REQUIRED PURPOSE "Boost.Beast: the Foxglove WebSocket bridge")
+
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd>=1.4)
+set_package_properties(libzstd PROPERTIES TYPE REQUIRED PURPOSE "zstd-compressed chunks of the MCAP logs")
+find_package(ZLIB REQUIRED)
+set_package_properties(ZLIB PROPERTIES TYPE REQUIRED PURPOSE "CRC-32 of the MCAP logs' records")
 
 find_package(Threads REQUIRED)
 

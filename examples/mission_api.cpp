@@ -44,9 +44,9 @@ int main(int argc, char** argv) {
   });
   const mission::MissionOutcome m = mission::simulateMission(
       world, world.goal, options,
-      {.seed = 1, .keep_track = true, .observers = {&printer, &frames}, .control = &control, .on_truth = {}});
+      {.seed = 1, .keep_track = true, .observers = {&printer, &frames}, .control = &control, .on_truth = {}, .wrap_io = {}});
   watchdog.request_stop();
-  mission::writeRunReport(out, {world, 1, options, "", m, frames.files()});
+  mission::writeRunReport(out, {&world, world.name, 1, options, "", m, frames.files()});
   fmt::print("{}: {}, {:.3f} m from the goal; reports in {}/\n", behavior::toString(m.result.status), m.result.reason,
              m.goal_error_m, out);
   return 0;

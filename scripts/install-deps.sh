@@ -15,6 +15,7 @@ packages=(
   libcpp-httplib-dev                 # the live view's HTTP server
   nlohmann-json3-dev                 # the live view's JSON requests
   libboost-dev                       # Boost.Beast: the Foxglove WebSocket bridge
+  libzstd-dev zlib1g-dev             # MCAP logs: zstd chunks, CRC-32
   chromium                           # the live view's browser test (driven by puppeteer-core)
 )
 # Node.js and npm for the page's tests, unless a Node is already installed.
@@ -33,10 +34,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# The npm packages of the page's tests (puppeteer-core), from the committed lock file; again only
-# when the lock file is newer than what is installed.
-web="$(cd "$(dirname "$0")/.." && pwd)/tests/web"
-if [ ! -f "$web/node_modules/.package-lock.json" ] || [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
-  echo "install-deps: npm ci in tests/web"
-  (cd "$web" && npm ci --no-audit --no-fund --silent)
-fi
+# The npm packages of the Node tests (tests/web: puppeteer-core, @foxglove/ws-protocol; tests/mcap:
+# @mcap/core), each from its committed lock file; again only when the lock file is newer than what is
+# installed.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+for dir in "$root/tests/web" "$root/tests/mcap"; do
+  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    echo "install-deps: npm ci in ${dir#"$root"/}"
+    (cd "$dir" && npm ci --no-audit --no-fund --silent)
+  fi
+done

@@ -17,13 +17,14 @@ stereonav_add_module(io
     io/frame_io.cpp
     io/image_io.cpp
     io/json.cpp
+    io/mcap.cpp
     io/pfm.cpp
     io/ply.cpp
     io/stereo_products_io.cpp
     io/wheel_commands.cpp
     io/yaml_reader.cpp
   PUBLIC_DEPS stereonav::core opencv_core yaml-cpp
-  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc PkgConfig::ZSTD ZLIB::ZLIB)
 
 # The matcher itself needs only core; OpenCV serves rectification, calibration and cv::filterSpeckles.
 stereonav_add_module(stereo
@@ -128,6 +129,16 @@ stereonav_add_module(sim
   PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
   PRIVATE_DEPS stereonav::io opencv_imgproc)
 
+# Runs as MCAP logs (docs/logs.md): the recorder at the RobotIO seam, the player, the messages.
+stereonav_add_module(log
+  SOURCES
+    log/foxglove_messages.cpp
+    log/recorder.cpp
+    log/replay.cpp
+    log/robot_messages.cpp
+  PUBLIC_DEPS stereonav::behavior stereonav::io
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs)
+
 # The mission's wiring as a library (what every front end shares): options from the robot config,
 # a simulated mission measured against the truth, its reports, the parallel benchmark.
 stereonav_add_module(mission
@@ -136,9 +147,10 @@ stereonav_add_module(mission
     mission/report.cpp
     mission/setup.cpp
     mission/sim_view.cpp
-    mission/view_map.cpp
+    mission/robot_mission.cpp
     mission/simulated_mission.cpp
-  PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::sim stereonav::viz stereonav::io opencv_core
+    mission/view_map.cpp
+  PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::log stereonav::sim stereonav::viz stereonav::io opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
 # The stages against ground truth: mapping (map-eval) and positioning (positioning-eval).
@@ -162,7 +174,7 @@ stereonav_add_module(viewer
     viewer/web_assets.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp
   PUBLIC_DEPS stereonav::behavior opencv_core
-  PRIVATE_DEPS stereonav::io stereonav::viz PkgConfig::HTTPLIB Boost::headers nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc Threads::Threads)
+  PRIVATE_DEPS stereonav::io stereonav::log stereonav::viz PkgConfig::HTTPLIB Boost::headers nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc Threads::Threads)
 # GCC 12's false -Wrestrict on std::string concatenation (GCC bug 105329), seen in this file only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(viewer/live_view.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")

@@ -5,6 +5,7 @@ add_executable(stereonav
   cmd_calibrate.cpp
   cmd_calibrate_odometry.cpp
   cmd_demo.cpp
+  cmd_log.cpp
   cmd_map.cpp
   cmd_map_eval.cpp
   cmd_positioning_eval.cpp
@@ -14,5 +15,6 @@ add_executable(stereonav
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
-  main.cpp)
+  main.cpp
+  run_setup.cpp)
 target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval stereonav::viewer CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

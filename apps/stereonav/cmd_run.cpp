@@ -12,6 +12,8 @@
 
 #include "cli_flags.hpp"
 #include "commands.hpp"
+#include "run_setup.hpp"
+#include "stereonav/log/recorder.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/mission/report.hpp"
 #include "stereonav/mission/setup.hpp"
@@ -25,28 +27,6 @@ namespace stereonav::app {
 namespace {
 
 using mission::kEstimatorHelp;
-using mission::kMissionEstimator;
-
-struct RunArgs {
-  std::string world = "room", goal, goal_pixel, out = "stereonav-run";
-  std::uint64_t seed = 1;
-  double goal_threshold_m = 0.2, time_limit_s = 600;
-  std::string estimator = kMissionEstimator, config;
-  std::string serve, token;  ///< the live view
-  std::string foxglove;      ///< the Foxglove WebSocket bridge
-  double speed = 1.0;        ///< robot seconds per wall second with --serve
-  bool time_limit_given = false;
-  positioning::ComplexOptions complex = behavior::missionComplexOptions();
-};
-
-std::pair<int, int> parsePixel(const std::string& text) {
-  int u = 0, v = 0;
-  char c = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &u, &c, &v, &extra) != 3 || c != ',') {
-    throw Error(fmt::format("--goal-pixel '{}': write u,v in pixels of the left image, e.g. 320,300", text));
-  }
-  return {u, v};
-}
 
 /// Ctrl-C (SIGINT) or SIGTERM during a mission stops the robot through the mission control, so that
 /// the reports are still written; a second one ends the program at once.
@@ -103,32 +83,11 @@ class ProgressBar final : public behavior::MissionObserver {
 
 void runRun(const RunArgs& a) {
   // Everything that can be wrong with the input is checked before the run and before DIR exists.
-  const sim::World world = sim::loadWorld(a.world);
-  behavior::MissionOptions o = mission::defaultMissionOptions();
-  o.goal.threshold_m = a.goal_threshold_m;
-  o.goal.arrival_m = std::min(o.goal.arrival_m, a.goal_threshold_m);
-  o.survive.time_limit_s = a.time_limit_s;
-  o.declination_rad = world.magnetic_declination_rad;
-  mission::applyRobotConfig(o, a.config, a.estimator, a.complex);
-  if (!a.goal.empty() && !a.goal_pixel.empty()) throw Error("give --goal or --goal-pixel, not both");
+  const RunSetup setup = prepareRun(a);
+  const sim::World& world = setup.world;
+  const behavior::MissionOptions& o = setup.options;
+  const std::optional<Eigen::Vector2d>& goal = setup.goal;
   const bool serve = !a.serve.empty();
-  if (!serve && !a.token.empty()) throw Error("--token is for --serve: give --serve ADDR:PORT too");
-  if (!(a.speed > 0 && a.speed <= 100)) throw Error(fmt::format("--speed {}: must be in (0, 100]", a.speed));
-  // Served, the robot is driven from the page: it waits for a goal unless one is given, and waits for
-  // the next after reaching one; no time limit unless one is given.
-  std::optional<Eigen::Vector2d> goal;
-  if (!serve) goal = world.goal;
-  if (serve) {
-    o.wait_for_goals = true;
-    if (!a.time_limit_given) o.survive.time_limit_s = 1e9;
-  }
-  if (!a.goal.empty()) goal = parsePoint(a.goal, "--goal");
-  if (!a.goal_pixel.empty()) {
-    const auto [u, v] = parsePixel(a.goal_pixel);
-    goal = mission::goalFromPixel(world, o, u, v, a.seed);
-    fmt::print("goal from pixel ({}, {}): world ({:.2f}, {:.2f})\n", u, v, goal->x(), goal->y());
-  }
-  if (goal) mission::requireFreeSpot(world, *goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
   std::optional<viewer::LiveViewOptions> view_options;
   if (serve) {
     view_options.emplace();
@@ -156,12 +115,20 @@ void runRun(const RunArgs& a) {
   if (view_options) live = std::make_unique<viewer::LiveView>(control, std::move(*view_options));
   std::unique_ptr<viewer::FoxgloveBridge> foxglove;
   if (!a.foxglove.empty()) foxglove = std::make_unique<viewer::FoxgloveBridge>(viewer::parseServeAddress(a.foxglove));
+  std::unique_ptr<log::Recorder> recorder;  // LOG.tmp until the run ends
+  if (!a.record.empty()) recorder = std::make_unique<log::Recorder>(a.record, runInfo(a, setup));
   mission::FrameWriter frames(dir);
   ProgressBar progress(world.start, isatty(STDERR_FILENO) != 0 && !serve);
   InterruptStop interrupt(control);
   mission::RealTimePacer pacer(a.speed);
   std::vector<behavior::MissionObserver*> observers{&progress, &frames, &interrupt};
   std::function<void(double, const Pose3&)> on_truth;
+  mission::SimulatedMissionOptions run{.seed = a.seed, .keep_track = true, .observers = {}, .control = &control,
+                                       .on_truth = {}, .wrap_io = {}};
+  if (recorder) {
+    observers.push_back(recorder.get());
+    run.wrap_io = [&recorder](RobotIO& simulator) { return recorder->wrap(simulator); };
+  }
   if (foxglove) {
     observers.push_back(foxglove.get());
     fmt::print("Foxglove WebSocket: {} (Foxglove Studio: Open connection, Foxglove WebSocket)\n", foxglove->url());
@@ -169,40 +136,23 @@ void runRun(const RunArgs& a) {
   }
   if (live) {
     observers.push_back(live.get());
-    on_truth = [&live](double t, const Pose3& p) { live->onTruth(t, p); };
     fmt::print("live view: {}\n", live->url());
     std::fflush(stdout);
   }
   if (live || foxglove) observers.push_back(&pacer);  // watched: at the wall clock's pace
-  const mission::MissionOutcome m = mission::simulateMission(
-      world, goal, o,
-      mission::SimulatedMissionOptions{.seed = a.seed, .keep_track = true, .observers = observers, .control = &control,
-                                       .on_truth = on_truth});
+  run.observers = observers;
+  run.on_truth = [&live, &recorder](double t, const Pose3& p) {
+    if (live) live->onTruth(t, p);
+    if (recorder) recorder->truth(t, p);
+  };
+  const mission::MissionOutcome m = mission::simulateMission(world, goal, o, run);
   progress.finish();
-  mission::writeRunReport(dir, mission::RunReport{world, a.seed, o, a.config, m, frames.files()});
+  mission::writeRunReport(dir, mission::RunReport{&world, world.name, a.seed, o, a.config, m, frames.files()});
+  if (recorder) recorder->close(outcomeInfo(m));
 
-  const auto& r = m.result;
-  fmt::print("\n{:<22} {}\n", "status", fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
-  fmt::print("{:<22} {}\n", "reason", r.reason);
-  fmt::print("{:<22} {:.3f} m (true distance from the goal at the stop)\n", "goal error", m.goal_error_m);
-  fmt::print("{:<22} {:.3f} m (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
-             "positioning error", m.est_error_m, positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
-             r.compass_calibrated ? "" : ", compass NOT calibrated",
-             positioning::usesCamera(o.estimator)
-                 ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
-                 : std::string());
-  fmt::print("{:<22} {}\n", "collisions", m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what,
-                                                                    m.collision->where.x(), m.collision->where.y())
-                                                      : std::string("0"));
-  fmt::print("{:<22} {:.2f} m driven, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
-             m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());
-  fmt::print("{:<22} {:.1f} s simulated in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s, m.wall_s,
-             r.cycles, r.frames, r.recoveries);
-  fmt::print("{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
-             "plan {:.3f} ms\n",
-             "cycle", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms, r.mean_frame.grid_ms, r.mean_frame.evaluate_ms,
-             r.mean_fuse_ms, r.mean_frame.plan_ms);
-  fmt::print("wrote {}/{{report.json,report.md,trajectory.csv,map.png,frames/}}\n", a.out);
+  printOutcome(m, o);
+  fmt::print("wrote {}/{{report.json,report.md,trajectory.csv,map.png,frames/}}{}\n", a.out,
+             recorder ? fmt::format(" and {} ({} messages)", a.record, recorder->messages()) : "");
 }
 
 }  // namespace
@@ -228,6 +178,9 @@ void registerRun(CLI::App& app) {
                   "by a click; the robot waits for a goal, and after each the next");
   cmd->add_option("--token", a->token, "--serve: a token every request must carry (needed for a non-loopback address)");
   cmd->add_option("--speed", a->speed, "--serve, --foxglove: robot seconds per wall second")->capture_default_str();
+  cmd->add_option("--record", a->record,
+                  "record the run into an MCAP log (sensor frames, stereo pairs, commands, poses, plans, grids; "
+                  "Foxglove Studio opens it, stereonav replay plays it back)");
   cmd->add_option("--foxglove", a->foxglove,
                   "also stream over Foxglove's WebSocket protocol at [ADDR:]PORT (e.g. 8765; loopback only): "
                   "/camera/left, /pose, /map");

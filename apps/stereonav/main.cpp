@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   stereonav::app::registerMapEval(app);
   stereonav::app::registerRun(app);
   stereonav::app::registerBenchNav(app);
+  stereonav::app::registerReplay(app);
+  stereonav::app::registerLog(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -65,7 +65,7 @@ std::vector<BenchRow> runBench(const std::vector<std::string>& names, const std:
     rows[i].world = names[i];
     rows[i].seed = i + 1;
     try {
-      rows[i].outcome = simulateMission(worlds[i], worlds[i].goal, options, SimulatedMissionOptions{.seed = i + 1, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {}});
+      rows[i].outcome = simulateMission(worlds[i], worlds[i].goal, options, SimulatedMissionOptions{.seed = i + 1, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {}, .wrap_io = {}});
     } catch (const std::exception& e) {
       error = e.what();
     }

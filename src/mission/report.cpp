@@ -51,15 +51,15 @@ void FrameWriter::onFrame(const behavior::FrameRecord& f) {
 std::string trajectoryCsv(const MissionOutcome& m) {
   std::string csv = "t,true_x,true_y,true_yaw,est_x,est_y,est_yaw,v_mps,omega_radps,layer\n";
   for (const TrackRow& r : m.track) {
-    csv += fmt::format("{:.2f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{}\n", r.time_s, r.truth.x_m, r.truth.y_m,
-                       r.truth.yaw_rad, r.estimate.x_m, r.estimate.y_m, r.estimate.yaw_rad, r.command.v_mps,
-                       r.command.omega_radps, r.layer);
+    // Without a truth (a real robot) its columns stay empty.
+    const std::string truth = m.has_truth ? fmt::format("{:.4f},{:.4f},{:.4f}", r.truth.x_m, r.truth.y_m, r.truth.yaw_rad) : ",,";
+    csv += fmt::format("{:.2f},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.3f},{}\n", r.time_s, truth, r.estimate.x_m, r.estimate.y_m,
+                       r.estimate.yaw_rad, r.command.v_mps, r.command.omega_radps, r.layer);
   }
   return csv;
 }
 
 std::string reportJson(const RunReport& rep) {
-  const sim::World& w = rep.world;
   const MissionOutcome& m = rep.outcome;
   const Eigen::Vector2d& goal = m.goal_m;
   const std::uint64_t seed = rep.seed;
@@ -67,40 +67,41 @@ std::string reportJson(const RunReport& rep) {
   const std::string& config = rep.config_path;
   const auto& r = m.result;
   auto num = [](std::optional<double> v) { return v ? fmt::format("{:.4f}", *v) : std::string("null"); };
+  const auto truth = [&m, &num](double v) { return m.has_truth ? num(v) : std::string("null"); };
   return fmt::format(
       "{{\n  \"world\": {},\n  \"seed\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"goal\": [{:.4f}, {:.4f}],\n"
-      "  \"success\": {},\n  \"status\": \"{}\",\n  \"reason\": {},\n  \"goal_error_m\": {:.4f},\n  \"est_error_m\": {:.4f},\n  \"collisions\": {},\n"
+      "  \"success\": {},\n  \"status\": \"{}\",\n  \"reason\": {},\n  \"goal_error_m\": {},\n  \"est_error_m\": {},\n  \"collisions\": {},\n"
       "  \"path_length_m\": {:.4f},\n  \"shortest_path_m\": {},\n  \"spl\": {:.4f},\n  \"time_s\": {:.2f},\n  \"cycles\": {},\n"
       "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"compass_used\": {},\n"
       "  \"compass_rejected\": {},\n  \"visual_used\": {},\n  \"visual_rejected\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
-      io::jsonString(w.name), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
-      goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason), m.goal_error_m,
-      m.est_error_m, m.collision ? 1 : 0, m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
+      io::jsonString(rep.title), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
+      goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason),
+      truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
       r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
       r.visual_rejected, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms, m.wall_s);
 }
 
 std::string reportMarkdown(const RunReport& rep) {
-  const sim::World& w = rep.world;
   const MissionOutcome& m = rep.outcome;
   const Eigen::Vector2d& goal = m.goal_m;
   const std::uint64_t seed = rep.seed;
   const std::vector<std::string>& frames = rep.frame_files;
   const auto& r = m.result;
+  const auto metres = [&m](double v) { return m.has_truth ? fmt::format("{:.3f} m", v) : std::string("unknown (no truth)"); };
   std::string md = fmt::format(
       "# stereonav run: world `{}`, seed {}\n\n"
       "| | |\n|---|---|\n| status | **{}**{} |\n| reason | {} |\n| goal | ({:.2f}, {:.2f}) |\n"
-      "| goal error (true, at the stop) | {:.3f} m |\n| positioning error at the stop | {:.3f} m |\n| collisions | {} |\n"
+      "| goal error (true, at the stop) | {} |\n| positioning error at the stop | {} |\n| collisions | {} |\n"
       "| path driven / shortest | {:.2f} m / {} |\n| SPL | {:.3f} |\n| simulated time | {:.1f} s ({:.1f} s wall) |\n"
       "| cycles / frames / recoveries | {} / {} / {} |\n| cycle time, mean / worst | {:.2f} / {:.2f} ms |\n"
       "| per frame: match, grid, evaluate, fuse, plan | {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.3f} ms |\n\n"
       "![map: the world grid, true (blue) and estimated (orange) tracks](map.png)\n\n"
       "Frames (left image, disparity, the remembered local map with the arcs):\n\n",
-      w.name, seed, behavior::toString(r.status), m.success() ? " (success)" : "", r.reason, goal.x(), goal.y(), m.goal_error_m,
-      m.est_error_m, m.collision ? 1 : 0, m.path_length_m, m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : "none",
+      rep.title, seed, behavior::toString(r.status), m.success() && m.has_truth ? " (success)" : "", r.reason, goal.x(), goal.y(),
+      metres(m.goal_error_m), metres(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "unknown (no truth)", m.path_length_m, m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : "none",
       m.spl(), r.time_s, m.wall_s, r.cycles, r.frames, r.recoveries, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms);
   for (std::size_t i = 0; i + 2 < frames.size(); i += 3) {
@@ -110,21 +111,25 @@ std::string reportMarkdown(const RunReport& rep) {
   return md;
 }
 
-cv::Mat missionMap(const sim::World& w, const MissionOutcome& m) {
+cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
   const Eigen::Vector2d& goal = m.goal_m;
-  const sim::TopView top = sim::drawTopView(w, 60.0);
-  viz::WorldPicture pic{top.image.clone(), top.px_per_m, top.x0_m, top.y0_m};
+  viz::WorldPicture pic;
+  if (w) {
+    const sim::TopView top = sim::drawTopView(*w, 60.0);
+    pic = viz::WorldPicture{top.image.clone(), top.px_per_m, top.x0_m, top.y0_m};
+  }
   if (m.world_grid) pic = viz::drawWorldGrid(*m.world_grid, pic);
   std::vector<Eigen::Vector2d> truth, estimate;
   for (const TrackRow& r : m.track) {
     truth.emplace_back(r.truth.x_m, r.truth.y_m);
     estimate.emplace_back(r.estimate.x_m, r.estimate.y_m);
   }
-  viz::drawTrack(pic, truth, {200, 60, 0}, 2);
+  if (m.has_truth) viz::drawTrack(pic, truth, {200, 60, 0}, 2);
   viz::drawTrack(pic, estimate, {0, 140, 255}, 1);
   viz::drawMarker(pic, goal, {255, 0, 255}, 16);
   if (m.collision) viz::drawMarker(pic, m.collision->where, {0, 0, 0}, 20);
-  cv::putText(pic.base, "blue: true track, orange: estimated; cells: the robot's world grid", {10, 18},
+  cv::putText(pic.base, m.has_truth ? "blue: true track, orange: estimated; cells: the robot's world grid"
+                                    : "orange: estimated track; cells: the robot's world grid", {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;
 }

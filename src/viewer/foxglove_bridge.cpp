@@ -17,8 +17,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "stereonav/core/error.hpp"
-#include "stereonav/io/base64.hpp"
 #include "stereonav/io/image_io.hpp"
+#include "stereonav/log/foxglove_messages.hpp"
 
 namespace stereonav::viewer {
 namespace {
@@ -30,43 +30,15 @@ using tcp = net::ip::tcp;
 
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
 
-// JSON schemas of the three Foxglove message types, as JSON encoding writes them (bytes as base64).
-constexpr const char* kTimeSchema =
-    R"("timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}})";
-const std::string kImageSchema = fmt::format(
-    R"({{"title": "foxglove.CompressedImage", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
-    "data": {{"type": "string", "contentEncoding": "base64"}}, "format": {{"type": "string"}}}}}})",
-    kTimeSchema);
-const std::string kPoseSchema = fmt::format(
-    R"({{"title": "foxglove.PoseInFrame", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
-    "pose": {{"type": "object", "properties": {{
-      "position": {{"type": "object", "properties": {{"x": {{"type": "number"}}, "y": {{"type": "number"}}, "z": {{"type": "number"}}}}}},
-      "orientation": {{"type": "object", "properties": {{"x": {{"type": "number"}}, "y": {{"type": "number"}}, "z": {{"type": "number"}}, "w": {{"type": "number"}}}}}}}}}}}}}})",
-    kTimeSchema);
-const std::string kGridSchema = fmt::format(
-    R"({{"title": "foxglove.Grid", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
-    "pose": {{"type": "object"}}, "column_count": {{"type": "integer"}},
-    "cell_size": {{"type": "object", "properties": {{"x": {{"type": "number"}}, "y": {{"type": "number"}}}}}},
-    "row_stride": {{"type": "integer"}}, "cell_stride": {{"type": "integer"}},
-    "fields": {{"type": "array", "items": {{"type": "object", "properties": {{"name": {{"type": "string"}},
-      "offset": {{"type": "integer"}}, "type": {{"type": "integer"}}}}}}}},
-    "data": {{"type": "string", "contentEncoding": "base64"}}}}}})",
-    kTimeSchema);
-
+// The channels, with the schemas the MCAP logs use (log/foxglove_messages.hpp).
 struct ChannelInfo {
   int id;
   const char* topic;
-  const char* schema_name;
-  const std::string* schema;
+  log::FoxgloveSchema schema;
 };
-const ChannelInfo kChannels[] = {{1, "/camera/left", "foxglove.CompressedImage", &kImageSchema},
-                                 {2, "/pose", "foxglove.PoseInFrame", &kPoseSchema},
-                                 {3, "/map", "foxglove.Grid", &kGridSchema}};
-
-nlohmann::json stamp(double time_s) {
-  const auto sec = static_cast<std::int64_t>(std::floor(time_s));
-  return {{"sec", sec}, {"nsec", static_cast<std::int64_t>(std::llround((time_s - static_cast<double>(sec)) * 1e9))}};
-}
+const ChannelInfo kChannels[] = {{1, "/camera/left", log::compressedImageSchema()},
+                                 {2, "/pose", log::poseInFrameSchema()},
+                                 {3, "/map", log::gridSchema()}};
 
 /// One client: its subscriptions (subscription id -> channel) and its queue of messages to send.
 class Session : public std::enable_shared_from_this<Session> {
@@ -253,8 +225,8 @@ FoxgloveBridge::FoxgloveBridge(const ServeAddress& address) : impl_(std::make_un
   m.port = m.acceptor.local_endpoint().port();
   nlohmann::json channels = nlohmann::json::array();
   for (const ChannelInfo& c : kChannels) {
-    channels.push_back({{"id", c.id}, {"topic", c.topic}, {"encoding", "json"}, {"schemaName", c.schema_name},
-                        {"schema", *c.schema}, {"schemaEncoding", "jsonschema"}});
+    channels.push_back({{"id", c.id}, {"topic", c.topic}, {"encoding", "json"}, {"schemaName", c.schema.name},
+                        {"schema", c.schema.json}, {"schemaEncoding", "jsonschema"}});
   }
   // serverInfo first, then advertise.
   m.hello.push_back(nlohmann::json{{"op", "serverInfo"}, {"name", "stereonav"}, {"capabilities", nlohmann::json::array()},
@@ -274,64 +246,27 @@ std::string FoxgloveBridge::url() const { return fmt::format("ws://{}:{}", impl_
 int FoxgloveBridge::port() const { return impl_->port; }
 
 void FoxgloveBridge::onCycle(const behavior::CycleRecord& c) {
-  impl_->publishLater(2, c.time_s, [t = c.time_s, p = c.estimated] {
-    const double half = 0.5 * p.yaw_rad;
-    return nlohmann::json{{"timestamp", stamp(t)},
-                          {"frame_id", "world"},
-                          {"pose",
-                           {{"position", {{"x", p.x_m}, {"y", p.y_m}, {"z", 0.0}}},
-                            {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", std::sin(half)}, {"w", std::cos(half)}}}}}}
-        .dump();
-  });
+  impl_->publishLater(2, c.time_s, [t = c.time_s, p = c.estimated] { return log::poseInFrameJson(t, "world", p); });
 }
-
-namespace {
-
-/// foxglove.Grid of the world grid: one byte per cell, 0 unknown, 1 passable, 2 obstacle, rows along +y.
-std::string gridJson(const mapping::WorldGrid& g, double time_s) {
-  const mapping::WorldGridOptions& o = g.options();
-  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols()) * static_cast<std::size_t>(g.rows()));
-  for (int j = 0; j < g.rows(); ++j)
-    for (int i = 0; i < g.cols(); ++i) {
-      const mapping::CellClass c = g.classAt(o.x_min_m + (i + 0.5) * o.cell_m, o.y_min_m + (j + 0.5) * o.cell_m);
-      cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.cols()) + static_cast<std::size_t>(i)] =
-          c == mapping::CellClass::kPassable ? 1 : c == mapping::CellClass::kObstacle ? 2 : 0;
-    }
-  return nlohmann::json{{"timestamp", stamp(time_s)},
-                        {"frame_id", "world"},
-                        {"pose", {{"position", {{"x", o.x_min_m}, {"y", o.y_min_m}, {"z", 0.0}}},
-                                  {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}}},
-                        {"column_count", g.cols()},
-                        {"cell_size", {{"x", o.cell_m}, {"y", o.cell_m}}},
-                        {"row_stride", g.cols()},
-                        {"cell_stride", 1},
-                        {"fields", {{{"name", "class"}, {"offset", 0}, {"type", 1}}}},  // 1 = UINT8
-                        {"data", io::base64Encode(cells)}}
-      .dump();
-}
-
-}  // namespace
 
 void FoxgloveBridge::onFrame(const behavior::FrameRecord& f) {
   if (impl_->clients.load() == 0) return;
   impl_->publishLater(1, f.time_s, [t = f.time_s, left = *f.left] {
     std::vector<std::uint8_t> jpeg;
     cv::imencode(".jpg", io::toMat(left), jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
-    return nlohmann::json{{"timestamp", stamp(t)}, {"frame_id", "camera_left"}, {"data", io::base64Encode(jpeg)},
-                          {"format", "jpeg"}}
-        .dump();
+    return log::compressedImageJson(t, "camera_left", "jpeg", jpeg);
   });
   if (f.world_grid && f.time_s - impl_->last_grid_s >= 1.0) {
     impl_->last_grid_s = f.time_s;
     impl_->publishLater(3, f.time_s, [t = f.time_s, grid = std::make_shared<const mapping::WorldGrid>(*f.world_grid)] {
-      return gridJson(*grid, t);
+      return log::gridJson(*grid, t);
     });
   }
 }
 
 void FoxgloveBridge::onEnd(const behavior::MissionResult& r, const mapping::WorldGrid& g) {
   impl_->publishLater(3, r.time_s, [t = r.time_s, grid = std::make_shared<const mapping::WorldGrid>(g)] {
-    return gridJson(*grid, t);
+    return log::gridJson(*grid, t);
   });
 }
 

@@ -24,5 +24,16 @@ TEST(Base64, EncodesEveryByteValue) {
   EXPECT_EQ(base64Encode(bytes), "AP/+gH8=");
 }
 
+TEST(Base64, DecodesWhatItEncodesAndRefusesTheRest) {
+  for (std::string_view s : {"", "f", "fo", "foo", "foob", "fooba", "foobar"}) {
+    const auto bytes = base64Decode(encode(s));
+    ASSERT_TRUE(bytes.has_value()) << s;
+    EXPECT_EQ(std::string(bytes->begin(), bytes->end()), s);
+  }
+  EXPECT_FALSE(base64Decode("Zg=").has_value());   // not a multiple of 4
+  EXPECT_FALSE(base64Decode("Z*==").has_value());  // not the alphabet
+  EXPECT_FALSE(base64Decode("Zg=a").has_value());  // padding inside
+}
+
 }  // namespace
 }  // namespace stereonav::io

@@ -95,7 +95,7 @@ TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReports
     control.stop();
   });
   const MissionOutcome m = simulateMission(
-      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control, .on_truth = {}});
+      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control, .on_truth = {}, .wrap_io = {}});
   operator_thread.join();
 
   EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
@@ -111,7 +111,7 @@ TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReports
 
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "stereonav_mission_api_stop";
   std::filesystem::remove_all(dir);
-  writeRunReport(dir, RunReport{world, 2, options, "", m, {}});
+  writeRunReport(dir, RunReport{&world, world.name, 2, options, "", m, {}});
   const std::string json = readFile(dir / "report.json");
   EXPECT_NE(json.find("\"status\": \"stopped\""), std::string::npos) << json;
   EXPECT_EQ(json.back(), '\n');
@@ -133,7 +133,7 @@ TEST(MissionApi, AStopDuringTheCalibrationTurnEndsTheMission) {
     if (cycles == 5) control.stop();
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control, .on_truth = {}});
+      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control, .on_truth = {}, .wrap_io = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kStopped);
   EXPECT_EQ(cycles, 5);
 }
@@ -156,7 +156,7 @@ TEST(MissionApi, AnEmergencyStopHoldsTheRobotAtOnceAndResumeDrivesOnToTheGoal) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
   ASSERT_GT(held_at, 0);
   ASSERT_GT(static_cast<long>(m.track.size()), held_at + 40) << behavior::toString(m.result.status) << ": " << m.result.reason;
   // Standing still while held, after the first held cycle's braking.
@@ -180,7 +180,7 @@ TEST(MissionApi, ANewGoalReplacesTheOldOne) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kReached) << m.result.reason;
   EXPECT_EQ(m.goal_m, Eigen::Vector2d(3.5, 1.2));
   EXPECT_LT(m.goal_error_m, 0.2);
@@ -209,7 +209,7 @@ TEST(MissionApi, WaitingForGoalsTheRobotStandsUntilOneComesAndWaitsAgainAfterRea
     if (reached_at > 0 && cycle == reached_at + 15) control.stop();  // stood there, waiting, for 1.5 s
   };
   const MissionOutcome m =
-      simulateMission(world, std::nullopt, options, {.seed = 3, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}});
+      simulateMission(world, std::nullopt, options, {.seed = 3, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
   EXPECT_EQ(m.result.goals_reached, 1);
   ASSERT_GT(reached_at, 20);
@@ -248,7 +248,7 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
     valid = control.setGoalPixel(vu, vv);
     control.stop();
   };
-  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}});
+  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
   ASSERT_TRUE(asked);
   EXPECT_FALSE(outside.accepted);
   EXPECT_NE(outside.reason.find("outside"), std::string::npos);

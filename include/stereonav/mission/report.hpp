@@ -11,6 +11,7 @@
 
 #include "stereonav/behavior/mission_observer.hpp"
 #include "stereonav/mission/simulated_mission.hpp"
+#include "stereonav/sim/world.hpp"
 
 namespace stereonav::mission {
 
@@ -31,19 +32,21 @@ class FrameWriter final : public behavior::MissionObserver {
 };
 
 struct RunReport {
-  const sim::World& world;
+  const sim::World* world;  ///< nullptr on a real robot (no top view behind the map)
+  std::string title;        ///< the world's name, or the robot's (e.g. serial:/dev/ttyUSB0)
   std::uint64_t seed;
   const behavior::MissionOptions& options;
   std::string config_path;  ///< the robot config file ("" = none)
-  const MissionOutcome& outcome;  ///< simulated with keep_track
+  const MissionOutcome& outcome;  ///< run with keep_track
   std::vector<std::string> frame_files;  ///< FrameWriter::files()
 };
 
 std::string reportJson(const RunReport& report);
 std::string trajectoryCsv(const MissionOutcome& outcome);
 std::string reportMarkdown(const RunReport& report);
-/// The world's top view, the robot's world grid over it, the true and estimated tracks, the goal.
-cv::Mat missionMap(const sim::World& world, const MissionOutcome& outcome);
+/// The world's top view (where there is a world), the robot's world grid over it, the true (where
+/// known) and estimated tracks, the goal.
+cv::Mat missionMap(const sim::World* world, const MissionOutcome& outcome);
 
 /// Writes DIR/report.json, trajectory.csv, map.png and report.md, each atomically.
 void writeRunReport(const std::filesystem::path& dir, const RunReport& report);

@@ -9,36 +9,11 @@
 #include <vector>
 
 #include "stereonav/behavior/mission.hpp"
+#include "stereonav/mission/robot_mission.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/world.hpp"
 
 namespace stereonav::mission {
-
-/// One control cycle of a simulated mission: the truth beside what the stack believed and did.
-struct TrackRow {
-  double time_s;
-  Pose3 truth, estimate;
-  MotorCommand command;
-  std::string layer;
-};
-
-struct MissionOutcome {
-  behavior::MissionResult result;
-  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< the goal at the end (a control may have moved it)
-  double goal_error_m = 0;   ///< true distance from the goal at the stop
-  double est_error_m = 0;    ///< estimated vs true position at the stop
-  double path_length_m = 0;  ///< true distance driven
-  std::optional<double> shortest_m;
-  std::optional<sim::Collision> collision;
-  std::vector<TrackRow> track;                           ///< with SimulatedMissionOptions::keep_track
-  std::shared_ptr<const mapping::WorldGrid> world_grid;  ///< as the mission left it, with keep_track
-  double wall_s = 0;
-  /// Reached, truly within `threshold_m` of the goal, without a collision.
-  bool success(double threshold_m = 0.2) const {
-    return result.status == behavior::MissionStatus::kReached && goal_error_m <= threshold_m + 1e-9 && !collision;
-  }
-  double spl() const;  ///< success x shortest / max(shortest, driven)
-};
 
 struct SimulatedMissionOptions {
   std::uint64_t seed = 1;        ///< sensor noise and slip
@@ -47,6 +22,8 @@ struct SimulatedMissionOptions {
   behavior::MissionControl* control = nullptr;        ///< requests from other threads
   /// Called on the mission's thread after every cycle with the true pose (a viewer's true track).
   std::function<void(double time_s, const Pose3& truth)> on_truth;
+  /// Wraps the simulator's RobotIO before the mission is given it (a recorder); empty: none.
+  std::function<std::unique_ptr<RobotIO>(RobotIO& simulator)> wrap_io;
 };
 
 /// Runs one mission from the world's start to `goal` on the simulator with realistic errors. Without

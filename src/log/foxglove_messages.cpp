@@ -1,0 +1,119 @@
+#include "stereonav/log/foxglove_messages.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "stereonav/io/base64.hpp"
+
+namespace stereonav::log {
+namespace {
+
+constexpr const char* kTimeSchema =
+    R"("timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}})";
+constexpr const char* kVector3 =
+    R"({"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}})";
+constexpr const char* kQuaternion =
+    R"({"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"}}})";
+
+const std::string kImage = fmt::format(
+    R"({{"title": "foxglove.CompressedImage", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
+    "data": {{"type": "string", "contentEncoding": "base64"}}, "format": {{"type": "string"}}}}}})",
+    kTimeSchema);
+const std::string kPose = fmt::format(
+    R"({{"title": "foxglove.PoseInFrame", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
+    "pose": {{"type": "object", "properties": {{"position": {}, "orientation": {}}}}}}}}})",
+    kTimeSchema, kVector3, kQuaternion);
+const std::string kTransform = fmt::format(
+    R"({{"title": "foxglove.FrameTransform", "type": "object", "properties": {{{}, "parent_frame_id": {{"type": "string"}},
+    "child_frame_id": {{"type": "string"}}, "translation": {}, "rotation": {}}}}})",
+    kTimeSchema, kVector3, kQuaternion);
+const std::string kGrid = fmt::format(
+    R"({{"title": "foxglove.Grid", "type": "object", "properties": {{{}, "frame_id": {{"type": "string"}},
+    "pose": {{"type": "object", "properties": {{"position": {}, "orientation": {}}}}}, "column_count": {{"type": "integer"}},
+    "cell_size": {{"type": "object", "properties": {{"x": {{"type": "number"}}, "y": {{"type": "number"}}}}}},
+    "row_stride": {{"type": "integer"}}, "cell_stride": {{"type": "integer"}},
+    "fields": {{"type": "array", "items": {{"type": "object", "properties": {{"name": {{"type": "string"}},
+      "offset": {{"type": "integer"}}, "type": {{"type": "integer"}}}}}}}},
+    "data": {{"type": "string", "contentEncoding": "base64"}}}}}})",
+    kTimeSchema, kVector3, kQuaternion);
+
+nlohmann::json stamp(double time_s) {
+  const std::uint64_t ns = toNanoseconds(time_s);
+  return {{"sec", ns / 1000000000u}, {"nsec", ns % 1000000000u}};
+}
+
+nlohmann::json quaternion(const Pose3& p) {
+  // Body to world: yaw about z, then pitch about the body's y (nose down > 0), then roll about x.
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(p.yaw_rad, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(p.pitch_rad, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(p.roll_rad, Eigen::Vector3d::UnitX());
+  return {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
+}
+
+nlohmann::json position(const Pose3& p) { return {{"x", p.x_m}, {"y", p.y_m}, {"z", p.z_m}}; }
+
+}  // namespace
+
+FoxgloveSchema compressedImageSchema() { return {"foxglove.CompressedImage", kImage}; }
+FoxgloveSchema poseInFrameSchema() { return {"foxglove.PoseInFrame", kPose}; }
+FoxgloveSchema frameTransformSchema() { return {"foxglove.FrameTransform", kTransform}; }
+FoxgloveSchema gridSchema() { return {"foxglove.Grid", kGrid}; }
+
+std::uint64_t toNanoseconds(double time_s) {
+  return time_s > 0 ? static_cast<std::uint64_t>(std::llround(time_s * 1e9)) : 0;
+}
+
+std::string compressedImageJson(double time_s, const std::string& frame_id, const std::string& format,
+                                std::span<const std::uint8_t> bytes) {
+  return nlohmann::json{{"timestamp", stamp(time_s)},
+                        {"frame_id", frame_id},
+                        {"data", io::base64Encode(bytes)},
+                        {"format", format}}
+      .dump();
+}
+
+std::string poseInFrameJson(double time_s, const std::string& frame_id, const Pose3& pose) {
+  return nlohmann::json{{"timestamp", stamp(time_s)},
+                        {"frame_id", frame_id},
+                        {"pose", {{"position", position(pose)}, {"orientation", quaternion(pose)}}}}
+      .dump();
+}
+
+std::string frameTransformJson(double time_s, const std::string& parent, const std::string& child, const Pose3& pose) {
+  return nlohmann::json{{"timestamp", stamp(time_s)},
+                        {"parent_frame_id", parent},
+                        {"child_frame_id", child},
+                        {"translation", position(pose)},
+                        {"rotation", quaternion(pose)}}
+      .dump();
+}
+
+std::string gridJson(const mapping::WorldGrid& g, double time_s) {
+  const mapping::WorldGridOptions& o = g.options();
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols()) * static_cast<std::size_t>(g.rows()));
+  for (int j = 0; j < g.rows(); ++j)
+    for (int i = 0; i < g.cols(); ++i) {
+      const mapping::CellClass c = g.classAt(o.x_min_m + (i + 0.5) * o.cell_m, o.y_min_m + (j + 0.5) * o.cell_m);
+      cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.cols()) + static_cast<std::size_t>(i)] =
+          c == mapping::CellClass::kPassable ? 1 : c == mapping::CellClass::kObstacle ? 2 : 0;
+    }
+  Pose3 origin;
+  origin.x_m = o.x_min_m;
+  origin.y_m = o.y_min_m;
+  return nlohmann::json{{"timestamp", stamp(time_s)},
+                        {"frame_id", "world"},
+                        {"pose", {{"position", position(origin)}, {"orientation", quaternion(origin)}}},
+                        {"column_count", g.cols()},
+                        {"cell_size", {{"x", o.cell_m}, {"y", o.cell_m}}},
+                        {"row_stride", g.cols()},
+                        {"cell_stride", 1},
+                        {"fields", {{{"name", "class"}, {"offset", 0}, {"type", 1}}}},  // 1 = UINT8
+                        {"data", io::base64Encode(cells)}}
+      .dump();
+}
+
+}  // namespace stereonav::log

@@ -1,0 +1,1 @@
+stereonav_add_test(log replay stereonav::mission)
