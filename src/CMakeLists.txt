@@ -129,6 +129,12 @@ stereonav_add_module(sim
   PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
   PRIVATE_DEPS stereonav::io opencv_imgproc)
 
+# The real robot: the sensor/motor board's line protocol (docs/protocol.md).
+stereonav_add_module(robot
+  SOURCES
+    robot/board_protocol.cpp
+  PUBLIC_DEPS stereonav::core)
+
 # Runs as MCAP logs (docs/logs.md): the recorder at the RobotIO seam, the player, the messages.
 stereonav_add_module(log
   SOURCES
