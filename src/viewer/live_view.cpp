@@ -42,7 +42,7 @@ class Hub {
     changed_.notify_all();
   }
   /// Waits up to `timeout` for anything newer than `sent`; returns the (topic, data) pairs to send
-  /// and updates `sent`. Empty on time-out or close.
+  /// and updates `sent`. Empty on time-out, or when closed with nothing pending.
   std::vector<std::pair<std::string, std::string>> next(std::map<std::string, std::uint64_t>& sent,
                                                         std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);
@@ -53,7 +53,6 @@ class Hub {
     };
     changed_.wait_for(lock, timeout, [&] { return closed_ || fresh(); });
     std::vector<std::pair<std::string, std::string>> out;
-    if (closed_) return out;
     for (const auto& [topic, slot] : slots_) {
       if (slot.seq <= sent[topic]) continue;
       sent[topic] = slot.seq;
@@ -230,11 +229,13 @@ struct LiveView::Impl {
       res.set_chunked_content_provider(
           "text/event-stream",
           [this, sent](std::size_t, httplib::DataSink& sink) {
-            if (hub.closed()) {
+            // Closing, the stream still delivers what is pending (the mission's end) before it ends.
+            const bool closing = hub.closed();
+            const auto messages = hub.next(*sent, std::chrono::milliseconds(closing ? 0 : 1000));
+            if (closing && messages.empty()) {
               sink.done();
               return true;
             }
-            const auto messages = hub.next(*sent, std::chrono::milliseconds(1000));
             std::string chunk;
             if (messages.empty()) chunk = ": keep-alive\n\n";
             for (const auto& [topic, data] : messages) chunk += "event: " + topic + "\ndata: " + data + "\n\n";
@@ -429,6 +430,11 @@ LiveView::~LiveView() {
   }
   m.frame_ready.notify_all();
   m.hub.close();
+  // The streams end with their closing chunk before the server goes (a page must not see a stream
+  // cut mid-chunk); a browser that does not read is not waited for longer than a second.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  while (m.streams.load() > 0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   m.server.stop();
   if (m.server_thread.joinable()) m.server_thread.join();
   if (m.encoder_thread.joinable()) m.encoder_thread.join();
