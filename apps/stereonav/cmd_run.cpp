@@ -122,7 +122,6 @@ void runRun(const RunArgs& a) {
   InterruptStop interrupt(control);
   mission::RealTimePacer pacer(a.speed);
   std::vector<behavior::MissionObserver*> observers{&progress, &frames, &interrupt};
-  std::function<void(double, const Pose3&)> on_truth;
   mission::SimulatedMissionOptions run{.seed = a.seed, .keep_track = true, .observers = {}, .control = &control,
                                        .on_truth = {}, .wrap_io = {}};
   if (recorder) {

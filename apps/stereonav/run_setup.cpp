@@ -1,7 +1,5 @@
 #include "run_setup.hpp"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -32,26 +30,6 @@ std::string fileText(const std::string& path) {
   return s.str();
 }
 
-/// A recorded config's text as a file for applyRobotConfig, removed when done.
-class TempFile {
- public:
-  explicit TempFile(const std::string& text) {
-    char name[] = "/tmp/stereonav-config-XXXXXX";
-    const int fd = ::mkstemp(name);
-    if (fd < 0) throw Error("cannot create a temporary file for the recorded robot config (is /tmp writable?)");
-    ::close(fd);
-    path_ = name;
-    std::ofstream(path_, std::ios::binary) << text;
-  }
-  ~TempFile() { std::remove(path_.c_str()); }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 }  // namespace
 
 RunSetup prepareRun(const RunArgs& a) {
@@ -63,8 +41,7 @@ RunSetup prepareRun(const RunArgs& a) {
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = s.world.magnetic_declination_rad;
   if (!a.config_yaml.empty()) {
-    const TempFile config(a.config_yaml);
-    mission::applyRobotConfig(o, config.path(), a.estimator, a.complex);
+    mission::applyRobotConfigText(o, a.config_yaml, fmt::format("{} (as recorded)", a.config), a.estimator, a.complex);
   } else {
     mission::applyRobotConfig(o, a.config, a.estimator, a.complex);
   }
@@ -90,24 +67,27 @@ RunSetup prepareRun(const RunArgs& a) {
 }
 
 io::mcap::KeyValues runInfo(const RunArgs& a, const RunSetup& s) {
-  io::mcap::KeyValues info{{"program", "stereonav 0.1.0"},
-                           {"robot", "sim"},
-                           {"world", a.world},
-                           {"world_name", s.world.name},
-                           {"seed", fmt::format("{}", a.seed)},
-                           {"goal", s.goal ? fmt::format("{},{}", s.goal->x(), s.goal->y()) : ""},
-                           {"wait_for_goals", s.options.wait_for_goals ? "true" : "false"},
-                           {"goal_threshold_m", fmt::format("{}", a.goal_threshold_m)},
-                           {"time_limit_s", fmt::format("{}", s.options.survive.time_limit_s)},
-                           {"estimator", a.estimator},
-                           {"averaging_distance_m", fmt::format("{}", a.complex.averaging_distance_m)},
-                           {"gate_rad", fmt::format("{}", a.complex.gate_rad)},
-                           {"follow_trend", a.complex.follow_trend ? "true" : "false"},
-                           {"config", a.config},
-                           {"config_yaml", a.config_yaml.empty() && !a.config.empty() ? fileText(a.config) : a.config_yaml}};
+  io::mcap::KeyValues info{
+      {"program", "stereonav 0.1.0"},
+      {"robot", "sim"},
+      {"world", a.world},
+      {"world_name", s.world.name},
+      {"seed", fmt::format("{}", a.seed)},
+      {"goal", s.goal ? fmt::format("{},{}", s.goal->x(), s.goal->y()) : ""},
+      {"wait_for_goals", s.options.wait_for_goals ? "true" : "false"},
+      {"goal_threshold_m", fmt::format("{}", a.goal_threshold_m)},
+      {"time_limit_s", fmt::format("{}", s.options.survive.time_limit_s)},
+      {"estimator", a.estimator},
+      {"averaging_distance_m", fmt::format("{}", a.complex.averaging_distance_m)},
+      {"gate_rad", fmt::format("{}", a.complex.gate_rad)},
+      {"follow_trend", a.complex.follow_trend ? "true" : "false"},
+      {"config", a.config},
+      {"config_yaml", a.config_yaml.empty() && !a.config.empty() ? fileText(a.config) : a.config_yaml}};
   // A world file travels with the log (a built-in or random world is made again from its name).
-  if (!a.world_yaml.empty()) info["world_yaml"] = a.world_yaml;
-  else if (!sim::builtinWorldText(a.world) && a.world.rfind("random:", 0) != 0) info["world_yaml"] = fileText(a.world);
+  if (!a.world_yaml.empty())
+    info["world_yaml"] = a.world_yaml;
+  else if (!sim::builtinWorldText(a.world) && a.world.rfind("random:", 0) != 0)
+    info["world_yaml"] = fileText(a.world);
   return info;
 }
 
@@ -115,8 +95,8 @@ RunArgs runArgsFromInfo(const io::mcap::KeyValues& info, const std::string& log_
   const auto get = [&](const char* key) -> const std::string& {
     const auto it = info.find(key);
     if (it == info.end()) {
-      throw Error(fmt::format("{}: the log's '{}' record has no '{}' (was it recorded by stereonav run --record?)", log_name,
-                              "stereonav.run", key));
+      throw Error(fmt::format("{}: the log's '{}' record has no '{}' (was it recorded by stereonav run --record?)",
+                              log_name, "stereonav.run", key));
     }
     return it->second;
   };
@@ -124,10 +104,12 @@ RunArgs runArgsFromInfo(const io::mcap::KeyValues& info, const std::string& log_
     const std::string& text = get(key);
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0') throw Error(fmt::format("{}: '{}' = '{}' is not a number", log_name, key, text));
+    if (end == text.c_str() || *end != '\0')
+      throw Error(fmt::format("{}: '{}' = '{}' is not a number", log_name, key, text));
     return v;
   };
-  if (get("robot") != "sim") throw Error(fmt::format("{}: recorded on robot '{}'; replay rebuilds simulated runs", log_name, get("robot")));
+  if (get("robot") != "sim")
+    throw Error(fmt::format("{}: recorded on robot '{}'; replay rebuilds simulated runs", log_name, get("robot")));
   RunArgs a;
   a.world = get("world");
   if (const auto it = info.find("world_yaml"); it != info.end()) a.world_yaml = it->second;
@@ -163,7 +145,8 @@ io::mcap::KeyValues outcomeInfo(const mission::MissionOutcome& m) {
 
 void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptions& o) {
   const auto& r = m.result;
-  fmt::print("\n{:<22} {}\n", "status", fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
+  fmt::print("\n{:<22} {}\n", "status",
+             fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
   fmt::print("{:<22} {}\n", "reason", r.reason);
   fmt::print("{:<22} {:.3f} m (true distance from the goal at the stop)\n", "goal error", m.goal_error_m);
   fmt::print("{:<22} {:.3f} m (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
@@ -172,17 +155,19 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
              positioning::usesCamera(o.estimator)
                  ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
                  : std::string());
-  fmt::print("{:<22} {}\n", "collisions", m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what,
-                                                                    m.collision->where.x(), m.collision->where.y())
-                                                      : std::string("0"));
+  fmt::print("{:<22} {}\n", "collisions",
+             m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what, m.collision->where.x(),
+                                       m.collision->where.y())
+                         : std::string("0"));
   fmt::print("{:<22} {:.2f} m driven, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());
-  fmt::print("{:<22} {:.1f} s simulated in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s, m.wall_s,
-             r.cycles, r.frames, r.recoveries);
-  fmt::print("{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
-             "plan {:.3f} ms\n",
-             "cycle", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms, r.mean_frame.grid_ms, r.mean_frame.evaluate_ms,
-             r.mean_fuse_ms, r.mean_frame.plan_ms);
+  fmt::print("{:<22} {:.1f} s simulated in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s,
+             m.wall_s, r.cycles, r.frames, r.recoveries);
+  fmt::print(
+      "{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
+      "plan {:.3f} ms\n",
+      "cycle", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms, r.mean_frame.grid_ms, r.mean_frame.evaluate_ms,
+      r.mean_fuse_ms, r.mean_frame.plan_ms);
 }
 
 }  // namespace stereonav::app

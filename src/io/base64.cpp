@@ -1,5 +1,7 @@
 #include "stereonav/io/base64.hpp"
 
+#include <array>
+
 namespace stereonav::io {
 namespace {
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -30,9 +32,12 @@ std::string base64Encode(std::span<const std::uint8_t> bytes) {
 
 std::optional<std::vector<std::uint8_t>> base64Decode(std::string_view text) {
   if (text.size() % 4 != 0) return std::nullopt;
-  int value[256];
-  for (int& v : value) v = -1;
-  for (int i = 0; i < 64; ++i) value[static_cast<unsigned char>(kAlphabet[i])] = i;
+  static const auto value = [] {
+    std::array<int, 256> v;
+    v.fill(-1);
+    for (int i = 0; i < 64; ++i) v[static_cast<unsigned char>(kAlphabet[i])] = i;
+    return v;
+  }();
   std::vector<std::uint8_t> out;
   out.reserve(text.size() / 4 * 3);
   for (std::size_t i = 0; i < text.size(); i += 4) {

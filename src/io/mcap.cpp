@@ -16,9 +16,21 @@ constexpr char kMagic[] = "\x89MCAP0\r\n";
 constexpr std::size_t kMagicSize = 8;
 
 enum Op : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A, kStatistics = 0x0B,
-  kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kAttachment = 0x09,
+  kAttachmentIndex = 0x0A,
+  kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 
 /// A decompressed chunk or a record larger than this is refused before it is allocated.
@@ -35,7 +47,8 @@ struct Out {
   Out& u8(std::uint8_t v) { return b.push_back(static_cast<char>(v)), *this; }
   template <typename T>
   Out& le(T v) {
-    for (std::size_t i = 0; i < sizeof(T); ++i) b.push_back(static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xFF));
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      b.push_back(static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xFF));
     return *this;
   }
   Out& str(std::string_view s) { return le<std::uint32_t>(static_cast<std::uint32_t>(s.size())), b.append(s), *this; }
@@ -60,7 +73,8 @@ class In {
   T le() {
     need(sizeof(T));
     std::uint64_t v = 0;
-    for (std::size_t i = 0; i < sizeof(T); ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(b_[pos_ + i])) << (8 * i);
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(b_[pos_ + i])) << (8 * i);
     pos_ += sizeof(T);
     return static_cast<T>(v);
   }
@@ -98,12 +112,14 @@ class In {
 
 // ---- Writer ----
 
-Writer::Writer(std::filesystem::path path, WriterOptions options) : path_(std::move(path)), options_(std::move(options)) {
+Writer::Writer(std::filesystem::path path, WriterOptions options)
+    : path_(std::move(path)), options_(std::move(options)) {
   if (options_.chunk_size_bytes == 0) throw Error("MCAP writer: chunk_size_bytes must be > 0");
   temp_ = path_;
   temp_ += ".tmp";
   out_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw Error(fmt::format("{}: cannot create the log (is its directory there and writable?)", path_.string()));
+  if (!out_)
+    throw Error(fmt::format("{}: cannot create the log (is its directory there and writable?)", path_.string()));
   put(std::string_view(kMagic, kMagicSize));
   put(record(kHeader, Out().str(options_.profile).str(options_.library).b));
 }
@@ -136,7 +152,8 @@ std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& top
   STEREONAV_CHECK(schema_id <= schema_records_.size(), "MCAP channel of an unknown schema");
   const auto id = static_cast<std::uint16_t>(channel_records_.size() + 1);
   std::string r =
-      record(kChannel, Out().le<std::uint16_t>(id).le<std::uint16_t>(schema_id).str(topic).str(message_encoding).map(metadata).b);
+      record(kChannel,
+             Out().le<std::uint16_t>(id).le<std::uint16_t>(schema_id).str(topic).str(message_encoding).map(metadata).b);
   flushChunk();
   put(r);
   channel_records_.push_back(std::move(r));
@@ -149,7 +166,10 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::str
   STEREONAV_CHECK(channel_id >= 1 && channel_id <= channel_records_.size(), "MCAP message on an unknown channel");
   chunk_index_[channel_id].emplace_back(log_time_ns, chunk_.size());
   Out m;
-  m.le<std::uint16_t>(channel_id).le<std::uint32_t>(next_sequence_[channel_id]++).le<std::uint64_t>(log_time_ns).le<std::uint64_t>(log_time_ns);
+  m.le<std::uint16_t>(channel_id)
+      .le<std::uint32_t>(next_sequence_[channel_id]++)
+      .le<std::uint64_t>(log_time_ns)
+      .le<std::uint64_t>(log_time_ns);
   m.b.append(data);
   chunk_ += record(kMessage, m.b);
   chunk_start_ns_ = std::min(chunk_start_ns_, log_time_ns);
@@ -176,8 +196,10 @@ void Writer::flushChunk() {
   std::string compression;
   if (options_.compression == Compression::kZstd) {
     compressed.resize(ZSTD_compressBound(chunk_.size()));
-    const std::size_t n = ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
-    if (ZSTD_isError(n)) throw Error(fmt::format("{}: zstd compression failed: {}", temp_.string(), ZSTD_getErrorName(n)));
+    const std::size_t n =
+        ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
+    if (ZSTD_isError(n))
+      throw Error(fmt::format("{}: zstd compression failed: {}", temp_.string(), ZSTD_getErrorName(n)));
     compressed.resize(n);
     compression = "zstd";
   } else {
@@ -227,7 +249,9 @@ void Writer::close() {
   group(kSchema, schema_records_);
   group(kChannel, channel_records_);
   Out st;
-  st.le<std::uint64_t>(message_count_).le<std::uint16_t>(schema_records_.size()).le<std::uint32_t>(channel_records_.size());
+  st.le<std::uint64_t>(message_count_)
+      .le<std::uint16_t>(schema_records_.size())
+      .le<std::uint32_t>(channel_records_.size());
   st.le<std::uint32_t>(0).le<std::uint32_t>(metadata_count_).le<std::uint32_t>(chunk_count_);
   st.le<std::uint64_t>(message_count_ ? start_ns_ : 0).le<std::uint64_t>(end_ns_);
   Out counts;
@@ -244,7 +268,10 @@ void Writer::close() {
   }
   // The footer's CRC covers the summary, the summary offsets and the footer up to this field.
   Out footer_head;
-  footer_head.u8(kFooter).le<std::uint64_t>(8 + 8 + 4).le<std::uint64_t>(summary_start).le<std::uint64_t>(summary_offset_start);
+  footer_head.u8(kFooter)
+      .le<std::uint64_t>(8 + 8 + 4)
+      .le<std::uint64_t>(summary_start)
+      .le<std::uint64_t>(summary_offset_start);
   summary_crc = crc(summary_crc, footer_head.b);
   put(footer_head.b);
   put(Out().le<std::uint32_t>(summary_crc).b);
@@ -268,13 +295,15 @@ std::string decompress(std::string_view compressed, const std::string& compressi
     return std::string(compressed);
   }
   if (compression != "zstd") {
-    throw Error(fmt::format("{}: chunk compression '{}' is not supported (zstd or none; `mcap convert` re-encodes)", where,
-                            compression));
+    throw Error(fmt::format("{}: chunk compression '{}' is not supported (zstd or none; `mcap convert` re-encodes)",
+                            where, compression));
   }
-  if (size > kMaxRecordBytes) throw Error(fmt::format("{}: a chunk claims {} bytes uncompressed (over 1 GiB)", where, size));
+  if (size > kMaxRecordBytes)
+    throw Error(fmt::format("{}: a chunk claims {} bytes uncompressed (over 1 GiB)", where, size));
   std::string out(size, '\0');
   const std::size_t n = ZSTD_decompress(out.data(), out.size(), compressed.data(), compressed.size());
-  if (ZSTD_isError(n) || n != size) throw Error(fmt::format("{}: a zstd chunk does not decompress (corrupted file)", where));
+  if (ZSTD_isError(n) || n != size)
+    throw Error(fmt::format("{}: a zstd chunk does not decompress (corrupted file)", where));
   return out;
 }
 
@@ -301,7 +330,8 @@ class FileReader {
     std::string content;
     while (!footer) {
       if (size - at < 9) {
-        throw Error(fmt::format("{}: truncated at byte {} of {} (no footer: the recording was cut short)", path_.string(), at, size));
+        throw Error(fmt::format("{}: truncated at byte {} of {} (no footer: the recording was cut short)",
+                                path_.string(), at, size));
       }
       unsigned char head[9];
       in.read(reinterpret_cast<char*>(head), 9);
@@ -309,8 +339,9 @@ class FileReader {
       std::uint64_t length = 0;
       for (int i = 0; i < 8; ++i) length |= static_cast<std::uint64_t>(head[1 + i]) << (8 * i);
       if (length > size - at - 9 || length > kMaxRecordBytes) {
-        throw Error(fmt::format("{}: the record at byte {} claims {} bytes, past the end of the file (truncated or corrupted)",
-                                path_.string(), at, length));
+        throw Error(
+            fmt::format("{}: the record at byte {} claims {} bytes, past the end of the file (truncated or corrupted)",
+                        path_.string(), at, length));
       }
       content.resize(length);
       if (!in.read(content.data(), static_cast<std::streamsize>(length))) {
@@ -326,7 +357,8 @@ class FileReader {
         case kDataEnd: {
           In r(content, where_);
           const auto expected = r.le<std::uint32_t>();
-          if (expected != 0 && expected != data_crc) throw Error(fmt::format("{}: the data section's CRC does not match (corrupted file)", where_));
+          if (expected != 0 && expected != data_crc)
+            throw Error(fmt::format("{}: the data section's CRC does not match (corrupted file)", where_));
           data_ended = true;
           break;
         }
@@ -368,7 +400,8 @@ class FileReader {
         ch.message_encoding = r.str();
         ch.metadata = r.map();
         if (ch.schema_id != 0 && !s_.schemas.count(ch.schema_id)) {
-          throw Error(fmt::format("{}: channel '{}' names schema {}, which is not defined before it", where_, ch.topic, ch.schema_id));
+          throw Error(fmt::format("{}: channel '{}' names schema {}, which is not defined before it", where_, ch.topic,
+                                  ch.schema_id));
         }
         s_.channels[ch.id] = std::move(ch);
         break;
@@ -403,16 +436,19 @@ class FileReader {
           throw Error(fmt::format("{}: a chunk's CRC does not match (corrupted file)", where_));
         }
         ++s_.chunks;
-        if (s_.compression.empty() && s_.chunks == 1) s_.compression = compression;
-        else if (s_.compression != compression) s_.compression = "mixed";
+        if (s_.compression.empty() && s_.chunks == 1)
+          s_.compression = compression;
+        else if (s_.compression != compression)
+          s_.compression = "mixed";
         const std::string chunk_where = where_;
         In inner(records, chunk_where);
         while (!inner.done()) {
           const Op inner_op = static_cast<Op>(inner.u8());
           const std::string_view inner_content = inner.bytes(inner.le<std::uint64_t>());
           if (inner_op != kSchema && inner_op != kChannel && inner_op != kMessage) {
-            throw Error(fmt::format("{}: a chunk holds a record of type {} (only schemas, channels, messages belong in one)",
-                                    chunk_where, static_cast<int>(inner_op)));
+            throw Error(
+                fmt::format("{}: a chunk holds a record of type {} (only schemas, channels, messages belong in one)",
+                            chunk_where, static_cast<int>(inner_op)));
           }
           dataRecord(inner_op, inner_content);
           where_ = chunk_where;

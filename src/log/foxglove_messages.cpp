@@ -1,5 +1,6 @@
 #include "stereonav/log/foxglove_messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -7,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "stereonav/core/error.hpp"
 #include "stereonav/io/base64.hpp"
 
 namespace stereonav::log {
@@ -69,11 +71,21 @@ std::uint64_t toNanoseconds(double time_s) {
 
 std::string compressedImageJson(double time_s, const std::string& frame_id, const std::string& format,
                                 std::span<const std::uint8_t> bytes) {
-  return nlohmann::json{{"timestamp", stamp(time_s)},
-                        {"frame_id", frame_id},
-                        {"data", io::base64Encode(bytes)},
-                        {"format", format}}
+  return nlohmann::json{
+      {"timestamp", stamp(time_s)}, {"frame_id", frame_id}, {"data", io::base64Encode(bytes)}, {"format", format}}
       .dump();
+}
+
+std::pair<std::string, std::vector<std::uint8_t>> parseCompressedImage(std::string_view text,
+                                                                       const std::string& where) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("data") || !j["data"].is_string() || !j.contains("format") ||
+      !j["format"].is_string()) {
+    throw Error(fmt::format("{}: not a foxglove.CompressedImage (data and format strings)", where));
+  }
+  auto bytes = io::base64Decode(j["data"].get<std::string>());
+  if (!bytes) throw Error(fmt::format("{}: the image's data is not base64", where));
+  return {j["format"].get<std::string>(), std::move(*bytes)};
 }
 
 std::string poseInFrameJson(double time_s, const std::string& frame_id, const Pose3& pose) {
@@ -81,6 +93,29 @@ std::string poseInFrameJson(double time_s, const std::string& frame_id, const Po
                         {"frame_id", frame_id},
                         {"pose", {{"position", position(pose)}, {"orientation", quaternion(pose)}}}}
       .dump();
+}
+
+Pose3 parsePoseInFrame(std::string_view text, const std::string& where) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  const auto number = [&](const nlohmann::json& o, const char* key) {
+    if (!o.is_object() || !o.contains(key) || !o[key].is_number()) {
+      throw Error(fmt::format("{}: not a foxglove.PoseInFrame ('{}' missing or not a number)", where, key));
+    }
+    return o[key].get<double>();
+  };
+  const bool ok = !j.is_discarded() && j.is_object() && j.contains("pose") && j["pose"].is_object() &&
+                  j["pose"].contains("position") && j["pose"].contains("orientation");
+  if (!ok) throw Error(fmt::format("{}: not a foxglove.PoseInFrame (pose.position and pose.orientation)", where));
+  const nlohmann::json& p = j["pose"]["position"];
+  const nlohmann::json& q = j["pose"]["orientation"];
+  const double w = number(q, "w"), x = number(q, "x"), y = number(q, "y"), z = number(q, "z");
+  // The inverse of quaternion(): Rz(yaw) Ry(pitch) Rx(roll), each angle in its full range.
+  return Pose3{number(p, "x"),
+               number(p, "y"),
+               number(p, "z"),
+               std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)),
+               std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)),
+               std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))};
 }
 
 std::string frameTransformJson(double time_s, const std::string& parent, const std::string& child, const Pose3& pose) {
@@ -99,7 +134,9 @@ std::string gridJson(const mapping::WorldGrid& g, double time_s) {
     for (int i = 0; i < g.cols(); ++i) {
       const mapping::CellClass c = g.classAt(o.x_min_m + (i + 0.5) * o.cell_m, o.y_min_m + (j + 0.5) * o.cell_m);
       cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.cols()) + static_cast<std::size_t>(i)] =
-          c == mapping::CellClass::kPassable ? 1 : c == mapping::CellClass::kObstacle ? 2 : 0;
+          c == mapping::CellClass::kPassable   ? 1
+          : c == mapping::CellClass::kObstacle ? 2
+                                               : 0;
     }
   Pose3 origin;
   origin.x_m = o.x_min_m;

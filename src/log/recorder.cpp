@@ -2,7 +2,6 @@
 
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "stereonav/io/image_io.hpp"
@@ -33,16 +32,20 @@ class RecordingRobotIO final : public RobotIO {
 Recorder::Recorder(const std::filesystem::path& path, const io::mcap::KeyValues& run_info, RecorderOptions options)
     : path_(path),
       options_(options),
-      writer_(path, io::mcap::WriterOptions{.profile = "", .library = "stereonav", .compression = options.compression,
-                                            .zstd_level = 3, .chunk_size_bytes = 4u << 20}) {
+      writer_(path, io::mcap::WriterOptions{.profile = "",
+                                            .library = "stereonav",
+                                            .compression = options.compression,
+                                            .zstd_level = 3,
+                                            .chunk_size_bytes = 4u << 20}) {
   writer_.addMetadata(kRunMetadata, run_info);
-  const auto schema = [this](const char* name, const std::string& json) { return writer_.addSchema(name, "jsonschema", json); };
+  const auto schema = [this](const char* name, const std::string& json) {
+    return writer_.addSchema(name, "jsonschema", json);
+  };
   const std::uint16_t sensors = schema("stereonav.SensorFrame", kSensorFrameSchema);
   const std::uint16_t command = schema("stereonav.MotorCommand", kMotorCommandSchema);
   const std::uint16_t cycle = schema("stereonav.Cycle", kCycleSchema);
   const std::uint16_t plan = schema("stereonav.Plan", kPlanSchema);
-  const std::uint16_t goal = schema("stereonav.Goal", R"({"title": "stereonav.Goal", "type": "object", "properties": {
-    "time_s": {"type": "number"}, "x_m": {"type": "number"}, "y_m": {"type": "number"}}})");
+  const std::uint16_t goal = schema("stereonav.Goal", kGoalSchema);
   const std::uint16_t image = schema(compressedImageSchema().name, compressedImageSchema().json);
   const std::uint16_t pose = schema(poseInFrameSchema().name, poseInFrameSchema().json);
   const std::uint16_t tf = schema(frameTransformSchema().name, frameTransformSchema().json);
@@ -86,10 +89,7 @@ void Recorder::truth(double time_s, const Pose3& pose) {
   writer_.write(truth_, toNanoseconds(time_s), poseInFrameJson(time_s, "world", pose));
 }
 
-void Recorder::onGoal(const behavior::GoalRecord& g) {
-  writer_.write(goal_, toNanoseconds(g.time_s),
-                nlohmann::json{{"time_s", g.time_s}, {"x_m", g.goal_m.x()}, {"y_m", g.goal_m.y()}}.dump());
-}
+void Recorder::onGoal(const behavior::GoalRecord& g) { writer_.write(goal_, toNanoseconds(g.time_s), goalJson(g)); }
 
 void Recorder::onCycle(const behavior::CycleRecord& c) {
   const std::uint64_t ns = toNanoseconds(c.time_s);

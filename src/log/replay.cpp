@@ -3,40 +3,34 @@
 #include <algorithm>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "stereonav/core/error.hpp"
-#include "stereonav/io/base64.hpp"
 #include "stereonav/io/image_io.hpp"
-#include "stereonav/log/recorder.hpp"
+#include "stereonav/log/foxglove_messages.hpp"
 
 namespace stereonav::log {
 namespace {
 
 /// The PNG of a foxglove.CompressedImage message.
-std::vector<std::uint8_t> imageBytes(std::string_view text, const std::string& where) {
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("data") || !j["data"].is_string() || j.value("format", "") != "png") {
-    throw Error(fmt::format("{}: not a PNG foxglove.CompressedImage", where));
-  }
-  auto bytes = io::base64Decode(j["data"].get<std::string>());
-  if (!bytes) throw Error(fmt::format("{}: the image's data is not base64", where));
-  return std::move(*bytes);
+std::vector<std::uint8_t> pngBytes(std::string_view text, const std::string& where) {
+  auto [format, bytes] = parseCompressedImage(text, where);
+  if (format != "png") throw Error(fmt::format("{}: a '{}' image; a replay needs the lossless PNG", where, format));
+  return std::move(bytes);
 }
 
 ImageU8 decodeGrey(const std::vector<std::uint8_t>& png, const RectifiedGeometry& g, double time_s) {
   const cv::Mat m = cv::imdecode(png, cv::IMREAD_UNCHANGED);
   if (m.empty() || m.type() != CV_8UC1 || m.cols != g.width_px || m.rows != g.height_px) {
-    throw Error(fmt::format("the log's stereo pair at {:.2f} s does not decode to a {}x{} grey image", time_s, g.width_px,
-                            g.height_px));
+    throw Error(fmt::format("the log's stereo pair at {:.2f} s does not decode to a {}x{} grey image", time_s,
+                            g.width_px, g.height_px));
   }
   return io::fromMatU8(m);
 }
 
 std::string describe(const MotorCommand& c) {
-  return fmt::format("v {:.6g} m/s, omega {:.6g} rad/s, pan {:.6g}, tilt {:.6g} rad", c.v_mps, c.omega_radps, c.pan_target_rad,
-                     c.tilt_target_rad);
+  return fmt::format("v {:.6g} m/s, omega {:.6g} rad/s, pan {:.6g}, tilt {:.6g} rad", c.v_mps, c.omega_radps,
+                     c.pan_target_rad, c.tilt_target_rad);
 }
 
 bool same(const MotorCommand& a, const MotorCommand& b) {
@@ -58,38 +52,29 @@ LogPlayer::LogPlayer(const std::filesystem::path& path) {
       steps_.push_back(Step{parseSensorFrame(m.data, where), {}, {}});
     } else if (ch.topic == "/camera/left" || ch.topic == "/camera/right") {
       std::size_t& i = ch.topic == "/camera/left" ? pending_left : pending_right;
-      if (nextStereo(i) >= steps_.size()) throw Error(fmt::format("{}: an image without a sensor frame that took it", where));
-      (ch.topic == "/camera/left" ? steps_[i].left_png : steps_[i].right_png) = imageBytes(m.data, where);
+      if (nextStereo(i) >= steps_.size())
+        throw Error(fmt::format("{}: an image without a sensor frame that took it", where));
+      (ch.topic == "/camera/left" ? steps_[i].left_png : steps_[i].right_png) = pngBytes(m.data, where);
       ++i;
     } else if (ch.topic == "/robot/command") {
-      const nlohmann::json j = nlohmann::json::parse(m.data, nullptr, false);
-      commands_.emplace_back(j.is_object() ? j.value("time_s", 0.0) : 0.0, parseMotorCommand(m.data, where));
+      commands_.push_back(parseMotorCommand(m.data, where));
     } else if (ch.topic == "/mission/cycle") {
       const auto [t, pose] = parseCycle(m.data, where);
       estimates_.push_back(TimedPose{t, pose});
     } else if (ch.topic == "/truth/pose") {
-      const nlohmann::json j = nlohmann::json::parse(m.data, nullptr, false);
-      const auto& p = j.at("pose").at("position");
-      const auto& q = j.at("pose").at("orientation");
-      Pose3 pose;
-      pose.x_m = p.at("x").get<double>();
-      pose.y_m = p.at("y").get<double>();
-      pose.z_m = p.at("z").get<double>();
-      pose.yaw_rad = std::atan2(2.0 * (q.at("w").get<double>() * q.at("z").get<double>() + q.at("x").get<double>() * q.at("y").get<double>()),
-                                1.0 - 2.0 * (q.at("y").get<double>() * q.at("y").get<double>() + q.at("z").get<double>() * q.at("z").get<double>()));
-      truth_.push_back(TimedPose{static_cast<double>(m.log_time_ns) * 1e-9, pose});
+      truth_.push_back(TimedPose{static_cast<double>(m.log_time_ns) * 1e-9, parsePoseInFrame(m.data, where)});
     } else if (ch.topic == "/mission/goal") {
-      const nlohmann::json j = nlohmann::json::parse(m.data, nullptr, false);
-      if (!j.is_object()) throw Error(fmt::format("{}: not a JSON object", where));
-      goals_.emplace_back(j.value("time_s", 0.0), Eigen::Vector2d(j.value("x_m", 0.0), j.value("y_m", 0.0)));
+      goals_.push_back(parseGoal(m.data, where));
     }
   });
   if (steps_.empty()) {
-    throw Error(fmt::format("{}: no /robot/sensors messages: not a stereonav run log (record one with run --record)", path.string()));
+    throw Error(fmt::format("{}: no /robot/sensors messages: not a stereonav run log (record one with run --record)",
+                            path.string()));
   }
   for (const Step& s : steps_) {
     if (s.sensors.frame.stereo && (s.left_png.empty() || s.right_png.empty())) {
-      throw Error(fmt::format("{}: the stereo pair of the sensor frame at {:.2f} s is missing", path.string(), s.sensors.frame.time_s));
+      throw Error(fmt::format("{}: the stereo pair of the sensor frame at {:.2f} s is missing", path.string(),
+                              s.sensors.frame.time_s));
     }
   }
 }
@@ -120,8 +105,9 @@ void ReplayRobotIO::command(const MotorCommand& c) {
     if (!comparison_.first_difference_s) {
       comparison_.first_difference_s = time_s_;
       comparison_.first_difference =
-          command_ >= recorded.size() ? fmt::format("the stack commanded {} after the recording's last command", describe(c))
-                                      : fmt::format("recorded {}; replayed {}", describe(recorded[command_].second), describe(c));
+          command_ >= recorded.size()
+              ? fmt::format("the stack commanded {} after the recording's last command", describe(c))
+              : fmt::format("recorded {}; replayed {}", describe(recorded[command_].second), describe(c));
     }
   }
   ++command_;

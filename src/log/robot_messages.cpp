@@ -40,10 +40,14 @@ const char* const kPlanSchema = R"({"title": "stereonav.Plan", "type": "object",
   "arcs": {"type": "array", "items": {"type": "object", "properties": {"feasible": {"type": "boolean"},
     "reason": {"type": "string"}, "failed_at_m": {"type": "number"}}}}}})";
 
+const char* const kGoalSchema = R"({"title": "stereonav.Goal", "type": "object", "properties": {
+  "time_s": {"type": "number"}, "x_m": {"type": "number"}, "y_m": {"type": "number"}}})";
+
 namespace {
 
 json pose(const Pose3& p) {
-  return {{"x_m", p.x_m}, {"y_m", p.y_m}, {"z_m", p.z_m}, {"yaw_rad", p.yaw_rad}, {"pitch_rad", p.pitch_rad}, {"roll_rad", p.roll_rad}};
+  return {{"x_m", p.x_m},          {"y_m", p.y_m}, {"z_m", p.z_m}, {"yaw_rad", p.yaw_rad}, {"pitch_rad", p.pitch_rad},
+          {"roll_rad", p.roll_rad}};
 }
 
 /// A parsed message and where it came from, for errors that name both.
@@ -55,21 +59,25 @@ class Fields {
   }
   const json& root() const { return j_; }
   double number(const json& j, const char* key) const {
-    if (!j.is_object() || !j.contains(key) || !j[key].is_number()) throw Error(fmt::format("{}: '{}' missing or not a number", where_, key));
+    if (!j.is_object() || !j.contains(key) || !j[key].is_number())
+      throw Error(fmt::format("{}: '{}' missing or not a number", where_, key));
     return j[key].get<double>();
   }
   std::uint32_t ticks(const json& j, const char* key) const {
-    if (!j.is_object() || !j.contains(key) || !j[key].is_number_unsigned() || j[key].get<std::uint64_t>() > 0xFFFFFFFFu) {
+    if (!j.is_object() || !j.contains(key) || !j[key].is_number_unsigned() ||
+        j[key].get<std::uint64_t>() > 0xFFFFFFFFu) {
       throw Error(fmt::format("{}: '{}' missing or not a 32-bit counter", where_, key));
     }
     return j[key].get<std::uint32_t>();
   }
   bool flag(const json& j, const char* key) const {
-    if (!j.contains(key) || !j[key].is_boolean()) throw Error(fmt::format("{}: '{}' missing or not true/false", where_, key));
+    if (!j.contains(key) || !j[key].is_boolean())
+      throw Error(fmt::format("{}: '{}' missing or not true/false", where_, key));
     return j[key].get<bool>();
   }
   Pose3 pose(const json& j) const {
-    return Pose3{number(j, "x_m"), number(j, "y_m"), number(j, "z_m"), number(j, "yaw_rad"), number(j, "pitch_rad"), number(j, "roll_rad")};
+    return Pose3{number(j, "x_m"),     number(j, "y_m"),       number(j, "z_m"),
+                 number(j, "yaw_rad"), number(j, "pitch_rad"), number(j, "roll_rad")};
   }
 
  private:
@@ -80,18 +88,30 @@ class Fields {
 }  // namespace
 
 std::string sensorFrameJson(const SensorFrame& f, double dt_s, bool want_stereo) {
-  json j{{"time_s", f.time_s}, {"dt_s", dt_s}, {"want_stereo", want_stereo},
-         {"encoders", {{"time_s", f.encoders.time_s}, {"left_ticks", f.encoders.left_ticks}, {"right_ticks", f.encoders.right_ticks}}},
-         {"compass", nullptr}, {"pan_rad", f.pan_rad}, {"tilt_rad", f.tilt_rad}, {"bumper", f.bumper}, {"stereo", nullptr}};
+  json j{
+      {"time_s", f.time_s},
+      {"dt_s", dt_s},
+      {"want_stereo", want_stereo},
+      {"encoders",
+       {{"time_s", f.encoders.time_s}, {"left_ticks", f.encoders.left_ticks}, {"right_ticks", f.encoders.right_ticks}}},
+      {"compass", nullptr},
+      {"pan_rad", f.pan_rad},
+      {"tilt_rad", f.tilt_rad},
+      {"bumper", f.bumper},
+      {"stereo", nullptr}};
   if (f.compass) {
     const CompassReading& c = *f.compass;
-    j["compass"] = {{"time_s", c.time_s}, {"yaw_rad", c.yaw_rad}, {"pitch_rad", c.pitch_rad}, {"roll_rad", c.roll_rad},
+    j["compass"] = {{"time_s", c.time_s},
+                    {"yaw_rad", c.yaw_rad},
+                    {"pitch_rad", c.pitch_rad},
+                    {"roll_rad", c.roll_rad},
                     {"field_body", {c.field_body.x(), c.field_body.y(), c.field_body.z()}}};
   }
   if (f.stereo) {
     const RectifiedGeometry& g = f.stereo->geometry;
-    j["stereo"] = {{"time_s", f.stereo->time_s}, {"width_px", g.width_px}, {"height_px", g.height_px}, {"focal_px", g.focal_px},
-                   {"cx_px", g.cx_px}, {"cy_px", g.cy_px}, {"baseline_m", g.baseline_m}, {"doffs_px", g.doffs_px}};
+    j["stereo"] = {{"time_s", f.stereo->time_s}, {"width_px", g.width_px}, {"height_px", g.height_px},
+                   {"focal_px", g.focal_px},     {"cx_px", g.cx_px},       {"cy_px", g.cy_px},
+                   {"baseline_m", g.baseline_m}, {"doffs_px", g.doffs_px}};
   }
   return j.dump();
 }
@@ -108,13 +128,14 @@ SensorRecord parseSensorFrame(std::string_view text, const std::string& where) {
   r.frame.encoders = EncoderReading{f.number(e, "time_s"), f.ticks(e, "left_ticks"), f.ticks(e, "right_ticks")};
   if (j.contains("compass") && !j["compass"].is_null()) {
     const json& c = j["compass"];
-    CompassReading reading{f.number(c, "time_s"), f.number(c, "yaw_rad"), f.number(c, "pitch_rad"), f.number(c, "roll_rad"),
-                           Eigen::Vector3d::Zero()};
+    CompassReading reading{f.number(c, "time_s"), f.number(c, "yaw_rad"), f.number(c, "pitch_rad"),
+                           f.number(c, "roll_rad"), Eigen::Vector3d::Zero()};
     if (!c.contains("field_body") || !c["field_body"].is_array() || c["field_body"].size() != 3) {
       throw Error(fmt::format("{}: compass 'field_body' must be 3 numbers", where));
     }
     for (int i = 0; i < 3; ++i) {
-      if (!c["field_body"][i].is_number()) throw Error(fmt::format("{}: compass 'field_body' must be 3 numbers", where));
+      if (!c["field_body"][i].is_number())
+        throw Error(fmt::format("{}: compass 'field_body' must be 3 numbers", where));
       reading.field_body[i] = c["field_body"][i].get<double>();
     }
     r.frame.compass = reading;
@@ -143,22 +164,42 @@ SensorRecord parseSensorFrame(std::string_view text, const std::string& where) {
 }
 
 std::string motorCommandJson(double time_s, const MotorCommand& c) {
-  return json{{"time_s", time_s}, {"v_mps", c.v_mps}, {"omega_radps", c.omega_radps},
-              {"pan_target_rad", c.pan_target_rad}, {"tilt_target_rad", c.tilt_target_rad}}
+  return json{{"time_s", time_s},
+              {"v_mps", c.v_mps},
+              {"omega_radps", c.omega_radps},
+              {"pan_target_rad", c.pan_target_rad},
+              {"tilt_target_rad", c.tilt_target_rad}}
       .dump();
 }
 
-MotorCommand parseMotorCommand(std::string_view text, const std::string& where) {
+std::pair<double, MotorCommand> parseMotorCommand(std::string_view text, const std::string& where) {
   const Fields f(text, where);
   const json& j = f.root();
-  return MotorCommand{f.number(j, "v_mps"), f.number(j, "omega_radps"), f.number(j, "pan_target_rad"), f.number(j, "tilt_target_rad")};
+  return {f.number(j, "time_s"), MotorCommand{f.number(j, "v_mps"), f.number(j, "omega_radps"),
+                                              f.number(j, "pan_target_rad"), f.number(j, "tilt_target_rad")}};
+}
+
+std::string goalJson(const behavior::GoalRecord& g) {
+  return json{{"time_s", g.time_s}, {"x_m", g.goal_m.x()}, {"y_m", g.goal_m.y()}}.dump();
+}
+
+std::pair<double, Eigen::Vector2d> parseGoal(std::string_view text, const std::string& where) {
+  const Fields f(text, where);
+  const json& j = f.root();
+  return {f.number(j, "time_s"), Eigen::Vector2d(f.number(j, "x_m"), f.number(j, "y_m"))};
 }
 
 std::string cycleJson(const behavior::CycleRecord& c) {
-  return json{{"time_s", c.time_s}, {"layer", c.layer}, {"estimated", pose(c.estimated)},
-              {"goal", {c.goal_m.x(), c.goal_m.y()}}, {"has_goal", c.has_goal}, {"goals_reached", c.goals_reached},
-              {"compass_used", c.positioning.compass_used}, {"compass_rejected", c.positioning.compass_rejected},
-              {"visual_used", c.positioning.visual_used}, {"visual_rejected", c.positioning.visual_rejected}}
+  return json{{"time_s", c.time_s},
+              {"layer", c.layer},
+              {"estimated", pose(c.estimated)},
+              {"goal", {c.goal_m.x(), c.goal_m.y()}},
+              {"has_goal", c.has_goal},
+              {"goals_reached", c.goals_reached},
+              {"compass_used", c.positioning.compass_used},
+              {"compass_rejected", c.positioning.compass_rejected},
+              {"visual_used", c.positioning.visual_used},
+              {"visual_rejected", c.positioning.visual_rejected}}
       .dump();
 }
 
@@ -172,11 +213,18 @@ std::pair<double, Pose3> parseCycle(std::string_view text, const std::string& wh
 std::string planJson(const behavior::PlanRecord& p) {
   json arcs = json::array();
   for (const planning::ArcVerdict& v : p.plan->verdicts) {
-    arcs.push_back({{"feasible", v.feasible}, {"reason", std::string(planning::toString(v.reason))}, {"failed_at_m", v.failed_at_m}});
+    arcs.push_back({{"feasible", v.feasible},
+                    {"reason", std::string(planning::toString(v.reason))},
+                    {"failed_at_m", v.failed_at_m}});
   }
-  return json{{"time_s", p.time_s}, {"status", std::string(planning::toString(p.plan->status))}, {"chosen", p.plan->chosen},
-              {"v_mps", p.plan->v_mps}, {"omega_radps", p.plan->omega_radps}, {"direct_path_clear", p.direct_path_clear},
-              {"goal_level", {p.goal_level.x(), p.goal_level.y()}}, {"arcs", arcs}}
+  return json{{"time_s", p.time_s},
+              {"status", std::string(planning::toString(p.plan->status))},
+              {"chosen", p.plan->chosen},
+              {"v_mps", p.plan->v_mps},
+              {"omega_radps", p.plan->omega_radps},
+              {"direct_path_clear", p.direct_path_clear},
+              {"goal_level", {p.goal_level.x(), p.goal_level.y()}},
+              {"arcs", arcs}}
       .dump();
 }
 

@@ -78,8 +78,8 @@ std::string reportJson(const RunReport& rep) {
       "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
       io::jsonString(rep.title), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason),
-      truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m, num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames,
-      r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
+      truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m,
+      num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames, r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
       r.visual_rejected, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms, m.wall_s);
 }
@@ -101,7 +101,8 @@ std::string reportMarkdown(const RunReport& rep) {
       "![map: the world grid, true (blue) and estimated (orange) tracks](map.png)\n\n"
       "Frames (left image, disparity, the remembered local map with the arcs):\n\n",
       rep.title, seed, behavior::toString(r.status), m.success() && m.has_truth ? " (success)" : "", r.reason, goal.x(), goal.y(),
-      metres(m.goal_error_m), metres(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "unknown (no truth)", m.path_length_m, m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : "none",
+      metres(m.goal_error_m), metres(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "unknown (no truth)",
+      m.path_length_m, m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : "none",
       m.spl(), r.time_s, m.wall_s, r.cycles, r.frames, r.recoveries, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms);
   for (std::size_t i = 0; i + 2 < frames.size(); i += 3) {
@@ -128,8 +129,9 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
   viz::drawTrack(pic, estimate, {0, 140, 255}, 1);
   viz::drawMarker(pic, goal, {255, 0, 255}, 16);
   if (m.collision) viz::drawMarker(pic, m.collision->where, {0, 0, 0}, 20);
-  cv::putText(pic.base, m.has_truth ? "blue: true track, orange: estimated; cells: the robot's world grid"
-                                    : "orange: estimated track; cells: the robot's world grid", {10, 18},
+  const char* legend = m.has_truth ? "blue: true track, orange: estimated; cells: the robot's world grid"
+                                   : "orange: estimated track; cells: the robot's world grid";
+  cv::putText(pic.base, legend, {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;
 }

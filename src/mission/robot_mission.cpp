@@ -9,7 +9,8 @@ namespace {
 /// Records the truth (or, without one, the estimate) beside each cycle's estimate.
 class TruthRecorder final : public behavior::MissionObserver {
  public:
-  TruthRecorder(const TruthSource* truth, std::vector<TrackRow>* track, const std::function<void(double, const Pose3&)>& on_truth)
+  TruthRecorder(const TruthSource* truth, std::vector<TrackRow>* track,
+                const std::function<void(double, const Pose3&)>& on_truth)
       : truth_(truth), track_(track), on_truth_(on_truth) {}
   void onCycle(const behavior::CycleRecord& c) override {
     const Pose3 truth = truth_ ? truth_->truePose() : c.estimated;

@@ -35,15 +35,32 @@ behavior::MissionOptions defaultMissionOptions() {
   return o;
 }
 
-void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
-                      const positioning::ComplexOptions& complex) {
-  const config::RobotConfig robot =
-      robotConfig(config_path, {parseEstimatorKind(estimator), options.odometry, complex, options.ekf});
+namespace {
+
+/// What the command's flags say of positioning, before a config overlays it.
+config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
+                                     const positioning::ComplexOptions& complex) {
+  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf};
+}
+
+void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {
   options.estimator = robot.estimator;
   options.odometry = robot.odometry;
   options.complex = robot.complex;
   options.ekf = robot.ekf;
   options.validate();
+}
+
+}  // namespace
+
+void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
+                      const positioning::ComplexOptions& complex) {
+  applyPositioning(options, robotConfig(config_path, positioningFlags(options, estimator, complex)));
+}
+
+void applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml, const std::string& source,
+                          const std::string& estimator, const positioning::ComplexOptions& complex) {
+  applyPositioning(options, config::parseRobotConfig(yaml, source, positioningFlags(options, estimator, complex)));
 }
 
 }  // namespace stereonav::mission

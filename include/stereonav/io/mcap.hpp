@@ -47,11 +47,11 @@ struct Metadata {
 enum class Compression { kNone, kZstd };
 
 struct WriterOptions {
-  std::string profile;                       ///< "" = none (our own JSON schemas)
+  std::string profile;  ///< "" = none (our own JSON schemas)
   std::string library = "stereonav";
   Compression compression = Compression::kZstd;
   int zstd_level = 3;
-  std::size_t chunk_size_bytes = 4u << 20;   ///< a chunk is closed once its records exceed this
+  std::size_t chunk_size_bytes = 4u << 20;  ///< a chunk is closed once its records exceed this
 };
 
 /// Writes DIR/NAME.mcap.tmp and renames it over the target on close(): a crash or an exception

@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "stereonav/core/pose.hpp"
 #include "stereonav/mapping/world_grid.hpp"
@@ -12,7 +15,7 @@
 namespace stereonav::log {
 
 struct FoxgloveSchema {
-  const char* name;        ///< e.g. "foxglove.CompressedImage"
+  const char* name;         ///< e.g. "foxglove.CompressedImage"
   const std::string& json;  ///< its JSON schema
 };
 FoxgloveSchema compressedImageSchema();
@@ -25,8 +28,12 @@ std::uint64_t toNanoseconds(double time_s);
 
 std::string compressedImageJson(double time_s, const std::string& frame_id, const std::string& format,
                                 std::span<const std::uint8_t> bytes);
+/// A foxglove.CompressedImage's format and bytes; throws Error naming `where` when it is not one.
+std::pair<std::string, std::vector<std::uint8_t>> parseCompressedImage(std::string_view json, const std::string& where);
 /// A pose's position and its yaw, pitch and roll as a quaternion.
 std::string poseInFrameJson(double time_s, const std::string& frame_id, const Pose3& pose);
+/// poseInFrameJson's pose back (yaw, pitch and roll from the quaternion); throws Error naming `where`.
+Pose3 parsePoseInFrame(std::string_view json, const std::string& where);
 std::string frameTransformJson(double time_s, const std::string& parent, const std::string& child, const Pose3& pose);
 /// The world grid, one byte per cell: 0 unknown, 1 passable, 2 obstacle; rows along +y.
 std::string gridJson(const mapping::WorldGrid& grid, double time_s);

@@ -22,13 +22,18 @@ extern const char* const kSensorFrameSchema;   ///< stereonav.SensorFrame
 extern const char* const kMotorCommandSchema;  ///< stereonav.MotorCommand
 extern const char* const kCycleSchema;         ///< stereonav.Cycle
 extern const char* const kPlanSchema;          ///< stereonav.Plan
+extern const char* const kGoalSchema;          ///< stereonav.Goal
 
 std::string sensorFrameJson(const SensorFrame& frame, double dt_s, bool want_stereo);
 /// Throws Error naming `where` when a field is missing or not a number.
 SensorRecord parseSensorFrame(std::string_view json, const std::string& where);
 
 std::string motorCommandJson(double time_s, const MotorCommand& command);
-MotorCommand parseMotorCommand(std::string_view json, const std::string& where);
+/// The command and the robot time it was given at.
+std::pair<double, MotorCommand> parseMotorCommand(std::string_view json, const std::string& where);
+
+std::string goalJson(const behavior::GoalRecord& goal);
+std::pair<double, Eigen::Vector2d> parseGoal(std::string_view json, const std::string& where);
 
 std::string cycleJson(const behavior::CycleRecord& cycle);
 /// The cycle's time and estimated pose (what a replay compares).

@@ -31,11 +31,11 @@ class TruthSource {
 
 struct MissionOutcome {
   behavior::MissionResult result;
-  bool has_truth = true;     ///< false on a real robot: the truth fields below are 0
+  bool has_truth = true;                             ///< false on a real robot: the truth fields below are 0
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< the goal at the end (a control may have moved it)
-  double goal_error_m = 0;   ///< true distance from the goal at the stop
-  double est_error_m = 0;    ///< estimated vs true position at the stop
-  double path_length_m = 0;  ///< true distance driven
+  double goal_error_m = 0;                           ///< true distance from the goal at the stop
+  double est_error_m = 0;                            ///< estimated vs true position at the stop
+  double path_length_m = 0;                          ///< true distance driven
   std::optional<double> shortest_m;
   std::optional<sim::Collision> collision;
   std::vector<TrackRow> track;                           ///< with keep_track
@@ -50,7 +50,7 @@ struct MissionOutcome {
 };
 
 struct MissionRun {
-  bool keep_track = false;  ///< record every cycle and keep the world grid (for the reports)
+  bool keep_track = false;                            ///< record every cycle and keep the world grid (for the reports)
   std::vector<behavior::MissionObserver*> observers;  ///< called on the mission's thread
   behavior::MissionControl* control = nullptr;        ///< requests from other threads
   const TruthSource* truth = nullptr;                 ///< none on a real robot

@@ -2,6 +2,7 @@
 // A robot's mission options: the stack's defaults for the simulator's nominal robot, overlaid by the
 // robot config file (docs/formats.md) and the command's positioning choices.
 #include <string>
+#include <string_view>
 
 #include "stereonav/behavior/mission.hpp"
 #include "stereonav/config/robot_config.hpp"
@@ -30,6 +31,10 @@ config::RobotConfig robotConfig(const std::string& path, const config::RobotConf
 /// `estimator` (a name, see kEstimatorHelp) and the complex-positioning options; validated.
 void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
                       const positioning::ComplexOptions& complex);
+
+/// The same with a config's text (a log's record of it) instead of a file; `source` names it in errors.
+void applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml, const std::string& source,
+                          const std::string& estimator, const positioning::ComplexOptions& complex);
 
 /// An estimator's name -> kind; throws Error naming the choices.
 positioning::EstimatorKind parseEstimatorKind(const std::string& name);

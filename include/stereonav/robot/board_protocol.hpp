@@ -42,7 +42,7 @@ struct WatchdogLine {  ///< `WD`: the watchdog stopped the motors
 };
 
 // Host -> board.
-struct HostHello {  ///< `HELLO`: opens the session; the board answers with its BoardHello
+struct HostHello {  ///< `HELLO`: opens the link; the board answers with its BoardHello
   int version = kProtocolVersion;
 };
 struct DriveCommand {  ///< `D`: body speeds (eq. 1), the board turns them into wheel speeds
