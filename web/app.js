@@ -14,6 +14,9 @@ const view = {
   maps: 0,       // map pictures drawn
   ended: null,   // the end event
   history: [],   // the latest states: {time_s, layer, v_mps, omega_radps, control}
+  recorded: false, // stereonav view LOG: a recording with a time slider, no commands
+  timeline: null,  // the timeline event: {start_s, end_s, summary, end}
+  seeks: 0,        // seek requests answered
 };
 window.stereonav = view;
 
@@ -162,6 +165,10 @@ function showState(s) {
     ? `(${s.goal[0].toFixed(2)}, ${s.goal[1].toFixed(2)}); reached so far: ${s.goals_reached}`
     : `none: click the map or the image (reached so far: ${s.goals_reached})`;
   $('control').textContent = s.running ? s.control : 'mission ended';
+  if (view.recorded) {
+    if (view.timeline) $('slidertime').textContent = `${s.time_s.toFixed(1)} of ${view.timeline.end_s.toFixed(1)} s`;
+    else $('slidertime').textContent = `replaying the log: ${s.time_s.toFixed(1)} of ${view.duration_s.toFixed(1)} s`;
+  }
   const p = s.positioning;
   $('compass').textContent = `${p.compass_used} used, ${p.compass_rejected} rejected`;
   $('visual').textContent = `${p.visual_used} used, ${p.visual_rejected} rejected`;
@@ -215,13 +222,18 @@ async function sendGoal(body, what) {
   if (a) message(`${what}: goal (${a.goal[0].toFixed(2)}, ${a.goal[1].toFixed(2)}) sent`, false);
 }
 
+const recordedRefusal = () => {
+  if (view.recorded) message('a recorded run takes no goals: move the time slider to see its moments', true);
+  return view.recorded;
+};
+
 $('left').addEventListener('click', (e) => {
-  if (!view.frame) return;
+  if (!view.frame || recordedRefusal()) return;
   const [u, v] = canvasPoint($('left'), e);
   sendGoal({ u: Math.round(u), v: Math.round(v) }, `pixel (${Math.round(u)}, ${Math.round(v)})`);
 });
 $('world').addEventListener('click', (e) => {
-  if (!view.map) return;
+  if (!view.map || recordedRefusal()) return;
   const [u, v] = canvasPoint($('world'), e);
   const [x, y] = view.canvasToWorld(u, v);
   sendGoal({ x, y }, 'map click');
@@ -243,11 +255,77 @@ $('estop').addEventListener('click', () => post('/api/estop').then((a) => a && m
 $('resume').addEventListener('click', () => post('/api/resume').then((a) => a && message('resumed', false)));
 $('stop').addEventListener('click', () => post('/api/stop').then((a) => a && message('stopping the mission', false)));
 
+// --- a recording's time slider (stereonav view LOG): the server sends the moment asked for
+let seekInFlight = false;
+let seekWanted = null;
+async function seek(timeS) {
+  seekWanted = timeS;
+  if (seekInFlight) return; // the latest wish is sent when this one is answered
+  seekInFlight = true;
+  while (seekWanted !== null) {
+    const t = seekWanted;
+    seekWanted = null;
+    if (await post('/api/seek', { time_s: t })) view.seeks += 1;
+  }
+  seekInFlight = false;
+}
+view.seek = (timeS) => {
+  $('slider').value = String(timeS);
+  return seek(timeS);
+};
+
+let playTimer = null;
+function stopPlaying() {
+  clearInterval(playTimer);
+  playTimer = null;
+  $('play').textContent = 'Play';
+}
+$('play').addEventListener('click', () => {
+  if (playTimer) {
+    stopPlaying();
+    return;
+  }
+  const slider = $('slider');
+  if (Number(slider.value) >= view.timeline.end_s) slider.value = String(view.timeline.start_s);
+  $('play').textContent = 'Pause';
+  let last = performance.now();
+  playTimer = setInterval(() => {
+    const now = performance.now();
+    const t = Math.min(view.timeline.end_s, Number(slider.value) + (now - last) / 1000);
+    last = now;
+    slider.value = String(t);
+    seek(t);
+    if (t >= view.timeline.end_s) stopPlaying();
+  }, 100);
+});
+$('slider').addEventListener('input', () => {
+  stopPlaying();
+  seek(Number($('slider').value));
+});
+
 const events = new EventSource(withToken('/events'));
 events.addEventListener('hello', (e) => {
   const h = JSON.parse(e.data);
-  $('title').textContent = `— ${h.title}${h.simulated ? ' (simulated)' : ''}`;
+  $('title').textContent = `— ${h.title}${h.simulated ? ' (simulated)' : ''}${h.recorded ? ', recorded' : ''}`;
   document.title = `stereonav: ${h.title}`;
+  view.recorded = h.recorded;
+  view.duration_s = h.duration_s;
+  if (h.recorded) {
+    document.querySelector('header .buttons').hidden = true;
+    $('timeline').hidden = false;
+  }
+});
+events.addEventListener('timeline', (e) => {
+  const t = JSON.parse(e.data);
+  view.timeline = t;
+  const slider = $('slider');
+  slider.min = String(t.start_s);
+  slider.max = String(t.end_s);
+  slider.value = String(t.end_s);
+  slider.disabled = false;
+  $('play').disabled = false;
+  $('timelinenote').textContent = t.summary + (t.end ? `; the mission ended ${t.end.status} (${t.end.reason})` : '');
+  if (view.state) $('slidertime').textContent = `${view.state.time_s.toFixed(1)} of ${t.end_s.toFixed(1)} s`;
 });
 events.addEventListener('state', (e) => showState(JSON.parse(e.data)));
 events.addEventListener('frame', (e) => showFrame(JSON.parse(e.data)));

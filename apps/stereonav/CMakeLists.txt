@@ -15,6 +15,7 @@ add_executable(stereonav
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
+  interrupt.cpp
   main.cpp
   run_setup.cpp)
 target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval stereonav::viewer CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

@@ -1,8 +1,5 @@
 // stereonav run: the whole system against the simulator, start to goal, with a report a person can read.
-#include <signal.h>
 #include <unistd.h>
-
-#include <atomic>
 
 #include <cmath>
 #include <cstdio>
@@ -12,6 +9,7 @@
 
 #include "cli_flags.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "run_setup.hpp"
 #include "stereonav/log/recorder.hpp"
 #include "stereonav/core/error.hpp"
@@ -27,36 +25,6 @@ namespace stereonav::app {
 namespace {
 
 using mission::kEstimatorHelp;
-
-/// Ctrl-C (SIGINT) or SIGTERM during a mission stops the robot through the mission control, so that
-/// the reports are still written; a second one ends the program at once.
-std::atomic<bool> g_interrupted{false};
-extern "C" void onInterrupt(int signal_number) {
-  if (g_interrupted.exchange(true)) {
-    ::signal(signal_number, SIG_DFL);
-    ::raise(signal_number);
-  }
-}
-
-class InterruptStop final : public behavior::MissionObserver {
- public:
-  explicit InterruptStop(behavior::MissionControl& control) : control_(control) {
-    ::signal(SIGINT, onInterrupt);
-    ::signal(SIGTERM, onInterrupt);
-  }
-  ~InterruptStop() override {
-    ::signal(SIGINT, SIG_DFL);
-    ::signal(SIGTERM, SIG_DFL);
-  }
-  InterruptStop(const InterruptStop&) = delete;
-  InterruptStop& operator=(const InterruptStop&) = delete;
-  void onCycle(const behavior::CycleRecord&) override {
-    if (g_interrupted.load()) control_.stop();
-  }
-
- private:
-  behavior::MissionControl& control_;
-};
 
 /// A progress bar on a terminal: the share of the start's distance to the goal covered, by the
 /// estimate (what a real robot knows), twice a second of robot time.

@@ -18,6 +18,7 @@ void registerMapEval(CLI::App& app);
 void registerRun(CLI::App& app);
 void registerBenchNav(CLI::App& app);
 void registerReplay(CLI::App& app);
+void registerView(CLI::App& app);
 void registerLog(CLI::App& app);
 
 }  // namespace stereonav::app

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerRun(app);
   stereonav::app::registerBenchNav(app);
   stereonav::app::registerReplay(app);
+  stereonav::app::registerView(app);
   stereonav::app::registerLog(app);
   try {
     app.parse(argc, argv);

@@ -89,6 +89,50 @@ class Hub {
   bool closed_ = false;
 };
 
+/// A recorded run's messages by topic in time order: what the page's time slider seeks.
+class Timeline {
+ public:
+  void add(const std::string& topic, double time_s, const std::string& data) {
+    const std::lock_guard lock(mutex_);
+    std::vector<Entry>& e = topics_[topic];
+    if (!e.empty() && time_s < e.back().time_s) time_s = e.back().time_s;  // kept in time order
+    e.push_back({time_s, data});
+  }
+  /// The last message of each topic at or before `time_s` (topics with none yet are left out).
+  std::vector<std::pair<std::string, std::string>> at(double time_s) const {
+    const std::lock_guard lock(mutex_);
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const auto& [topic, entries] : topics_) {
+      const auto after = std::upper_bound(entries.begin(), entries.end(), time_s,
+                                          [](double t, const Entry& e) { return t < e.time_s; });
+      if (after != entries.begin()) out.emplace_back(topic, std::prev(after)->data);
+    }
+    return out;
+  }
+  /// The robot time of the first and the last state (0, 0 when there is none).
+  std::pair<double, double> span() const {
+    const std::lock_guard lock(mutex_);
+    const auto it = topics_.find("state");
+    if (it == topics_.end() || it->second.empty()) return {0.0, 0.0};
+    return {it->second.front().time_s, it->second.back().time_s};
+  }
+  std::size_t bytes() const {
+    const std::lock_guard lock(mutex_);
+    std::size_t n = 0;
+    for (const auto& [topic, entries] : topics_)
+      for (const Entry& e : entries) n += e.data.size();
+    return n;
+  }
+
+ private:
+  struct Entry {
+    double time_s;
+    std::string data;
+  };
+  mutable std::mutex mutex_;
+  std::map<std::string, std::vector<Entry>> topics_;
+};
+
 /// A mapped frame copied off the mission's thread for drawing and encoding.
 struct FrameCopy {
   double time_s = 0;
@@ -160,6 +204,9 @@ struct LiveView::Impl {
   httplib::Server server;
   std::thread server_thread, encoder_thread;
   Hub hub;
+  Timeline timeline;                       ///< a recorded run's messages (options.recorded)
+  std::atomic<bool> timeline_open{false};  ///< the slider may seek
+  std::string end_json;                    ///< a recorded run's end, shown with the slider
   int port = 0;
   std::atomic<int> streams{0};
   std::atomic<double> last_time_s{0.0};  ///< the robot time of the latest cycle
@@ -180,6 +227,12 @@ struct LiveView::Impl {
   double last_est_s = -1e9, last_true_s = -1e9;
 
   Impl(behavior::MissionControl& c, LiveViewOptions o) : control(c), options(std::move(o)) {}
+
+  /// To the streams, and onto the timeline of a recorded run.
+  void publish(const std::string& topic, double time_s, std::string data) {
+    if (options.recorded) timeline.add(topic, time_s, data);
+    hub.publish(topic, std::move(data));
+  }
 
   bool authorised(const httplib::Request& req) const {
     if (options.token.empty()) return true;
@@ -243,19 +296,31 @@ struct LiveView::Impl {
           },
           [this](bool) { streams.fetch_sub(1); });
     });
-    server.Post("/api/goal", [this](const httplib::Request& req, httplib::Response& res) { postGoal(req, res); });
-    server.Post("/api/stop", [this](const httplib::Request&, httplib::Response& res) {
+    // A recorded run takes no commands: the robot's decisions are the log's.
+    const auto live_only = [this](auto handler) {
+      return [this, handler](const httplib::Request& req, httplib::Response& res) {
+        if (options.recorded) {
+          reply(res, 409, errorJson("this is a recorded run (stereonav view): it takes no goals or stops; "
+                                    "move the time slider"));
+          return;
+        }
+        handler(req, res);
+      };
+    };
+    server.Post("/api/goal", live_only([this](const httplib::Request& req, httplib::Response& res) { postGoal(req, res); }));
+    server.Post("/api/stop", live_only([this](const httplib::Request&, httplib::Response& res) {
       control.stop();
       reply(res, 200, {{"ok", true}});
-    });
-    server.Post("/api/estop", [this](const httplib::Request&, httplib::Response& res) {
+    }));
+    server.Post("/api/estop", live_only([this](const httplib::Request&, httplib::Response& res) {
       control.emergencyStop();
       reply(res, 200, {{"ok", true}, {"after_time_s", last_time_s.load()}});  // the last cycle finished before it
-    });
-    server.Post("/api/resume", [this](const httplib::Request&, httplib::Response& res) {
+    }));
+    server.Post("/api/resume", live_only([this](const httplib::Request&, httplib::Response& res) {
       control.resume();
       reply(res, 200, {{"ok", true}});
-    });
+    }));
+    server.Post("/api/seek", [this](const httplib::Request& req, httplib::Response& res) { postSeek(req, res); });
     server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
       if (res.status == 404) reply(res, 404, errorJson("no such page: " + req.path));
       else if (res.status == 413) reply(res, 413, errorJson("request body too large (at most 4096 bytes)"));
@@ -263,6 +328,34 @@ struct LiveView::Impl {
         reply(res, 400, errorJson("a POST needs a body with a Content-Length: send {} (curl -d '{}')"));
       else if (res.status >= 400 && res.body.empty()) reply(res, res.status, errorJson("bad request"));
     });
+  }
+
+  void postSeek(const httplib::Request& req, httplib::Response& res) {
+    if (!options.recorded) {
+      reply(res, 409, errorJson("a live mission has no timeline: only stereonav view LOG.mcap seeks"));
+      return;
+    }
+    if (!timeline_open.load()) {
+      reply(res, 409, errorJson(fmt::format("the log is still being replayed ({:.1f} of {:.1f} s): seek when the "
+                                            "slider appears",
+                                            last_time_s.load(), options.recorded_duration_s)));
+      return;
+    }
+    const nlohmann::json body = nlohmann::json::parse(req.body, nullptr, /*allow_exceptions=*/false);
+    const auto it = body.is_object() ? body.find("time_s") : body.end();
+    if (it == body.end() || !it->is_number() || !std::isfinite(it->get<double>())) {
+      reply(res, 400, errorJson("the body must be JSON: {\"time_s\": seconds of robot time}"));
+      return;
+    }
+    const double t = it->get<double>();
+    const auto [first_s, last_s] = timeline.span();
+    if (t < first_s - 1e-9 || t > last_s + 1e-9) {
+      reply(res, 422, errorJson(fmt::format("time_s {} is outside the recording ({:.2f} to {:.2f} s)", t, first_s,
+                                            last_s)));
+      return;
+    }
+    for (auto& [topic, data] : timeline.at(t)) hub.publish(topic, std::move(data));
+    reply(res, 200, {{"time_s", t}});
   }
 
   void postGoal(const httplib::Request& req, httplib::Response& res) {
@@ -320,9 +413,13 @@ struct LiveView::Impl {
         pending.reset();
       }
       if (streams.load() == 0) continue;  // nobody to show it to
-      publishFrame(f);
-      if (f.world_grid) publishMap(*f.world_grid);
+      encode(f);
     }
+  }
+
+  void encode(const FrameCopy& f) {
+    publishFrame(f);
+    if (f.world_grid) publishMap(*f.world_grid, f.time_s);
   }
 
   void publishFrame(const FrameCopy& f) {
@@ -359,10 +456,10 @@ struct LiveView::Impl {
     j["plan_status"] = std::string(planning::toString(f.plan.status));
     j["times_ms"] = {{"match", f.times.match_ms}, {"grid", f.times.grid_ms}, {"evaluate", f.times.evaluate_ms},
                      {"plan", f.times.plan_ms}, {"fuse", f.fuse_ms}};
-    hub.publish("frame", j.dump());
+    publish("frame", f.time_s, j.dump());
   }
 
-  void publishMap(const mapping::WorldGrid& world_grid) {
+  void publishMap(const mapping::WorldGrid& world_grid, double time_s) {
     viz::WorldPicture pic;
     if (options.backdrop) pic = {options.backdrop->top_view.clone(), options.backdrop->px_per_m, options.backdrop->x0_m,
                                  options.backdrop->y0_m};
@@ -373,10 +470,10 @@ struct LiveView::Impl {
     j["x0_m"] = pic.x0_m;
     j["y0_m"] = pic.y0_m;
     j["size"] = {pic.base.cols, pic.base.rows};
-    hub.publish("map", j.dump());
+    publish("map", time_s, j.dump());
   }
 
-  void publishTracks() {
+  void publishTracks(double time_s) {
     nlohmann::json j;
     {
       const std::lock_guard lock(track_mutex);
@@ -387,7 +484,7 @@ struct LiveView::Impl {
       j["truth"] = truth;
       if (goal) j["goal"] = {goal->x(), goal->y()};
     }
-    hub.publish("tracks", j.dump());
+    publish("tracks", time_s, j.dump());
   }
 };
 
@@ -417,7 +514,11 @@ LiveView::LiveView(behavior::MissionControl& control, LiveViewOptions options)
     throw Error(fmt::format("--serve {}:{}: cannot listen there (the port is in use, or the address is not this machine's)",
                             a.host, a.port));
   }
-  m.hub.publish("hello", nlohmann::json{{"title", m.options.title}, {"simulated", m.options.backdrop.has_value()}}.dump());
+  m.hub.publish("hello", nlohmann::json{{"title", m.options.title},
+                                        {"simulated", m.options.backdrop.has_value()},
+                                        {"recorded", m.options.recorded},
+                                        {"duration_s", m.options.recorded_duration_s}}
+                             .dump());
   m.server_thread = std::thread([&m] { m.server.listen_after_bind(); });
   m.encoder_thread = std::thread([&m] { m.encodeLoop(); });
 }
@@ -462,7 +563,7 @@ void LiveView::onGoal(const behavior::GoalRecord& g) {
     const std::lock_guard lock(impl_->track_mutex);
     impl_->goal = g.goal_m;
   }
-  impl_->publishTracks();
+  impl_->publishTracks(g.time_s);
 }
 
 void LiveView::onCycle(const behavior::CycleRecord& c) {
@@ -488,15 +589,15 @@ void LiveView::onCycle(const behavior::CycleRecord& c) {
       c.has_goal ? fmt::format("[{:.4f}, {:.4f}]", c.goal_m.x(), c.goal_m.y()) : std::string("null"), c.goals_reached,
       control == behavior::ControlState::kHeld ? "held" : control == behavior::ControlState::kStopping ? "stopping" : "running",
       m.streams.load(), st.compass_used, st.compass_rejected, st.visual_used, st.visual_rejected);
-  m.hub.publish("state", state);
+  m.publish("state", c.time_s, state);
   m.last_time_s = c.time_s;
-  if (track_changed) m.publishTracks();
+  if (track_changed) m.publishTracks(c.time_s);
 }
 
 void LiveView::onFrame(const behavior::FrameRecord& f) {
   Impl& m = *impl_;
   if (!m.planner && f.planner) m.planner = std::make_shared<const planning::ArcPlanner>(*f.planner);
-  if (m.streams.load() == 0) return;  // nothing is copied while nobody watches
+  if (m.streams.load() == 0 && !m.options.recorded) return;  // nothing is copied while nobody watches
   FrameCopy copy;
   copy.time_s = f.time_s;
   copy.left = *f.left;
@@ -511,6 +612,10 @@ void LiveView::onFrame(const behavior::FrameRecord& f) {
     m.grid = std::make_shared<const mapping::WorldGrid>(*f.world_grid);
     copy.world_grid = m.grid;
   }
+  if (m.options.recorded) {  // every frame onto the timeline; the replay waits for it
+    m.encode(copy);
+    return;
+  }
   {
     const std::lock_guard lock(m.frame_mutex);
     m.pending = std::move(copy);  // replaces a frame not yet encoded
@@ -520,14 +625,30 @@ void LiveView::onFrame(const behavior::FrameRecord& f) {
 
 void LiveView::onEnd(const behavior::MissionResult& r, const mapping::WorldGrid& grid) {
   Impl& m = *impl_;
-  m.publishMap(grid);
-  m.hub.publish("end", fmt::format("{{\"status\": \"{}\", \"reason\": {}}}", behavior::toString(r.status),
-                                   io::jsonString(r.reason)));
+  const double t = m.last_time_s.load();
+  m.publishMap(grid, t);
+  const std::string end = fmt::format("{{\"status\": \"{}\", \"reason\": {}}}", behavior::toString(r.status),
+                                      io::jsonString(r.reason));
+  if (m.options.recorded) {
+    m.end_json = end;  // shown with the slider; the page's stream stays open to seek
+  } else {
+    m.hub.publish("end", end);
+  }
   std::string state = m.hub.latest("state");
   if (const std::size_t at = state.find("\"running\": true"); at != std::string::npos) {
     state.replace(at, 15, "\"running\": false");
-    m.hub.publish("state", state);
+    m.publish("state", t, state);
   }
+}
+
+void LiveView::openTimeline(const std::string& summary) {
+  Impl& m = *impl_;
+  if (!m.options.recorded) throw InternalError("LiveView::openTimeline needs LiveViewOptions::recorded");
+  const auto [first_s, last_s] = m.timeline.span();
+  nlohmann::json j{{"start_s", first_s}, {"end_s", last_s}, {"summary", summary}, {"megabytes", m.timeline.bytes() / 1e6}};
+  if (!m.end_json.empty()) j["end"] = nlohmann::json::parse(m.end_json);
+  m.timeline_open = true;
+  m.hub.publish("timeline", j.dump());
 }
 
 }  // namespace stereonav::viewer

@@ -1,9 +1,9 @@
 # The live view through its HTTP interface (Node) and in a real browser (chromium + puppeteer-core),
 # the Foxglove bridge against Foxglove's own client (@foxglove/ws-protocol);
 # the screenshots land in the build tree (tests/web/screenshots).
-foreach(name http viewer foxglove)
+foreach(name http viewer view foxglove)
   set(extra "")
-  if(name STREQUAL viewer)
+  if(name STREQUAL viewer OR name STREQUAL view)
     set(extra needs-browser)
   elseif(name STREQUAL foxglove)
     set(extra needs-modules)

@@ -1,9 +1,13 @@
-// Starts `stereonav run --serve 127.0.0.1:0 ARGS...` and resolves, once it prints its URL, with
-// {child, url, output()}.
+// Starts `stereonav run --serve 127.0.0.1:0 ARGS...` (serve) or `stereonav ARGS...` (start) and
+// resolves, once it prints the live view's URL, with {child, url, output()}.
 import { spawn } from 'node:child_process';
 
 export function serve(bin, args) {
-  const child = spawn(bin, ['run', '--serve', '127.0.0.1:0', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  return start(bin, ['run', '--serve', '127.0.0.1:0', ...args]);
+}
+
+export function start(bin, args) {
+  const child = spawn(bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
   let out = '';
   child.stderr.on('data', (d) => { out += d; });
   return new Promise((resolve, reject) => {

@@ -6,22 +6,11 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, writeFileSync, readFileSync, mkdirSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import puppeteer from 'puppeteer-core';
+import { openPage, waitFor, canvasPixels } from './browser.mjs';
 import { serve } from './serve.mjs';
 
 const bin = process.env.STEREONAV_BIN;
 const shots = process.env.STEREONAV_TEST_OUT ?? mkdtempSync(join(tmpdir(), 'stereonav-web-shots-'));
-const chromium = process.env.CHROMIUM ?? '/usr/bin/chromium';
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function waitFor(page, predicate, what, timeoutMs = 60000, arg = undefined) {
-  try {
-    await page.waitForFunction(predicate, { timeout: timeoutMs, polling: 50 }, arg);
-  } catch (e) {
-    const state = await page.evaluate(() => JSON.stringify(window.stereonav.state));
-    throw new Error(`timed out waiting for ${what}; the page's state: ${state}`);
-  }
-}
 
 /// Clicks the world-map canvas at world point (x, y).
 async function clickWorld(page, x, y) {
@@ -34,9 +23,6 @@ async function clickWorld(page, x, y) {
   await page.mouse.click(at[0], at[1]);
 }
 
-const canvasPixels = (page) =>
-  page.evaluate(() => ['left', 'disparity', 'local', 'world'].map((id) => document.getElementById(id).toDataURL()));
-
 test('the page shows the mission live, a map click drives the robot there, the emergency stop holds it at once', async () => {
   assert.ok(bin && existsSync(bin), `STEREONAV_BIN must name the stereonav binary (got ${bin})`);
   mkdirSync(shots, { recursive: true });
@@ -45,19 +31,8 @@ test('the page shows the mission live, a map click drives the robot there, the e
     'bounds: [0, 0, 9, 5]\nstart: {x: 1, y: 2.5, yaw_deg: 0}\ngoal: {x: 8, y: 2.5}\n' +
     'objects:\n  - box: {center: [5.5, 1.0], size: [0.6, 0.6, 0.5], material: wood}\n');
   const server = await serve(bin, ['--world', join(work, 'world.yaml'), '--out', join(work, 'run'), '--speed', '3']);
-  const browser = await puppeteer.launch({
-    executablePath: chromium,
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', `--user-data-dir=${join(work, 'chromium')}`],
-  });
-  const errors = [];
+  const { browser, page, errors } = await openPage(work, server.url, 1250);
   try {
-    const page = await browser.newPage();
-    await page.setViewport({ width: 1400, height: 1250 });
-    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-    page.on('pageerror', (e) => errors.push(String(e)));
-    await page.goto(server.url, { waitUntil: 'domcontentloaded' });
 
     // Live: frames and the map arrive while the robot turns in place, waiting for a goal.
     await waitFor(page, () => window.stereonav.frames >= 1 && window.stereonav.maps >= 1, 'the first frame and map');

@@ -47,6 +47,11 @@ struct LiveViewOptions {
   /// Why a metric goal is refused (outside the world, in an obstacle); "" accepts it. Empty: all accepted.
   std::function<std::string(const Eigen::Vector2d& goal_m)> check_goal;
   std::string title = "stereonav";  ///< shown on the page (the world's name)
+  /// A recorded run (stereonav view LOG): every message is kept on a timeline that the page's time
+  /// slider seeks (POST /api/seek) once openTimeline() is called; frames are encoded on the
+  /// mission's thread, none dropped; goals, stops and resumes are refused (409).
+  bool recorded = false;
+  double recorded_duration_s = 0;  ///< the log's length, for the page's progress while it replays
 };
 
 class LiveView final : public behavior::MissionObserver {
@@ -64,6 +69,10 @@ class LiveView final : public behavior::MissionObserver {
 
   /// The simulator's true pose (drawn as the true track); call from the mission's thread.
   void onTruth(double time_s, const Pose3& truth);
+
+  /// A recorded run: the timeline is complete and the page's slider may seek it; `summary` is shown
+  /// beside the slider (e.g. whether the replay equals the recording).
+  void openTimeline(const std::string& summary);
 
   void onGoal(const behavior::GoalRecord& goal) override;
   void onCycle(const behavior::CycleRecord& cycle) override;
