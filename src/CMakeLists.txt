@@ -129,11 +129,17 @@ stereonav_add_module(sim
   PUBLIC_DEPS stereonav::core stereonav::geometry opencv_core
   PRIVATE_DEPS stereonav::io opencv_imgproc)
 
-# The real robot: the sensor/motor board's line protocol (docs/protocol.md).
+# The real robot: the sensor/motor board's line protocol (docs/protocol.md), its serial driver, the
+# stereo sources, and the board emulator (the simulator behind a pseudo-terminal).
 stereonav_add_module(robot
   SOURCES
+    robot/board_emulator.cpp
     robot/board_protocol.cpp
-  PUBLIC_DEPS stereonav::core)
+    robot/serial_port.cpp
+    robot/serial_robot_io.cpp
+    robot/stereo_source.cpp
+  PUBLIC_DEPS stereonav::core stereonav::positioning stereonav::sim
+  PRIVATE_DEPS stereonav::io)
 
 # Runs as MCAP logs (docs/logs.md): the recorder at the RobotIO seam, the player, the messages.
 stereonav_add_module(log

@@ -18,4 +18,4 @@ add_executable(stereonav
   interrupt.cpp
   main.cpp
   run_setup.cpp)
-target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval stereonav::viewer CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)
+target_link_libraries(stereonav PRIVATE stereonav::mission stereonav::eval stereonav::viewer stereonav::robot CLI11::CLI11 opencv_calib3d opencv_imgproc stereonav_flags)

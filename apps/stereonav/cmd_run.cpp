@@ -17,6 +17,8 @@
 #include "stereonav/mission/setup.hpp"
 #include "stereonav/mission/real_time_pacer.hpp"
 #include "stereonav/mission/sim_view.hpp"
+#include "stereonav/robot/serial_robot_io.hpp"
+#include "stereonav/io/atomic_file.hpp"
 #include "stereonav/sim/top_view.hpp"
 #include "stereonav/viewer/foxglove_bridge.hpp"
 #include "stereonav/viewer/live_view.hpp"
@@ -83,6 +85,19 @@ void runRun(const RunArgs& a) {
   if (view_options) live = std::make_unique<viewer::LiveView>(control, std::move(*view_options));
   std::unique_ptr<viewer::FoxgloveBridge> foxglove;
   if (!a.foxglove.empty()) foxglove = std::make_unique<viewer::FoxgloveBridge>(viewer::parseServeAddress(a.foxglove));
+  // A real robot: the board's link is opened (and every problem with it reported) before DIR exists.
+  std::unique_ptr<robot::SerialRobotIO> board;
+  if (a.robot != "sim") {
+    robot::SerialRobotOptions so;
+    so.port = robot::parseSerialSpec(a.robot);
+    so.odometry = o.odometry;
+    so.declination_rad = o.declination_rad;
+    board = std::make_unique<robot::SerialRobotIO>(so, nullptr);
+    board->setCamera(robot::openStereoSource(a.camera));
+    fmt::print("board at {}: firmware {}, protocol {}, {}-bit encoders, {} ticks/rev, watchdog {} ms; camera {}\n",
+               so.port.path, board->board().firmware, board->board().version, board->board().encoder_bits,
+               board->board().ticks_per_rev, board->board().watchdog_ms, board->camera()->describe());
+  }
   std::unique_ptr<log::Recorder> recorder;  // LOG.tmp until the run ends
   if (!a.record.empty()) recorder = std::make_unique<log::Recorder>(a.record, runInfo(a, setup));
   mission::FrameWriter frames(dir);
@@ -106,15 +121,29 @@ void runRun(const RunArgs& a) {
     fmt::print("live view: {}\n", live->url());
     std::fflush(stdout);
   }
-  if (live || foxglove) observers.push_back(&pacer);  // watched: at the wall clock's pace
+  if ((live || foxglove) && !board) observers.push_back(&pacer);  // watched: at the wall clock's pace (a board keeps its own)
   run.observers = observers;
   run.on_truth = [&live, &recorder](double t, const Pose3& p) {
     if (live) live->onTruth(t, p);
     if (recorder) recorder->truth(t, p);
   };
-  const mission::MissionOutcome m = mission::simulateMission(world, goal, o, run);
+  mission::MissionOutcome m;
+  if (board) {
+    std::unique_ptr<RobotIO> recording = recorder ? recorder->wrap(*board) : nullptr;
+    m = mission::runMission(recording ? *recording : *board, world.start, goal, o,
+                            mission::MissionRun{.keep_track = true, .observers = observers, .control = &control,
+                                                .truth = nullptr, .on_truth = {}});
+  } else {
+    m = mission::simulateMission(world, goal, o, run);
+  }
   progress.finish();
-  mission::writeRunReport(dir, mission::RunReport{&world, world.name, a.seed, o, a.config, m, frames.files()});
+  // A real robot's report has no truth and no world under its map: the world file only framed the start and goal.
+  mission::writeRunReport(dir, mission::RunReport{board ? nullptr : &world, world.name, a.seed, o, a.config, m,
+                                                  frames.files()});
+  if (board) {
+    io::writeFileAtomically(dir / "link.json", board->countersJson());
+    fmt::print("{:<22} {}\n", "link", board->report());
+  }
   if (recorder) recorder->close(outcomeInfo(m));
 
   printOutcome(m, o);
@@ -148,6 +177,12 @@ void registerRun(CLI::App& app) {
   cmd->add_option("--record", a->record,
                   "record the run into an MCAP log (sensor frames, stereo pairs, commands, poses, plans, grids; "
                   "Foxglove Studio opens it, stereonav replay plays it back)");
+  cmd->add_option("--robot", a->robot,
+                  "sim (the simulator, in this process), or serial:PATH[@BAUD]: the sensor/motor board over a serial "
+                  "line (docs/protocol.md; stereonav sim board emulates one)")
+      ->capture_default_str();
+  cmd->add_option("--camera", a->camera,
+                  "a serial robot's stereo source: sim:SOCKET (the board emulator's camera socket)");
   cmd->add_option("--foxglove", a->foxglove,
                   "also stream over Foxglove's WebSocket protocol at [ADDR:]PORT (e.g. 8765; loopback only): "
                   "/camera/left, /pose, /map");

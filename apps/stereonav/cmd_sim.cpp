@@ -1,4 +1,8 @@
-// stereonav sim render | show: the simulator's views of a world.
+// stereonav sim render | show | board: the simulator's views of a world, and the board emulator.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -11,7 +15,9 @@
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/frame_io.hpp"
 #include "stereonav/io/image_io.hpp"
+#include "stereonav/io/json.hpp"
 #include "stereonav/io/pfm.hpp"
+#include "stereonav/robot/board_emulator.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
 #include "stereonav/sim/top_view.hpp"
 
@@ -71,6 +77,54 @@ void runShow(const ShowArgs& a) {
              world.x_max_m - world.x_min_m, world.y_max_m - world.y_min_m, world.objects.size(), a.out);
 }
 
+struct BoardArgs {
+  std::string world = "room", camera_socket, truth;
+  std::uint64_t seed = 1;
+  robot::BoardEmulatorOptions options;
+};
+
+std::atomic<bool> g_board_stop{false};
+extern "C" void onBoardSignal(int) { g_board_stop = true; }
+
+void runBoard(BoardArgs a) {
+  const sim::World world = sim::loadWorld(a.world);
+  if (a.camera_socket.empty()) a.camera_socket = fmt::format("/tmp/stereonav-board-{}.sock", ::getpid());
+  a.options.camera_socket = a.camera_socket;
+  a.options.noise_seed = a.seed;
+  sim::SimulationOptions so;
+  so.seed = a.seed;
+  robot::BoardEmulator board(world, so, a.options);
+  ::signal(SIGINT, onBoardSignal);
+  ::signal(SIGTERM, onBoardSignal);
+  fmt::print("board emulator: world '{}', seed {}, line noise {:.1f} %, {}x the wall clock's pace\n", world.name, a.seed,
+             100 * a.options.line_noise, a.options.speed);
+  fmt::print("serial: {}\ncamera: {}\n", board.devicePath(), board.cameraSocket());
+  fmt::print("drive it: stereonav run --robot serial:{} --camera sim:{} --world {}\n(Ctrl-C ends the emulator)\n",
+             board.devicePath(), board.cameraSocket(), a.world);
+  std::fflush(stdout);
+  board.run(g_board_stop);
+  ::signal(SIGINT, SIG_DFL);
+  ::signal(SIGTERM, SIG_DFL);
+  const sim::SimRobot& r = board.simulator().robot();
+  const robot::EmulatorCounters& c = board.counters();
+  const Pose3& p = r.truePose();
+  const std::string collision = r.collision() ? r.collision()->what : "";
+  fmt::print("board emulator: {} lines sent ({} garbled, {} unread by the host), {} host lines ({} bad), {} watchdog "
+             "stops, {} stereo pairs\n",
+             c.lines_sent, c.garbled, c.unsent, c.host_lines, c.host_bad, c.watchdog_stops, c.pairs);
+  fmt::print("truth: ({:.3f}, {:.3f}) yaw {:.1f} deg after {:.2f} m in {:.1f} s; {}\n", p.x_m, p.y_m,
+             radToDeg(p.yaw_rad), r.distanceTravelled(), r.time(),
+             collision.empty() ? "no collision" : "collided with " + collision);
+  if (!a.truth.empty()) {
+    io::writeFileAtomically(
+        a.truth, fmt::format("{{\n  \"x_m\": {},\n  \"y_m\": {},\n  \"yaw_rad\": {},\n  \"distance_m\": {},\n"
+                             "  \"time_s\": {},\n  \"collision\": {},\n  \"lines_sent\": {},\n  \"garbled\": {},\n"
+                             "  \"watchdog_stops\": {},\n  \"pairs\": {}\n}}\n",
+                             p.x_m, p.y_m, p.yaw_rad, r.distanceTravelled(), r.time(), io::jsonString(collision),
+                             c.lines_sent, c.garbled, c.watchdog_stops, c.pairs));
+  }
+}
+
 }  // namespace
 
 void registerSim(CLI::App& app) {
@@ -94,6 +148,21 @@ void registerSim(CLI::App& app) {
   show->add_option("--world", s->world, "built-in world (" + worlds + ") or a world file")->capture_default_str();
   show->add_option("--out", s->out, "PNG to write")->capture_default_str();
   show->callback([s] { runShow(*s); });
+
+  auto b = std::make_shared<BoardArgs>();
+  CLI::App* board = sim->add_subcommand(
+      "board", "the sensor/motor board emulated: the simulator behind a pseudo-terminal, speaking docs/protocol.md, "
+               "its stereo pairs on a Unix socket");
+  board->add_option("--world", b->world, "built-in world (" + worlds + ") or a world file")->capture_default_str();
+  board->add_option("--seed", b->seed, "simulation seed (sensor noise, slip; also the line noise's)")->capture_default_str();
+  board->add_option("--noise", b->options.line_noise, "the share of board lines garbled on the way, e.g. 0.01")
+      ->capture_default_str();
+  board->add_option("--speed", b->options.speed, "board seconds per wall second")->capture_default_str();
+  board->add_option("--watchdog-ms", b->options.watchdog_ms, "motors stop when no drive command came for this long")
+      ->capture_default_str();
+  board->add_option("--camera-socket", b->camera_socket, "the camera link's Unix socket (default /tmp/stereonav-board-PID.sock)");
+  board->add_option("--truth", b->truth, "at the end, write the true pose, distance and collision here (JSON)");
+  board->callback([b] { runBoard(*b); });
 
   registerSimDrive(*sim);
 }

@@ -63,13 +63,22 @@ RunSetup prepareRun(const RunArgs& a) {
     fmt::print("goal from pixel ({}, {}): world ({:.2f}, {:.2f})\n", u, v, s.goal->x(), s.goal->y());
   }
   if (s.goal) mission::requireFreeSpot(s.world, *s.goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
+  if (a.robot == "sim") {
+    if (!a.camera.empty()) throw Error("--camera is for a real robot: give --robot serial:PATH too");
+  } else {
+    if (a.camera.empty()) throw Error(fmt::format("--robot {}: give its stereo source with --camera (e.g. sim:SOCKET)", a.robot));
+    if (!a.goal_pixel.empty()) {
+      throw Error("--goal-pixel picks from the simulator's start view: with --robot serial, give --goal, or --serve "
+                  "and click the image");
+    }
+  }
   return s;
 }
 
 io::mcap::KeyValues runInfo(const RunArgs& a, const RunSetup& s) {
   io::mcap::KeyValues info{
       {"program", "stereonav 0.1.0"},
-      {"robot", "sim"},
+      {"robot", a.robot},
       {"world", a.world},
       {"world_name", s.world.name},
       {"seed", fmt::format("{}", a.seed)},
@@ -108,8 +117,7 @@ RunArgs runArgsFromInfo(const io::mcap::KeyValues& info, const std::string& log_
       throw Error(fmt::format("{}: '{}' = '{}' is not a number", log_name, key, text));
     return v;
   };
-  if (get("robot") != "sim")
-    throw Error(fmt::format("{}: recorded on robot '{}'; replay rebuilds simulated runs", log_name, get("robot")));
+  get("robot");  // any robot's run replays from its sensor frames; the replay itself opens none
   RunArgs a;
   a.world = get("world");
   if (const auto it = info.find("world_yaml"); it != info.end()) a.world_yaml = it->second;
@@ -148,21 +156,25 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
   fmt::print("\n{:<22} {}\n", "status",
              fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
   fmt::print("{:<22} {}\n", "reason", r.reason);
-  fmt::print("{:<22} {:.3f} m (true distance from the goal at the stop)\n", "goal error", m.goal_error_m);
-  fmt::print("{:<22} {:.3f} m (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
-             "positioning error", m.est_error_m, positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
+  // A real robot has no truth: what only the truth can say is said to be unknown.
+  const auto truth = [&m](double v) { return m.has_truth ? fmt::format("{:.3f} m", v) : std::string("unknown"); };
+  fmt::print("{:<22} {} (true distance from the goal at the stop)\n", "goal error", truth(m.goal_error_m));
+  fmt::print("{:<22} {} (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
+             "positioning error", truth(m.est_error_m), positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
              r.compass_calibrated ? "" : ", compass NOT calibrated",
              positioning::usesCamera(o.estimator)
                  ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
                  : std::string());
   fmt::print("{:<22} {}\n", "collisions",
-             m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what, m.collision->where.x(),
+             !m.has_truth ? std::string("unknown (no truth; the bumper ends a mission it feels)")
+             : m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what, m.collision->where.x(),
                                        m.collision->where.y())
                          : std::string("0"));
-  fmt::print("{:<22} {:.2f} m driven, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
+  fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
+             m.has_truth ? "" : " (estimated)",
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());
-  fmt::print("{:<22} {:.1f} s simulated in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s,
-             m.wall_s, r.cycles, r.frames, r.recoveries);
+  fmt::print("{:<22} {:.1f} s {} in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s,
+             m.has_truth ? "simulated" : "of robot time", m.wall_s, r.cycles, r.frames, r.recoveries);
   fmt::print(
       "{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
       "plan {:.3f} ms\n",

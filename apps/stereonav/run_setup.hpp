@@ -20,6 +20,8 @@ struct RunArgs {
   std::string serve, token;  ///< the live view
   std::string foxglove;      ///< the Foxglove WebSocket bridge
   std::string record;        ///< an MCAP log of the run
+  std::string robot = "sim"; ///< sim, or serial:PATH[@BAUD] (the board, docs/protocol.md)
+  std::string camera;        ///< a serial robot's stereo source (robot/stereo_source.hpp)
   double speed = 1.0;        ///< robot seconds per wall second with --serve
   bool time_limit_given = false;
   bool wait_for_goals = false;  ///< without --serve: a replay of a served run

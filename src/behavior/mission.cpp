@@ -169,9 +169,9 @@ bool Mission::calibrationTurn(MissionResult& result) {
   MotorCommand c;
   c.omega_radps = omega;
   c.tilt_target_rad = o_.tilt_rad;
-  io_.command(c);
   const int frame_every = std::max(1, static_cast<int>(std::lround(0.785 / omega / dt)));
-  bool held = false;
+  // A command every cycle, as on every other path: a real board's watchdog stops a robot whose host
+  // falls silent (docs/protocol.md).
   for (int i = 0; i < steps;) {
     const MissionControl::Pending request = takeRequests(clock_s_);
     if (request.stop) return false;
@@ -183,13 +183,9 @@ bool Mission::calibrationTurn(MissionResult& result) {
       result.time_s = clock_s_ = f.time_s;
       ++result.cycles;
       notifyCycle(f.time_s, estimator_->pose(), stand, "hold", 0);
-      held = true;
       continue;
     }
-    if (held) {
-      io_.command(c);
-      held = false;
-    }
+    io_.command(c);
     const bool want_map = i % frame_every == 0;
     const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
@@ -202,9 +198,9 @@ bool Mission::calibrationTurn(MissionResult& result) {
     ++i;
   }
   c.omega_radps = 0;
-  io_.command(c);
   std::vector<CompassReading> still;
   for (int i = 0; i < 10; ++i) {
+    io_.command(c);
     const SensorFrame f = io_.advance(dt, false);
     feedPositioning(f, false);
     if (f.compass && i >= 5) still.push_back(*f.compass);
@@ -229,6 +225,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
     }
     here.yaw_rad = std::atan2(sy, sx);
   }
+  io_.command(c);
   const EncoderReading last = io_.advance(dt, false).encoders;
   // A start heading taken from the compass weighs as one reading, not as a known one.
   positioning::ComplexOptions complex = o_.complex;

@@ -1,2 +1,6 @@
 stereonav_add_test(robot board_protocol stereonav::robot)
 target_compile_definitions(robot_board_protocol_test PRIVATE STEREONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+stereonav_add_test(robot serial_robot_io stereonav::robot)
+add_test(NAME robot.CrossProcess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cross_process.sh $<TARGET_FILE:stereonav> ${CMAKE_CURRENT_BINARY_DIR}/cross_process)
+set_tests_properties(robot.CrossProcess PROPERTIES LABELS robot TIMEOUT 400)

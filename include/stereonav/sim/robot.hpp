@@ -70,6 +70,7 @@ class SimRobot {
   void step(double dt_s, double left_cmd_mps, double right_cmd_mps);
 
   const Pose3& truePose() const { return pose_; }
+  const RobotGeometry& geometry() const { return geo_; }
   double time() const { return time_s_; }
   double distanceTravelled() const { return distance_m_; }
   const std::optional<Collision>& collision() const { return collision_; }

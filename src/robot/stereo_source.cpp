@@ -1,0 +1,160 @@
+#include "stereonav/robot/stereo_source.hpp"
+
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "stereonav/core/error.hpp"
+
+namespace stereonav::robot {
+namespace {
+
+constexpr char kMagic[4] = {'S', 'N', 'C', 'F'};
+constexpr std::uint32_t kFrameVersion = 1;
+constexpr std::size_t kHeaderBytes = 64;
+
+template <class T>
+void put(std::string& out, T value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);  // little-endian hosts (x86-64, ARM)
+}
+template <class T>
+T get(const char* at) {
+  T value;
+  std::memcpy(&value, at, sizeof value);
+  return value;
+}
+
+/// The emulator's pairs over a Unix socket: ask with one byte `F`, read one frame.
+class SimCameraSource final : public StereoSource {
+ public:
+  explicit SimCameraSource(std::string path) : path_(std::move(path)) {
+    sockaddr_un addr{};
+    if (path_.size() >= sizeof addr.sun_path)
+      throw Error(fmt::format("--camera sim:{}: the socket path is too long", path_));
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) throw Error(fmt::format("--camera sim:{}: no socket: {}", path_, std::strerror(errno)));
+    addr.sun_family = AF_UNIX;
+    std::memcpy(addr.sun_path, path_.c_str(), path_.size());
+    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+      const int e = errno;
+      ::close(fd_);
+      throw Error(
+          fmt::format("--camera sim:{}: nobody serves it ({}): start `stereonav sim board` first and give the "
+                      "camera socket it prints",
+                      path_, std::strerror(e)));
+    }
+  }
+  ~SimCameraSource() override { ::close(fd_); }
+  SimCameraSource(const SimCameraSource&) = delete;
+  SimCameraSource& operator=(const SimCameraSource&) = delete;
+
+  std::optional<StereoFrame> grab(std::uint32_t board_ms) override {
+    char request[5] = {'F'};
+    std::memcpy(request + 1, &board_ms, 4);
+    if (broken_ || ::send(fd_, request, sizeof request, MSG_NOSIGNAL) != sizeof request)
+      return failure("the emulator closed the camera link");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    std::string header(kHeaderBytes, '\0');
+    if (!readAll(header.data(), header.size(), deadline)) return failure("no frame within 1 s");
+    if (std::memcmp(header.data(), kMagic, 4) != 0 || get<std::uint32_t>(header.data() + 4) != kFrameVersion) {
+      broken_ = true;
+      return failure("not a camera frame of version 1 (another program on the socket?)");
+    }
+    const auto t_ms = get<std::uint32_t>(header.data() + 8);
+    const auto w = get<std::uint32_t>(header.data() + 12), h = get<std::uint32_t>(header.data() + 16);
+    if (w == 0 || h == 0 || w > kMaxCameraSidePx || h > kMaxCameraSidePx) {
+      broken_ = true;
+      return failure(fmt::format("a {}x{} frame (at most {} px a side)", w, h, kMaxCameraSidePx));
+    }
+    StereoFrame f;
+    f.time_s = t_ms * 1e-3;
+    f.geometry.width_px = static_cast<int>(w);
+    f.geometry.height_px = static_cast<int>(h);
+    f.geometry.focal_px = get<double>(header.data() + 20);
+    f.geometry.cx_px = get<double>(header.data() + 28);
+    f.geometry.cy_px = get<double>(header.data() + 36);
+    f.geometry.baseline_m = get<double>(header.data() + 44);
+    f.geometry.doffs_px = get<double>(header.data() + 52);
+    f.left = ImageU8(static_cast<int>(w), static_cast<int>(h));
+    f.right = ImageU8(static_cast<int>(w), static_cast<int>(h));
+    if (!readAll(reinterpret_cast<char*>(f.left.data()), std::size_t{w} * h, deadline) ||
+        !readAll(reinterpret_cast<char*>(f.right.data()), std::size_t{w} * h, deadline)) {
+      broken_ = true;  // the rest of this frame would be read as the next one's header
+      return failure("a frame cut short");
+    }
+    ++counters_.pairs;
+    return f;
+  }
+  const StereoSourceCounters& counters() const override { return counters_; }
+  std::string describe() const override { return "sim:" + path_; }
+
+ private:
+  std::optional<StereoFrame> failure(const std::string& why) {
+    ++counters_.failed;
+    if (why != last_failure_) fmt::print(stderr, "camera sim:{}: {}\n", path_, why);
+    last_failure_ = why;
+    return std::nullopt;
+  }
+  bool readAll(char* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
+    std::size_t done = 0;
+    while (done < n) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      const ssize_t got = ::recv(fd_, out + done, n - done, 0);
+      if (got == 0 || (got < 0 && errno != EINTR && errno != EAGAIN)) {
+        broken_ = true;
+        return false;
+      }
+      if (got > 0) done += static_cast<std::size_t>(got);
+    }
+    return true;
+  }
+
+  std::string path_;
+  int fd_ = -1;
+  bool broken_ = false;
+  StereoSourceCounters counters_;
+  std::string last_failure_;
+};
+
+}  // namespace
+
+std::unique_ptr<StereoSource> openStereoSource(const std::string& spec) {
+  if (spec.starts_with("sim:") && spec.size() > 4) return std::make_unique<SimCameraSource>(spec.substr(4));
+  throw Error(
+      fmt::format("--camera '{}': write sim:SOCKET (the board emulator's camera socket, which `stereonav sim "
+                  "board` prints); the OpenCV sources (v4l2:, sbs:, video:, files:) are not built yet",
+                  spec));
+}
+
+std::string encodeCameraFrame(const StereoFrame& f, std::uint32_t t_ms) {
+  std::string out;
+  const std::size_t pixels = static_cast<std::size_t>(f.left.width()) * f.left.height();
+  out.reserve(kHeaderBytes + 2 * pixels);
+  out.append(kMagic, 4);
+  put(out, kFrameVersion);
+  put(out, t_ms);
+  put(out, static_cast<std::uint32_t>(f.left.width()));
+  put(out, static_cast<std::uint32_t>(f.left.height()));
+  put(out, f.geometry.focal_px);
+  put(out, f.geometry.cx_px);
+  put(out, f.geometry.cy_px);
+  put(out, f.geometry.baseline_m);
+  put(out, f.geometry.doffs_px);
+  out.resize(kHeaderBytes, '\0');
+  out.append(reinterpret_cast<const char*>(f.left.data()), pixels);
+  out.append(reinterpret_cast<const char*>(f.right.data()), pixels);
+  return out;
+}
+
+}  // namespace stereonav::robot
