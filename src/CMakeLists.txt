@@ -17,6 +17,7 @@ stereonav_add_module(io
     io/frame_io.cpp
     io/image_io.cpp
     io/json.cpp
+    io/kitti.cpp
     io/mcap.cpp
     io/pfm.cpp
     io/ply.cpp
@@ -135,11 +136,12 @@ stereonav_add_module(robot
   SOURCES
     robot/board_emulator.cpp
     robot/board_protocol.cpp
+    robot/capture_stereo_source.cpp
     robot/serial_port.cpp
     robot/serial_robot_io.cpp
     robot/stereo_source.cpp
   PUBLIC_DEPS stereonav::core stereonav::positioning stereonav::sim
-  PRIVATE_DEPS stereonav::io)
+  PRIVATE_DEPS stereonav::io stereonav::stereo opencv_videoio opencv_imgproc)
 
 # Runs as MCAP logs (docs/logs.md): the recorder at the RobotIO seam, the player, the messages.
 stereonav_add_module(log

@@ -4,6 +4,7 @@ add_executable(stereonav
   cmd_bench_nav.cpp
   cmd_calibrate.cpp
   cmd_calibrate_odometry.cpp
+  cmd_camera.cpp
   cmd_demo.cpp
   cmd_log.cpp
   cmd_map.cpp

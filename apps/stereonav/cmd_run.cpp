@@ -87,13 +87,14 @@ void runRun(const RunArgs& a) {
   if (!a.foxglove.empty()) foxglove = std::make_unique<viewer::FoxgloveBridge>(viewer::parseServeAddress(a.foxglove));
   // A real robot: the board's link is opened (and every problem with it reported) before DIR exists.
   std::unique_ptr<robot::SerialRobotIO> board;
-  if (a.robot != "sim") {
+  if (setup.devices) {
     robot::SerialRobotOptions so;
-    so.port = robot::parseSerialSpec(a.robot);
+    so.port = setup.devices->port;
     so.odometry = o.odometry;
     so.declination_rad = o.declination_rad;
     board = std::make_unique<robot::SerialRobotIO>(so, nullptr);
-    board->setCamera(robot::openStereoSource(a.camera));
+    board->setCamera(robot::openStereoSource(setup.devices->camera,
+                                             robot::StereoSourceOptions{.calib = setup.devices->calib, .max_skew_s = 0.02}));
     fmt::print("board at {}: firmware {}, protocol {}, {}-bit encoders, {} ticks/rev, watchdog {} ms; camera {}\n",
                so.port.path, board->board().firmware, board->board().version, board->board().encoder_bits,
                board->board().ticks_per_rev, board->board().watchdog_ms, board->camera()->describe());
@@ -179,10 +180,13 @@ void registerRun(CLI::App& app) {
                   "Foxglove Studio opens it, stereonav replay plays it back)");
   cmd->add_option("--robot", a->robot,
                   "sim (the simulator, in this process), or serial:PATH[@BAUD]: the sensor/motor board over a serial "
-                  "line (docs/protocol.md; stereonav sim board emulates one)")
+                  "line (docs/protocol.md; stereonav sim board emulates one); serial: the --config file's robot.port")
       ->capture_default_str();
   cmd->add_option("--camera", a->camera,
-                  "a serial robot's stereo source: sim:SOCKET (the board emulator's camera socket)");
+                  "a serial robot's stereo source: v4l2:/dev/video0,/dev/video1 | sbs:DEVICE | video:L.avi,R.avi | "
+                  "files:DIR | sim:SOCKET (the board emulator's)");
+  cmd->add_option("--calib", a->calib,
+                  "--camera: the raw cameras' calibration (stereonav calibrate), or a KITTI calib.txt for rectified images");
   cmd->add_option("--foxglove", a->foxglove,
                   "also stream over Foxglove's WebSocket protocol at [ADDR:]PORT (e.g. 8765; loopback only): "
                   "/camera/left, /pose, /map");

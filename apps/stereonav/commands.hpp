@@ -17,6 +17,7 @@ void registerMap(CLI::App& app);
 void registerMapEval(CLI::App& app);
 void registerRun(CLI::App& app);
 void registerBenchNav(CLI::App& app);
+void registerCamera(CLI::App& app);
 void registerReplay(CLI::App& app);
 void registerView(CLI::App& app);
 void registerLog(CLI::App& app);

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerMapEval(app);
   stereonav::app::registerRun(app);
   stereonav::app::registerBenchNav(app);
+  stereonav::app::registerCamera(app);
   stereonav::app::registerReplay(app);
   stereonav::app::registerView(app);
   stereonav::app::registerLog(app);

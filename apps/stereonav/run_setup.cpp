@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli_flags.hpp"
+#include "stereonav/config/robot_config.hpp"
 #include "stereonav/core/error.hpp"
 #include "stereonav/mission/sim_view.hpp"
 
@@ -30,10 +31,32 @@ std::string fileText(const std::string& path) {
   return s.str();
 }
 
+/// --robot serial[:PATH[@BAUD]], --camera and --calib over the robot config's `robot` section.
+RobotDevices robotDevices(const RunArgs& a) {
+  const config::RobotHardware hw = a.config.empty() ? config::RobotHardware{} : config::loadRobotConfig(a.config, {}).robot;
+  RobotDevices d;
+  if (a.robot == "serial") {
+    if (hw.port.empty()) {
+      throw Error("--robot serial: give the port (serial:/dev/ttyUSB0[@115200]) or set robot.port in the --config file");
+    }
+    d.port = robot::SerialSpec{hw.port, hw.baud};
+  } else {
+    d.port = robot::parseSerialSpec(a.robot);
+  }
+  d.camera = a.camera.empty() ? hw.camera : a.camera;
+  d.calib = a.calib.empty() ? hw.calib : a.calib;
+  if (d.camera.empty()) {
+    throw Error(fmt::format("--robot {}: give its stereo source with --camera (docs/cameras.md) or robot.camera in the "
+                            "--config file",
+                            a.robot));
+  }
+  return d;
+}
+
 }  // namespace
 
 RunSetup prepareRun(const RunArgs& a) {
-  RunSetup s{a.world_yaml.empty() ? sim::loadWorld(a.world) : sim::parseWorld(a.world_yaml, a.world), {}, {}};
+  RunSetup s{a.world_yaml.empty() ? sim::loadWorld(a.world) : sim::parseWorld(a.world_yaml, a.world), {}, {}, {}};
   behavior::MissionOptions& o = s.options;
   o = mission::defaultMissionOptions();
   o.goal.threshold_m = a.goal_threshold_m;
@@ -64,9 +87,9 @@ RunSetup prepareRun(const RunArgs& a) {
   }
   if (s.goal) mission::requireFreeSpot(s.world, *s.goal, a.goal_pixel.empty() ? "--goal" : "--goal-pixel");
   if (a.robot == "sim") {
-    if (!a.camera.empty()) throw Error("--camera is for a real robot: give --robot serial:PATH too");
+    if (!a.camera.empty() || !a.calib.empty()) throw Error("--camera and --calib are for a real robot: give --robot serial:PATH too");
   } else {
-    if (a.camera.empty()) throw Error(fmt::format("--robot {}: give its stereo source with --camera (e.g. sim:SOCKET)", a.robot));
+    s.devices = robotDevices(a);
     if (!a.goal_pixel.empty()) {
       throw Error("--goal-pixel picks from the simulator's start view: with --robot serial, give --goal, or --serve "
                   "and click the image");

@@ -8,6 +8,7 @@
 #include "stereonav/io/mcap.hpp"
 #include "stereonav/mission/robot_mission.hpp"
 #include "stereonav/mission/setup.hpp"
+#include "stereonav/robot/serial_port.hpp"
 #include "stereonav/sim/world.hpp"
 
 namespace stereonav::app {
@@ -20,8 +21,9 @@ struct RunArgs {
   std::string serve, token;  ///< the live view
   std::string foxglove;      ///< the Foxglove WebSocket bridge
   std::string record;        ///< an MCAP log of the run
-  std::string robot = "sim"; ///< sim, or serial:PATH[@BAUD] (the board, docs/protocol.md)
+  std::string robot = "sim"; ///< sim, serial (the config's board) or serial:PATH[@BAUD] (docs/protocol.md)
   std::string camera;        ///< a serial robot's stereo source (robot/stereo_source.hpp)
+  std::string calib;         ///< its calibration
   double speed = 1.0;        ///< robot seconds per wall second with --serve
   bool time_limit_given = false;
   bool wait_for_goals = false;  ///< without --serve: a replay of a served run
@@ -30,10 +32,17 @@ struct RunArgs {
   std::string config_yaml;  ///< a replay's robot config as it was recorded
 };
 
+/// A real robot's devices, from the command line over the robot config's `robot` section.
+struct RobotDevices {
+  robot::SerialSpec port;
+  std::string camera, calib;
+};
+
 struct RunSetup {
   sim::World world;
   behavior::MissionOptions options;
   std::optional<Eigen::Vector2d> goal;
+  std::optional<RobotDevices> devices;  ///< --robot serial
 };
 
 /// The world, the mission options and the goal of `a`, every input checked (throws Error).

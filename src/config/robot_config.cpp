@@ -118,7 +118,16 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
   const YAML::Node root = rd.load(text);
   RobotConfig c = defaults;
   if (!root || root.IsNull()) return c;  // an empty file: all defaults
-  rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field"});
+  rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field", "robot"});
+  if (const YAML::Node r = root["robot"]) {
+    rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
+    c.robot.port = rd.text(r, "robot", "port", c.robot.port);
+    c.robot.camera = rd.text(r, "robot", "camera", c.robot.camera);
+    c.robot.calib = rd.text(r, "robot", "calib", c.robot.calib);
+    const double baud = rd.number(r, "robot", "baud", c.robot.baud, 300, 4e6);
+    if (baud != std::floor(baud)) rd.fail(r["baud"], "robot.baud", fmt::format("{} is not a whole number", baud));
+    c.robot.baud = static_cast<int>(baud);
+  }
   if (const YAML::Node e = root["estimator"]) {
     const auto kind = e.IsScalar() ? positioning::estimatorKindFromString(e.Scalar()) : std::nullopt;
     if (!kind) rd.fail(e, "estimator", fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", positioning::estimatorKindNames()));
@@ -181,6 +190,14 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
     }
     for (const auto& [k, ref] : s.integers) out += fmt::format("  {}: {}\n", k, ref(c));
     for (const auto& [k, ref] : s.flags) out += fmt::format("  {}: {}\n", k, ref(c) ? "true" : "false");
+  }
+  if (want("robot")) {
+    const auto quoted = [](const std::string& t) { return YAML::Dump(YAML::Node(t)); };
+    out += "\nrobot:   # a real robot's devices (run --robot serial); --robot serial:PATH, --camera, --calib override\n";
+    out += fmt::format("  port: {}   # the board's serial port (docs/protocol.md)\n", quoted(c.robot.port));
+    out += fmt::format("  baud: {}\n", c.robot.baud);
+    out += fmt::format("  camera: {}   # the stereo source (docs/cameras.md)\n", quoted(c.robot.camera));
+    out += fmt::format("  calib: {}   # its calibration (stereonav calibrate), or a KITTI calib.txt\n", quoted(c.robot.calib));
   }
   return out;
 }

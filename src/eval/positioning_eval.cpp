@@ -227,7 +227,7 @@ PositioningEvalSummary runPositioningEval(const PositioningEvalOptions& a, const
   if (a.seeds < 1 || a.seeds > 1000) throw Error(fmt::format("--seeds {}: must be in [1, 1000]", a.seeds));
   a.errors.validate();
   const sim::RobotGeometry geo;
-  const config::RobotConfig robot = robotConfig(a.config, {positioning::EstimatorKind::kComplex, nominalOdometry(geo), a.complex, {}});
+  const config::RobotConfig robot = robotConfig(a.config, {positioning::EstimatorKind::kComplex, nominalOdometry(geo), a.complex, {}, {}});
   const sim::World world = sim::loadWorld(a.world);
   const Route route = makeRoute(a.route, world, a.min_distance_m);
   io::ensureDirectory(dir);

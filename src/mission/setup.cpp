@@ -40,7 +40,7 @@ namespace {
 /// What the command's flags say of positioning, before a config overlays it.
 config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
                                      const positioning::ComplexOptions& complex) {
-  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf};
+  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}};
 }
 
 void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {

@@ -169,7 +169,11 @@ SensorFrame SerialRobotIO::advance(double dt_s, bool want_stereo) {
   if (want_stereo && camera_) {
     const auto at_ms =
         static_cast<std::uint32_t>(*first_ms_ + static_cast<std::uint32_t>(std::lround(target_s * 1000)));
-    if (std::optional<StereoFrame> pair = camera_->grab(at_ms)) {
+    std::optional<StereoFrame> pair = camera_->grab(at_ms);
+    if (pair && !camera_->boardClock()) {  // a camera on the host's clock: taken now, at the cycle's time
+      pair->time_s = frame.time_s;
+      frame.stereo = std::move(*pair);
+    } else if (pair) {
       pair->time_s = static_cast<std::uint32_t>(std::lround(pair->time_s * 1000) - *first_ms_) * 1e-3;
       pump(0);  // the state line of the pair's moment came before the pair
       // The frame is the pair's moment where the board's state of that moment is known (a triggered

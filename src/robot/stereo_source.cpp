@@ -11,7 +11,9 @@
 
 #include <fmt/format.h>
 
+#include "capture_stereo_source.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/core/validate.hpp"
 
 namespace stereonav::robot {
 namespace {
@@ -94,6 +96,7 @@ class SimCameraSource final : public StereoSource {
   }
   const StereoSourceCounters& counters() const override { return counters_; }
   std::string describe() const override { return "sim:" + path_; }
+  bool boardClock() const override { return true; }
 
  private:
   std::optional<StereoFrame> failure(const std::string& why) {
@@ -129,12 +132,14 @@ class SimCameraSource final : public StereoSource {
 
 }  // namespace
 
-std::unique_ptr<StereoSource> openStereoSource(const std::string& spec) {
+void StereoSourceOptions::validate() const {
+  requireThat(max_skew_s > 0 && max_skew_s <= 1, "--max-skew", max_skew_s, "in (0, 1] s");
+}
+
+std::unique_ptr<StereoSource> openStereoSource(const std::string& spec, const StereoSourceOptions& options) {
+  options.validate();
   if (spec.starts_with("sim:") && spec.size() > 4) return std::make_unique<SimCameraSource>(spec.substr(4));
-  throw Error(
-      fmt::format("--camera '{}': write sim:SOCKET (the board emulator's camera socket, which `stereonav sim "
-                  "board` prints); the OpenCV sources (v4l2:, sbs:, video:, files:) are not built yet",
-                  spec));
+  return openCaptureSource(spec, options);
 }
 
 std::string encodeCameraFrame(const StereoFrame& f, std::uint32_t t_ms) {

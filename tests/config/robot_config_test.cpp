@@ -99,6 +99,24 @@ TEST(RobotConfig, BadFilesAreOneLineNamingFileLineAndKey) {
   EXPECT_NE(errorOf("odometry: {counter_bits: 40}\n").find("config 'robot.yaml': odometry.counter_bits = 40"), std::string::npos);
 }
 
+TEST(RobotConfig, TheRobotSectionNamesTheDevicesAndWritesBack) {
+  const RobotConfig c =
+      parseRobotConfig("robot:\n  port: /dev/ttyACM0\n  baud: 921600\n  camera: v4l2:/dev/video0,/dev/video2\n"
+                       "  calib: calib.yaml\n",
+                       "robot.yaml", {});
+  EXPECT_EQ(c.robot.port, "/dev/ttyACM0");
+  EXPECT_EQ(c.robot.baud, 921600);
+  EXPECT_EQ(c.robot.camera, "v4l2:/dev/video0,/dev/video2");
+  const RobotConfig back = parseRobotConfig(robotConfigYaml(c), "written.yaml", {});
+  EXPECT_EQ(back.robot.port, c.robot.port);
+  EXPECT_EQ(back.robot.baud, c.robot.baud);
+  EXPECT_EQ(back.robot.camera, c.robot.camera);
+  EXPECT_EQ(back.robot.calib, "calib.yaml");
+  EXPECT_EQ(parseRobotConfig(robotConfigYaml(RobotConfig{}), "empty.yaml", {}).robot.port, "") << "no devices: empty";
+  EXPECT_NE(errorOf("robot: {baud: 9600.5}\n").find("robot.baud: 9600.5 is not a whole number"), std::string::npos);
+  EXPECT_NE(errorOf("robot: {serial: /dev/ttyUSB0}\n").find("robot.serial: unknown key"), std::string::npos);
+}
+
 TEST(RobotConfig, AMissingFileIsAnErrorNamingIt) {
   try {
     loadRobotConfig("/nonexistent/robot.yaml", {});

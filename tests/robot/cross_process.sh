@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # A whole mission across two processes: `stereonav sim board` (the simulator behind a pseudo-terminal,
 # its camera on a Unix socket) and `stereonav run --robot serial:PTY --camera sim:SOCKET`, in the
-# room at twice the wall clock's pace: it reaches the goal with no collision (the emulator's truth);
+# room at the wall clock's pace: it reaches the goal with no collision (the emulator's truth);
 # a second run on the same port is refused while the first holds it; the run's log replays bit for
-# bit; with 1 % of the board's lines garbled it still reaches the goal and reports the dropped lines.
+# bit; with 1 % of the board's lines garbled (the port and camera from the robot config this time)
+# it still reaches the goal and reports the dropped lines.
 # Bad input: a camera socket nobody serves, --camera without a serial robot.
 #   cross_process.sh STEREONAV_BIN WORK_DIR
 set -euo pipefail
@@ -17,7 +18,7 @@ board_pid=
 trap '[ -n "$board_pid" ] && kill -KILL "$board_pid" 2>/dev/null; rm -f /tmp/stereonav-xp-$$-*.sock' EXIT
 
 start_board() {  # NAME NOISE
-  "$bin" sim board --world room --speed 2 --noise "$2" --truth "$1.truth.json" \
+  "$bin" sim board --world room --noise "$2" --truth "$1.truth.json" \
     --camera-socket "/tmp/stereonav-xp-$$-$1.sock" >"$1.board.log" 2>&1 &
   board_pid=$!
   for _ in $(seq 100); do grep -q '^camera: ' "$1.board.log" && break; sleep 0.1; done
@@ -63,14 +64,19 @@ grep -q "identical to the recording" replay.log || fail "replay differs: $(cat r
 
 echo "== 1 % of the board's lines garbled"
 start_board noisy 0.01
-"$bin" run --robot "serial:$dev" --camera "sim:$sock" --world room --out noisy >noisy.run.log 2>&1 ||
+# The devices from the robot config this time.
+printf 'robot:\n  port: %s\n  baud: 115200\n  camera: sim:%s\n' "$dev" "$sock" >robot.yaml
+"$bin" run --robot serial --config robot.yaml --world room --out noisy >noisy.run.log 2>&1 ||
   fail "the noisy run failed: $(cat noisy.run.log)"
 stop_board noisy
 check_reached noisy
 grep '^link' noisy.run.log
 dropped=$(json noisy/link.json dropped)
 garbled=$(json noisy.truth.json garbled)
-[ "$dropped" -gt 0 ] && [ "$dropped" = "$garbled" ] || fail "dropped $dropped lines, the emulator garbled $garbled"
+# Every garbled line the host read is dropped; the emulator also garbles the few lines it sends
+# after the host has gone (before it is stopped), which nobody reads.
+[ "$dropped" -gt 0 ] && [ "$dropped" -le "$garbled" ] && [ "$dropped" -ge $((garbled - 3)) ] ||
+  fail "dropped $dropped lines, the emulator garbled $garbled"
 
 echo "== bad input"
 if "$bin" run --robot serial:/dev/null --camera sim:/tmp/none.sock --out bad1 >bad1.log 2>&1; then fail "/dev/null taken for a board"; fi

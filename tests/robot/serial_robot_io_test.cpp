@@ -16,6 +16,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/robot/serial_robot_io.hpp"
+#include "test_support.hpp"
 
 namespace stereonav::robot {
 namespace {
@@ -97,23 +98,15 @@ std::function<void(FakeBoard&)> answering(BoardHello hello, std::function<void(F
   };
 }
 
-void expectError(const std::function<void()>& f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one mentioning '" << part << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
-}
-
 TEST(SerialRobotIO, RefusesAMissingPortABusyPortAndAFileThatIsNoTerminal) {
-  expectError([] { SerialRobotIO(optionsFor("/dev/stereonav-no-such-port"), nullptr); }, "no such device");
-  expectError([] { SerialRobotIO(optionsFor("/dev/null"), nullptr); }, "not a serial device");
+  test::expectErrorMentioning([] { SerialRobotIO(optionsFor("/dev/stereonav-no-such-port"), nullptr); },
+                              "no such device");
+  test::expectErrorMentioning([] { SerialRobotIO(optionsFor("/dev/null"), nullptr); }, "not a serial device");
   FakeBoard board([](FakeBoard&) {});
   const SerialPort first(board.path(), 115200);
-  expectError([&] { SerialRobotIO(optionsFor(board.path()), nullptr); }, "in use by another program");
-  expectError([] { parseSerialSpec("serial:/dev/ttyUSB0@12345"); }, "baud rate");
-  expectError([] { parseSerialSpec("/dev/ttyUSB0"); }, "serial:PATH");
+  test::expectErrorMentioning([&] { SerialRobotIO(optionsFor(board.path()), nullptr); }, "in use by another program");
+  test::expectErrorMentioning([] { parseSerialSpec("serial:/dev/ttyUSB0@12345"); }, "baud rate");
+  test::expectErrorMentioning([] { parseSerialSpec("/dev/ttyUSB0"); }, "serial:PATH");
   EXPECT_EQ(parseSerialSpec("serial:/dev/ttyACM0@921600").baud, 921600);
 }
 
@@ -122,17 +115,17 @@ TEST(SerialRobotIO, RefusesASilentBoardAnotherVersionAndOtherEncoders) {
     FakeBoard silent([](FakeBoard& b) {
       while (!b.stopping()) std::this_thread::sleep_for(5ms);
     });
-    expectError([&] { SerialRobotIO(optionsFor(silent.path()), nullptr); }, "no HELLO answer");
+    test::expectErrorMentioning([&] { SerialRobotIO(optionsFor(silent.path()), nullptr); }, "no HELLO answer");
   }
   {
     FakeBoard v2(answering(BoardHello{.version = 2, .firmware = "future"}));
-    expectError([&] { SerialRobotIO(optionsFor(v2.path()), nullptr); }, "protocol version 2");
+    test::expectErrorMentioning([&] { SerialRobotIO(optionsFor(v2.path()), nullptr); }, "protocol version 2");
   }
   {
     BoardHello hello;
     hello.ticks_per_rev = 4096;
     FakeBoard other(answering(hello));
-    expectError([&] { SerialRobotIO(optionsFor(other.path()), nullptr); }, "4096 ticks per revolution");
+    test::expectErrorMentioning([&] { SerialRobotIO(optionsFor(other.path()), nullptr); }, "4096 ticks per revolution");
   }
 }
 

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include "stereonav/core/error.hpp"
+
 namespace stereonav::test {
 
 std::filesystem::path sharedDataDir() {
@@ -14,9 +16,18 @@ ImageU8 randomImage(int width, int height, std::uint64_t seed) {
   return image;
 }
 
+void expectErrorMentioning(const std::function<void()>& f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no error; expected one mentioning '" << part << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
 std::filesystem::path freshTempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("stereonav_test_" + name + "_" +
-                                                             std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("stereonav_test_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -2,6 +2,7 @@
 // Shared helpers for the tests (never installed, never in include/).
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -15,12 +16,15 @@ namespace stereonav::test {
 std::filesystem::path sharedDataDir();
 
 /// Skips the calling test, with the reason, when the shared data folder is missing.
-#define STEREONAV_REQUIRE_SHARED_DATA(sub)                                                            \
-  const std::filesystem::path data_dir = ::stereonav::test::sharedDataDir() / (sub);                 \
+#define STEREONAV_REQUIRE_SHARED_DATA(sub)                                           \
+  const std::filesystem::path data_dir = ::stereonav::test::sharedDataDir() / (sub); \
   if (!std::filesystem::exists(data_dir)) GTEST_SKIP() << "shared data not found: " << data_dir.string()
 
 /// A uniformly random 8-bit image.
 ImageU8 randomImage(int width, int height, std::uint64_t seed);
+
+/// Expects `f` to throw stereonav::Error with `part` in its message.
+void expectErrorMentioning(const std::function<void()>& f, const std::string& part);
 
 /// A fresh empty directory under the test's temporary folder.
 std::filesystem::path freshTempDir(const std::string& name);

@@ -11,11 +11,21 @@
 
 namespace stereonav::config {
 
+/// A real robot's devices (`run --robot serial`); the command line's --robot serial:PATH, --camera
+/// and --calib override them.
+struct RobotHardware {
+  std::string port;   ///< the board's serial port (docs/protocol.md), e.g. /dev/ttyUSB0
+  int baud = 115200;
+  std::string camera; ///< the stereo source (docs/cameras.md), e.g. v4l2:/dev/video0,/dev/video2
+  std::string calib;  ///< its calibration
+};
+
 struct RobotConfig {
   positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
   positioning::OdometryGeometry odometry;
   positioning::ComplexOptions complex;
   positioning::EkfOptions ekf;
+  RobotHardware robot;
   void validate() const;
 };
 
@@ -27,9 +37,9 @@ std::string readRobotConfigFile(const std::string& path);
 /// Reads the file at `path` and parses it.
 RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults);
 /// The config as a commented file: every key of the named sections (all: "estimator", "odometry",
-/// "complex", "ekf", "field"); it parses back to the same config (to 6 significant digits in degrees).
-std::string robotConfigYaml(const RobotConfig& config,
-                            std::initializer_list<std::string_view> sections = {"estimator", "odometry", "complex", "ekf", "field"});
+/// "complex", "ekf", "field", "robot"); it parses back to the same config (to 6 significant digits in degrees).
+std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std::string_view> sections = {
+                                                          "estimator", "odometry", "complex", "ekf", "field", "robot"});
 
 /// `text` (a config file's contents) with its odometry section set to `odometry`, the other keys kept
 /// (comments are not: yaml-cpp does not keep them). A broken `text` is the Error parseRobotConfig
