@@ -78,7 +78,10 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
 Mission::~Mission() = default;
 
 void Mission::feedPositioning(const SensorFrame& frame, bool use_compass) {
-  if (estimator_->updateEncoders(frame.encoders) == positioning::ReadingStatus::kUsed) last_encoder_time_ = frame.time_s;
+  // The reading's own time: a silent board repeats its last reading while the cycles go on.
+  if (estimator_->updateEncoders(frame.encoders) == positioning::ReadingStatus::kUsed) {
+    last_encoder_time_ = frame.encoders.time_s;
+  }
   if (use_compass && frame.compass) {
     estimator_->updateCompass(calibration_ ? calibration_->apply(*frame.compass) : *frame.compass);
   }
@@ -189,6 +192,12 @@ bool Mission::calibrationTurn(MissionResult& result) {
     const bool want_map = i % frame_every == 0;
     const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
+    // Encoders silent (a board gone quiet): the turn ends uncalibrated and the survive layer ends the
+    // mission in its first cycle.
+    if (f.time_s - f.encoders.time_s > o_.survive.sensor_timeout_s) {
+      result.time_s = clock_s_ = f.time_s;
+      return true;
+    }
     feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
     if (f.stereo && want_map) mapFrame(f, result);

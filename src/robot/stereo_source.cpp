@@ -5,6 +5,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -52,44 +53,38 @@ class SimCameraSource final : public StereoSource {
                       "camera socket it prints",
                       path_, std::strerror(e)));
     }
+    timeval tv{1, 0};  // an emulator that stops reading does not hold the host
+    ::setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
   }
   ~SimCameraSource() override { ::close(fd_); }
   SimCameraSource(const SimCameraSource&) = delete;
   SimCameraSource& operator=(const SimCameraSource&) = delete;
 
   std::optional<StereoFrame> grab(std::uint32_t board_ms) override {
+    if (broken_) return failure("the camera link is broken (the emulator went away, or a frame came cut short)");
+    // Frames asked for before that did not come in time come first: read and drop them, or the
+    // answers would stay one request behind.
+    while (outstanding_ > 0) {
+      bool timed_out = false;
+      if (!readFrame(std::chrono::steady_clock::now() + std::chrono::seconds(1), timed_out)) {
+        return failure(timed_out ? "the emulator does not answer" : "the camera link broke");
+      }
+      --outstanding_;
+    }
     char request[5] = {'F'};
     std::memcpy(request + 1, &board_ms, 4);
-    if (broken_ || ::send(fd_, request, sizeof request, MSG_NOSIGNAL) != sizeof request)
+    const ssize_t sent = ::send(fd_, request, sizeof request, MSG_NOSIGNAL);
+    if (sent != static_cast<ssize_t>(sizeof request)) {
+      if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+        return failure("the emulator does not read its camera link");
+      broken_ = true;
       return failure("the emulator closed the camera link");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-    std::string header(kHeaderBytes, '\0');
-    if (!readAll(header.data(), header.size(), deadline)) return failure("no frame within 1 s");
-    if (std::memcmp(header.data(), kMagic, 4) != 0 || get<std::uint32_t>(header.data() + 4) != kFrameVersion) {
-      broken_ = true;
-      return failure("not a camera frame of version 1 (another program on the socket?)");
     }
-    const auto t_ms = get<std::uint32_t>(header.data() + 8);
-    const auto w = get<std::uint32_t>(header.data() + 12), h = get<std::uint32_t>(header.data() + 16);
-    if (w == 0 || h == 0 || w > kMaxCameraSidePx || h > kMaxCameraSidePx) {
-      broken_ = true;
-      return failure(fmt::format("a {}x{} frame (at most {} px a side)", w, h, kMaxCameraSidePx));
-    }
-    StereoFrame f;
-    f.time_s = t_ms * 1e-3;
-    f.geometry.width_px = static_cast<int>(w);
-    f.geometry.height_px = static_cast<int>(h);
-    f.geometry.focal_px = get<double>(header.data() + 20);
-    f.geometry.cx_px = get<double>(header.data() + 28);
-    f.geometry.cy_px = get<double>(header.data() + 36);
-    f.geometry.baseline_m = get<double>(header.data() + 44);
-    f.geometry.doffs_px = get<double>(header.data() + 52);
-    f.left = ImageU8(static_cast<int>(w), static_cast<int>(h));
-    f.right = ImageU8(static_cast<int>(w), static_cast<int>(h));
-    if (!readAll(reinterpret_cast<char*>(f.left.data()), std::size_t{w} * h, deadline) ||
-        !readAll(reinterpret_cast<char*>(f.right.data()), std::size_t{w} * h, deadline)) {
-      broken_ = true;  // the rest of this frame would be read as the next one's header
-      return failure("a frame cut short");
+    bool timed_out = false;
+    std::optional<StereoFrame> f = readFrame(std::chrono::steady_clock::now() + std::chrono::seconds(1), timed_out);
+    if (!f) {
+      if (timed_out) ++outstanding_;  // it may still come
+      return failure(timed_out ? "no frame within 1 s" : "the camera link broke");
     }
     ++counters_.pairs;
     return f;
@@ -105,27 +100,71 @@ class SimCameraSource final : public StereoSource {
     last_failure_ = why;
     return std::nullopt;
   }
-  bool readAll(char* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
+  /// One frame; empty on a time-out before its first byte (`timed_out`) or a broken link (broken_).
+  std::optional<StereoFrame> readFrame(std::chrono::steady_clock::time_point deadline, bool& timed_out) {
+    std::string header(kHeaderBytes, '\0');
+    const std::size_t got = readAll(header.data(), header.size(), deadline);
+    if (got < header.size()) {
+      timed_out = got == 0 && !broken_;
+      if (got > 0) broken_ = true;  // the rest of this header would be read as the next one
+      return std::nullopt;
+    }
+    if (std::memcmp(header.data(), kMagic, 4) != 0 || get<std::uint32_t>(header.data() + 4) != kFrameVersion) {
+      broken_ = true;
+      fmt::print(stderr, "camera sim:{}: not a camera frame of version 1 (another program on the socket?)\n", path_);
+      return std::nullopt;
+    }
+    const auto t_ms = get<std::uint32_t>(header.data() + 8);
+    const auto w = get<std::uint32_t>(header.data() + 12), h = get<std::uint32_t>(header.data() + 16);
+    if (w == 0 || h == 0 || w > kMaxCameraSidePx || h > kMaxCameraSidePx) {  // before any allocation
+      broken_ = true;
+      fmt::print(stderr, "camera sim:{}: a {}x{} frame (at most {} px a side)\n", path_, w, h, kMaxCameraSidePx);
+      return std::nullopt;
+    }
+    StereoFrame f;
+    f.time_s = t_ms * 1e-3;
+    f.geometry.width_px = static_cast<int>(w);
+    f.geometry.height_px = static_cast<int>(h);
+    f.geometry.focal_px = get<double>(header.data() + 20);
+    f.geometry.cx_px = get<double>(header.data() + 28);
+    f.geometry.cy_px = get<double>(header.data() + 36);
+    f.geometry.baseline_m = get<double>(header.data() + 44);
+    f.geometry.doffs_px = get<double>(header.data() + 52);
+    f.left = ImageU8(static_cast<int>(w), static_cast<int>(h));
+    f.right = ImageU8(static_cast<int>(w), static_cast<int>(h));
+    const std::size_t pixels = std::size_t{w} * h;
+    const auto rest = std::max(deadline, std::chrono::steady_clock::now() + std::chrono::seconds(1));
+    if (readAll(reinterpret_cast<char*>(f.left.data()), pixels, rest) < pixels ||
+        readAll(reinterpret_cast<char*>(f.right.data()), pixels, rest) < pixels) {
+      broken_ = true;  // the rest of this frame would be read as the next one's header
+      return std::nullopt;
+    }
+    return f;
+  }
+
+  /// Reads up to `n` bytes by `deadline`; returns how many came (a closed link sets broken_).
+  std::size_t readAll(char* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
     std::size_t done = 0;
     while (done < n) {
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return false;
+      if (left.count() <= 0) return done;
       pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
       const ssize_t got = ::recv(fd_, out + done, n - done, 0);
       if (got == 0 || (got < 0 && errno != EINTR && errno != EAGAIN)) {
         broken_ = true;
-        return false;
+        return done;
       }
       if (got > 0) done += static_cast<std::size_t>(got);
     }
-    return true;
+    return done;
   }
 
   std::string path_;
   int fd_ = -1;
   bool broken_ = false;
+  int outstanding_ = 0;  ///< frames asked for that did not come in time
   StereoSourceCounters counters_;
   std::string last_failure_;
 };

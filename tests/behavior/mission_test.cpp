@@ -116,6 +116,44 @@ TEST(Mission, GoalPickedByPixelLandsOnTheTruePointOfThatPixel) {
   EXPECT_FALSE(perception::pixelToWorld(d, r.geometry, 700, 5, level, robot, 0.05));
 }
 
+/// The simulator whose encoders fall silent from `silent_from_s` on (a board gone quiet): the
+/// frames go on, repeating the last reading with its old time.
+class FallingSilent final : public RobotIO {
+ public:
+  FallingSilent(RobotIO& inner, double silent_from_s) : inner_(inner), from_s_(silent_from_s) {}
+  void command(const MotorCommand& c) override { inner_.command(c); }
+  SensorFrame advance(double dt_s, bool want_stereo) override {
+    SensorFrame f = inner_.advance(dt_s, want_stereo);
+    if (f.time_s < from_s_) {
+      last_ = f.encoders;
+    } else {
+      f.encoders = last_;
+      f.compass.reset();
+    }
+    return f;
+  }
+
+ private:
+  RobotIO& inner_;
+  double from_s_;
+  EncoderReading last_;
+};
+
+TEST(Mission, SilentEncodersEndTheMissionAsASensorFaultWithinTheTimeout) {
+  const sim::World w = sim::parseWorld("bounds: [0, 0, 8, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 7, y: 2}\n", "test");
+  for (const double silent_from_s : {5.0, 16.0}) {  // during the calibration turn, and driving
+    sim::SimulatedRobotIO sim_io(w, sim::SimulationOptions{});
+    FallingSilent io(sim_io, silent_from_s);
+    MissionOptions o;
+    Mission mission(io, o, w.start, w.goal);
+    const MissionResult r = mission.run();
+    EXPECT_EQ(r.status, MissionStatus::kSensorFault) << silent_from_s << ": " << r.reason;
+    EXPECT_EQ(r.reason, "encoders silent for longer than the sensor timeout");
+    EXPECT_LE(r.time_s, silent_from_s + o.survive.sensor_timeout_s + 0.25) << "stopped within the time-out";
+    EXPECT_TRUE(std::isfinite(r.final_estimate.x_m) && std::isfinite(r.final_estimate.yaw_rad));
+  }
+}
+
 TEST(Mission, BadOptionsAreErrorsBeforeAnythingMoves) {
   const sim::World w = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2}\ngoal: {x: 4, y: 2}\n", "t");
   sim::SimulatedRobotIO io(w, sim::SimulationOptions{});

@@ -5,6 +5,7 @@
 # a second run on the same port is refused while the first holds it; the run's log replays bit for
 # bit; with 1 % of the board's lines garbled (the port and camera from the robot config this time)
 # it still reaches the goal and reports the dropped lines.
+# A board that falls silent mid-mission ends it (the survive layer's sensor time-out), counted.
 # Bad input: a camera socket nobody serves, --camera without a serial robot.
 #   cross_process.sh STEREONAV_BIN WORK_DIR
 set -euo pipefail
@@ -77,6 +78,23 @@ garbled=$(json noisy.truth.json garbled)
 # after the host has gone (before it is stopped), which nobody reads.
 [ "$dropped" -gt 0 ] && [ "$dropped" -le "$garbled" ] && [ "$dropped" -ge $((garbled - 3)) ] ||
   fail "dropped $dropped lines, the emulator garbled $garbled"
+
+echo "== a board that falls silent mid-mission (the emulator stopped)"
+start_board silent 0
+"$bin" run --robot "serial:$dev" --camera "sim:$sock" --world room --out silent >silent.run.log 2>&1 &
+run_pid=$!
+sleep 12
+kill -STOP "$board_pid"
+stopped_at=$SECONDS
+wait "$run_pid" || fail "the run on a silent board failed: $(cat silent.run.log)"
+[ $((SECONDS - stopped_at)) -le 10 ] || fail "the mission took $((SECONDS - stopped_at)) s to notice the silence"
+kill -CONT "$board_pid"
+stop_board silent
+[ "$(json silent/report.json status)" = sensor_fault ] || fail "silent board: $(cat silent.run.log)"
+grep -q "encoders silent for longer than the sensor timeout" silent.run.log || fail "$(cat silent.run.log)"
+late=$(json silent/link.json late_cycles)
+[ "$late" -ge 3 ] || fail "only $late late cycles counted"
+grep '^reason\|^link' silent.run.log
 
 echo "== bad input"
 if "$bin" run --robot serial:/dev/null --camera sim:/tmp/none.sock --out bad1 >bad1.log 2>&1; then fail "/dev/null taken for a board"; fi
