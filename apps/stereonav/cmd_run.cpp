@@ -1,4 +1,4 @@
-// stereonav run: the whole system against the simulator, start to goal, with a report a person can read.
+// stereonav run: the whole system, start to goal, in the simulator or on a real robot, with a report a person can read.
 #include <unistd.h>
 
 #include <cmath>
@@ -158,7 +158,7 @@ void runRun(const RunArgs& a) {
 
 void registerRun(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("run", "the whole system in the simulator: start to goal, with a report (§V)");
+  CLI::App* cmd = app.add_subcommand("run", "the whole system, start to goal, with a report (§V): in the simulator, or on a robot (--robot serial)");
   cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard]")->capture_default_str();
   cmd->add_option("--goal", a->goal, "goal x,y in world metres (default: the world's goal)");
   cmd->add_option("--goal-pixel", a->goal_pixel, "or the goal as pixel u,v of the start view's left image");
