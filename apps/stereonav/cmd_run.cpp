@@ -64,7 +64,7 @@ void runRun(const RunArgs& a) {
     view_options->address = viewer::parseServeAddress(a.serve);
     view_options->token = a.token;
     view_options->title = world.name;
-    if (a.robot == "sim") {  // a real robot's world file only frames its start and goal: no picture of it
+    if (!setup.devices) {  // a real robot's world file only frames its start and goal: no picture of it
       const sim::TopView top = sim::drawTopView(world, 60.0);
       view_options->backdrop = viewer::Backdrop{top.image, top.px_per_m, top.x0_m, top.y0_m};
     }

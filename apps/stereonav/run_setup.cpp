@@ -32,8 +32,7 @@ std::string fileText(const std::string& path) {
 }
 
 /// --robot serial[:PATH[@BAUD]], --camera and --calib over the robot config's `robot` section.
-RobotDevices robotDevices(const RunArgs& a) {
-  const config::RobotHardware hw = a.config.empty() ? config::RobotHardware{} : config::loadRobotConfig(a.config, {}).robot;
+RobotDevices robotDevices(const RunArgs& a, const config::RobotHardware& hw) {
   RobotDevices d;
   if (a.robot == "serial") {
     if (hw.port.empty()) {
@@ -63,11 +62,11 @@ RunSetup prepareRun(const RunArgs& a) {
   o.goal.arrival_m = std::min(o.goal.arrival_m, a.goal_threshold_m);
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = s.world.magnetic_declination_rad;
-  if (!a.config_yaml.empty()) {
-    mission::applyRobotConfigText(o, a.config_yaml, fmt::format("{} (as recorded)", a.config), a.estimator, a.complex);
-  } else {
-    mission::applyRobotConfig(o, a.config, a.estimator, a.complex);
-  }
+  const config::RobotConfig config =
+      a.config_yaml.empty()
+          ? mission::applyRobotConfig(o, a.config, a.estimator, a.complex)
+          : mission::applyRobotConfigText(o, a.config_yaml, fmt::format("{} (as recorded)", a.config), a.estimator,
+                                          a.complex);
   if (!a.goal.empty() && !a.goal_pixel.empty()) throw Error("give --goal or --goal-pixel, not both");
   const bool serve = !a.serve.empty();
   if (!serve && !a.token.empty()) throw Error("--token is for --serve: give --serve ADDR:PORT too");
@@ -89,7 +88,7 @@ RunSetup prepareRun(const RunArgs& a) {
   if (a.robot == "sim") {
     if (!a.camera.empty() || !a.calib.empty()) throw Error("--camera and --calib are for a real robot: give --robot serial:PATH too");
   } else {
-    s.devices = robotDevices(a);
+    s.devices = robotDevices(a, config.robot);
     if (!a.goal_pixel.empty()) {
       throw Error("--goal-pixel picks from the simulator's start view: with --robot serial, give --goal, or --serve "
                   "and click the image");

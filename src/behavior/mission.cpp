@@ -192,9 +192,9 @@ bool Mission::calibrationTurn(MissionResult& result) {
     const bool want_map = i % frame_every == 0;
     const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
-    // Encoders silent (a board gone quiet): the turn ends uncalibrated and the survive layer ends the
-    // mission in its first cycle.
-    if (f.time_s - f.encoders.time_s > o_.survive.sensor_timeout_s) {
+    // Encoders silent (a board gone quiet; the survive layer's measure): the turn ends uncalibrated
+    // and the survive layer ends the mission in its first cycle.
+    if (f.time_s - last_encoder_time_ > o_.survive.sensor_timeout_s) {
       result.time_s = clock_s_ = f.time_s;
       return true;
     }

@@ -53,14 +53,19 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
 
 }  // namespace
 
-void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
-                      const positioning::ComplexOptions& complex) {
-  applyPositioning(options, robotConfig(config_path, positioningFlags(options, estimator, complex)));
+config::RobotConfig applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path,
+                                     const std::string& estimator, const positioning::ComplexOptions& complex) {
+  config::RobotConfig c = robotConfig(config_path, positioningFlags(options, estimator, complex));
+  applyPositioning(options, c);
+  return c;
 }
 
-void applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml, const std::string& source,
-                          const std::string& estimator, const positioning::ComplexOptions& complex) {
-  applyPositioning(options, config::parseRobotConfig(yaml, source, positioningFlags(options, estimator, complex)));
+config::RobotConfig applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml,
+                                         const std::string& source, const std::string& estimator,
+                                         const positioning::ComplexOptions& complex) {
+  config::RobotConfig c = config::parseRobotConfig(yaml, source, positioningFlags(options, estimator, complex));
+  applyPositioning(options, c);
+  return c;
 }
 
 }  // namespace stereonav::mission

@@ -64,7 +64,8 @@ struct BoardEmulator::Impl {
   Impl(const sim::World& w, const sim::SimulationOptions& s, const BoardEmulatorOptions& o)
       : world(w), options(o), simulator(world, s), noise(o.noise_seed) {}
 
-  std::uint32_t boardMs() const { return kBootMs + static_cast<std::uint32_t>(std::lround(board_s * 1000.0)); }
+  /// The board's clock at `s` seconds of simulated time since HELLO.
+  static std::uint32_t boardMs(double s) { return kBootMs + static_cast<std::uint32_t>(std::lround(s * 1000.0)); }
 
   void sendLine(const BoardMessage& m) {
     std::string line = formatLine(seq++, m);
@@ -118,12 +119,12 @@ struct BoardEmulator::Impl {
     if (!watchdog_fired && milli(board_s - last_drive_s) > options.watchdog_ms) {
       watchdog_fired = true;
       ++counters.watchdog_stops;
-      sendLine(WatchdogLine{boardMs()});
+      sendLine(WatchdogLine{boardMs(board_s)});
     }
     const bool stopped = estop || watchdog_fired;
     simulator.command(MotorCommand{stopped ? 0.0 : drive.v_mmps * 1e-3, stopped ? 0.0 : drive.omega_mradps * 1e-3,
                                    head.pan_mrad * 1e-3, head.tilt_mrad * 1e-3});
-    const std::uint32_t t = kBootMs + static_cast<std::uint32_t>(std::lround((board_s + kStepS) * 1000.0));
+    const std::uint32_t t = boardMs(board_s + kStepS);
     // A pair is taken at the step that reaches its time (a triggered camera), or at once when late.
     const bool render =
         camera >= 0 && !pairs_wanted.empty() && static_cast<std::int32_t>(t - pairs_wanted.front()) >= 0;

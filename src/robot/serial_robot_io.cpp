@@ -53,15 +53,12 @@ SerialRobotIO::SerialRobotIO(const SerialRobotOptions& options, std::unique_ptr<
   }
   // The first state line starts the clock.
   const auto first = Clock::now() + std::chrono::milliseconds(clampedMilli(options_.handshake_timeout_s));
-  while (!state_ && msLeft(first) > 0) pump(msLeft(first));
-  if (!state_) throw Error(fmt::format("board at {}: answered HELLO but sends no state lines", path));
+  while (history_.empty() && msLeft(first) > 0) pump(msLeft(first));
+  if (history_.empty()) throw Error(fmt::format("board at {}: answered HELLO but sends no state lines", path));
 }
 
 SerialRobotIO::~SerialRobotIO() {
-  try {
-    if (!counters_.port_lost) send(DriveCommand{});
-  } catch (const Error&) {  // the port went away: the board's watchdog stops the motors
-  }
+  send(DriveCommand{});  // when the port went away, the board's watchdog stops the motors
 }
 
 void SerialRobotIO::send(const HostMessage& m) {
@@ -117,9 +114,7 @@ void SerialRobotIO::handle(const Parsed<BoardMessage>& p) {
     return;  // a board that talks before its HELLO: ignored
   } else if (const auto* s = std::get_if<StateLine>(&*p.message)) {
     const double t = boardSeconds(s->t_ms);
-    if (state_ && t < state_time_s_) return;  // out of order: the newest counts
-    state_ = *s;
-    state_time_s_ = t;
+    if (!history_.empty() && t < history_.back().first) return;  // out of order: the newest counts
     history_.emplace_back(t, *s);
     if (history_.size() > 64) history_.pop_front();
   } else if (const auto* m = std::get_if<ImuLine>(&*p.message)) {
@@ -130,8 +125,8 @@ void SerialRobotIO::handle(const Parsed<BoardMessage>& p) {
   }
 }
 
-bool SerialRobotIO::pump(int wait_ms) {
-  if (counters_.port_lost) return false;
+void SerialRobotIO::pump(int wait_ms) {
+  if (counters_.port_lost) return;
   char buffer[4096];
   std::size_t n = 0;
   try {
@@ -139,20 +134,19 @@ bool SerialRobotIO::pump(int wait_ms) {
   } catch (const Error& e) {
     counters_.port_lost = true;
     fmt::print(stderr, "{}\n", e.what());
-    return false;
+    return;
   }
-  if (n == 0) return false;
+  if (n == 0) return;
   splitter_.feed(std::string_view(buffer, n));
   while (const auto line = splitter_.next()) handle(parseBoardLine(*line));
   counters_.overlong = splitter_.overlong();
-  return true;
 }
 
 SensorFrame SerialRobotIO::advance(double dt_s, bool want_stereo) {
   const double target_s = time_s_ + dt_s;
   const auto deadline = Clock::now() + std::chrono::milliseconds(clampedMilli(dt_s + options_.late_s));
   pump(0);  // what came while the stack worked
-  while (state_time_s_ + 1e-6 < target_s && msLeft(deadline) > 0 && !counters_.port_lost) pump(msLeft(deadline));
+  while (stateTime() + 1e-6 < target_s && msLeft(deadline) > 0 && !counters_.port_lost) pump(msLeft(deadline));
   SensorFrame frame;
   const auto take = [&frame](double t, const StateLine& s) {
     frame.time_s = t;
@@ -161,8 +155,8 @@ SensorFrame SerialRobotIO::advance(double dt_s, bool want_stereo) {
     frame.tilt_rad = s.tilt_mrad * 1e-3;
     frame.bumper = s.bumper;
   };
-  take(state_time_s_, *state_);
-  if (state_time_s_ + 1e-6 < target_s) {  // late or silent: the host's clock goes on, the encoders' time stays behind
+  take(history_.back().first, history_.back().second);
+  if (stateTime() + 1e-6 < target_s) {  // late or silent: the host's clock goes on, the encoders' time stays behind
     ++counters_.late_cycles;
     frame.time_s = target_s;
   }

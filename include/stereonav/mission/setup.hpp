@@ -28,12 +28,13 @@ positioning::OdometryGeometry nominalOdometry(const sim::RobotGeometry& robot);
 config::RobotConfig robotConfig(const std::string& path, const config::RobotConfig& flags);
 
 /// The positioning part of `options` from the robot config at `config_path` (empty: none), over
-/// `estimator` (a name, see kEstimatorHelp) and the complex-positioning options; validated.
-void applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
+/// `estimator` (a name, see kEstimatorHelp) and the complex-positioning options; validated. Returns
+/// the whole config applied (its other sections, e.g. the robot's devices, for the caller).
+config::RobotConfig applyRobotConfig(behavior::MissionOptions& options, const std::string& config_path, const std::string& estimator,
                       const positioning::ComplexOptions& complex);
 
 /// The same with a config's text (a log's record of it) instead of a file; `source` names it in errors.
-void applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml, const std::string& source,
+config::RobotConfig applyRobotConfigText(behavior::MissionOptions& options, std::string_view yaml, const std::string& source,
                           const std::string& estimator, const positioning::ComplexOptions& complex);
 
 /// An estimator's name -> kind; throws Error naming the choices.

@@ -65,8 +65,8 @@ class SerialRobotIO final : public RobotIO {
 
  private:
   void send(const HostMessage& m);
-  /// Reads what the board sent, waiting at most `wait_ms` for the first bytes; false when nothing came.
-  bool pump(int wait_ms);
+  /// Reads what the board sent, waiting at most `wait_ms` for the first bytes.
+  void pump(int wait_ms);
   void handle(const Parsed<BoardMessage>& p);
   double boardSeconds(std::uint32_t t_ms);
 
@@ -83,11 +83,11 @@ class SerialRobotIO final : public RobotIO {
   std::optional<std::uint32_t> first_ms_;
   std::uint32_t last_ms_ = 0;
   std::uint64_t wraps_ = 0;
-  std::optional<StateLine> state_;  ///< the newest
-  double state_time_s_ = 0;
-  std::deque<std::pair<double, StateLine>> history_;  ///< the last 0.64 s of states, for a pair's moment
-  std::optional<CompassReading> compass_;             ///< a reading not yet handed to the stack
-  double time_s_ = 0;                                 ///< the host's time of the last frame
+  /// The last 0.64 s of state lines with their times (the newest last; never empty once constructed).
+  std::deque<std::pair<double, StateLine>> history_;
+  double stateTime() const { return history_.back().first; }
+  std::optional<CompassReading> compass_;  ///< a reading not yet handed to the stack
+  double time_s_ = 0;                      ///< the host's time of the last frame
 };
 
 }  // namespace stereonav::robot
