@@ -117,7 +117,7 @@ ReplayResult replayLog(const ReplayArgs& r, const log::LogPlayer& player, const 
                                               .control = &control,
                                               .truth = player.truth().empty() ? nullptr : &truth,
                                               .on_truth = {}});
-  if (setup.goal) {
+  if (setup.goal && !player.truth().empty()) {  // a simulated recording: the world is the robot's
     sim::World w = setup.world;
     w.goal = *setup.goal;
     m.shortest_m = sim::shortestPathLength(w, sim::RobotGeometry{});
@@ -165,7 +165,9 @@ void runReplay(const ReplayArgs& r, const std::string& out) {
   behavior::MissionControl control(false);
   mission::FrameWriter frames(dir);
   const ReplayResult result = replayLog(r, player, setup, control, {&frames});
-  mission::writeRunReport(dir, mission::RunReport{&setup.world, setup.world.name, a.seed, setup.options, a.config,
+  // As run's: a real robot's recording has no world under its map (the world file only framed it).
+  const sim::World* world = player.truth().empty() ? nullptr : &setup.world;
+  mission::writeRunReport(dir, mission::RunReport{world, setup.world.name, a.seed, setup.options, a.config,
                                                   result.outcome, frames.files()});
   io::writeFileAtomically(dir / "replay.json", result.json);
   printOutcome(result.outcome, setup.options);
