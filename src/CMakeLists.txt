@@ -2,6 +2,7 @@
 stereonav_add_module(core
   SOURCES
     core/error.cpp
+    core/memory.cpp
     core/parallel.cpp
     core/stereo_geometry.cpp
   PUBLIC_DEPS Eigen3::Eigen fmt::fmt Threads::Threads)
@@ -167,13 +168,14 @@ stereonav_add_module(mission
   PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::log stereonav::sim stereonav::viz stereonav::io opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
-# The stages against ground truth: mapping (map-eval) and positioning (positioning-eval).
+# The stages against ground truth: mapping (map-eval), positioning (positioning-eval), visual odometry (vo-eval).
 stereonav_add_module(eval
   SOURCES
     eval/map_eval.cpp
     eval/positioning_eval.cpp
-  PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::sim
-  PRIVATE_DEPS stereonav::mission stereonav::io stereonav::stereo stereonav::vo opencv_imgproc)
+    eval/vo_eval.cpp
+  PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::sim stereonav::vo
+  PRIVATE_DEPS stereonav::mission stereonav::io stereonav::stereo opencv_calib3d opencv_imgproc opencv_video)
 
 # The live view: the page (web/, compiled in) served over HTTP with Server-Sent Events (cpp-httplib).
 stereonav_embed_text(${CMAKE_CURRENT_BINARY_DIR}/viewer/web_embedded.cpp NAMESPACE stereonav::viewer::detail

@@ -16,6 +16,7 @@ add_executable(stereonav
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp
+  cmd_vo_eval.cpp
   interrupt.cpp
   main.cpp
   run_setup.cpp)

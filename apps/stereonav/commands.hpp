@@ -12,6 +12,7 @@ void registerCalibrate(CLI::App& app);
 void registerSim(CLI::App& app);
 void registerSimDrive(CLI::App& sim);
 void registerPositioningEval(CLI::App& app);
+void registerVoEval(CLI::App& app);
 void registerCalibrateOdometry(CLI::App& app);
 void registerMap(CLI::App& app);
 void registerMapEval(CLI::App& app);

@@ -8,8 +8,10 @@
 
 #include "commands.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/core/memory.hpp"
 
 int main(int argc, char** argv) {
+  stereonav::retainFreedMemory();  // frame after frame, the same buffers (core/memory.hpp)
   CLI::App app{"stereonav: stereo vision navigation with complex positioning (Lu, Li, Yan)", "stereonav"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "stereonav 0.1.0");
@@ -20,6 +22,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerCalibrate(app);
   stereonav::app::registerSim(app);
   stereonav::app::registerPositioningEval(app);
+  stereonav::app::registerVoEval(app);
   stereonav::app::registerCalibrateOdometry(app);
   stereonav::app::registerMap(app);
   stereonav::app::registerMapEval(app);

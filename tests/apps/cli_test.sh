@@ -270,6 +270,24 @@ if [ "$mode" = shared ]; then
   done
   expect_error "board never found" "found in both views of only 0" "$work/c2.yaml" -- calibrate \
     --left "$work/noboard/l*.png" --right "$work/noboard/r*.png" --square-mm 25 --out "$work/c2.yaml"
+  # vo-eval on the first frames of the KITTI excerpt, then bad input.
+  kitti="$data/sequences/kitti_odometry_excerpt_a"
+  if "$bin" vo-eval --sequence "$kitti" --max-frames 8 --cross-check --out "$work/vo" >"$work/vo.txt" 2>&1 &&
+    grep -q "placed 8 of 8 frames" "$work/vo.txt" && grep -q '"placed": 8' "$work/vo/summary.json" &&
+    [ "$(wc -l <"$work/vo/frames.csv")" -eq 9 ] && [ -s "$work/vo/tracks.png" ]; then ok; else
+    bad "vo-eval: $(cat "$work/vo.txt")"
+  fi
+  expect_error "vo-eval no sequence" "no such sequence directory" "$work/vo2" -- vo-eval --sequence "$work/none" --out "$work/vo2"
+  expect_error "vo-eval first frame" "--first-frame 60: the sequence has 51 frames" "$work/vo2" -- \
+    vo-eval --sequence "$kitti" --first-frame 60 --out "$work/vo2"
+  expect_error "vo-eval noise" "--encoder-noise" "$work/vo2" -- vo-eval --sequence "$kitti" --encoder-noise 2 --out "$work/vo2"
+  mkdir -p "$work/kshort/left" "$work/kshort/right"
+  cp "$kitti/calib.txt" "$kitti/poses.txt" "$work/kshort/"
+  cp "$kitti/left/000000.png" "$kitti/left/000001.png" "$work/kshort/left/"
+  cp "$kitti/right/000000.png" "$kitti/right/000001.png" "$work/kshort/right/"
+  expect_error "vo-eval poses" "51 poses for 2 image pairs" "$work/vo2" -- vo-eval --sequence "$work/kshort" --out "$work/vo2"
+  rm "$work/kshort/right/000001.png"
+  expect_error "vo-eval right" "000001.png: missing" "$work/vo2" -- vo-eval --sequence "$work/kshort" --out "$work/vo2"
 fi
 
 echo "$pass passed, $fail failed"

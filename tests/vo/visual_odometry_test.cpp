@@ -64,6 +64,66 @@ TEST(VisualOdometry, ATurnInPlaceOfNinetyDegreesSumsToWithinATenthOfADegree) {
   EXPECT_NEAR(radToDeg(sum), 90.0, 0.1);
 }
 
+TEST(VisualOdometry, UnseededItFollowsASteadyFastTurnByItsOwnMotionPrior) {
+  // 12 degrees a frame, no encoders: the last measured motion seeds the next frame. Without the prior
+  // every frame starts from no motion (100 px off at the image's centre) and the tracker loses them.
+  const Camera cam("room");
+  for (const bool prior : {true, false}) {
+    VisualOdometryOptions o;
+    o.constant_velocity_prior = prior;
+    VisualOdometry vo(o);
+    Pose2 p = cam.w.start;
+    vo.process(cam.frame(p, 0.0, 1), Camera::mount());
+    double sum = 0;
+    int measured = 0;
+    for (int i = 1; i <= 12; ++i) {
+      p.yaw_rad += degToRad(12);
+      const VisualOdometryResult r = vo.process(cam.frame(p, 0.2 * i, 1 + i), Camera::mount());
+      if (!r.measured) continue;
+      ++measured;
+      sum += r.reading.yaw_change_rad;
+    }
+    if (prior) {
+      EXPECT_EQ(measured, 12);
+      EXPECT_NEAR(radToDeg(sum), 12.0 * measured, 0.2);  // of 144 degrees
+    } else {
+      EXPECT_LE(measured, 9);  // (6 measured)
+    }
+  }
+}
+
+TEST(VisualOdometry, WhenTheKeyframesCornersAreLostTheFrameIsMeasuredAgainstThePreviousOne) {
+  // A keyframe kept until its corners are nearly gone (keyframe_min_tracks = min_inliers) in a fast
+  // turn: the frame that loses them is measured against the frame before, not left unplaced.
+  const Camera cam("room");
+  for (const bool reanchor : {true, false}) {
+    VisualOdometryOptions o;
+    o.keyframe_min_tracks = o.min_inliers;
+    o.reanchor_on_loss = reanchor;
+    VisualOdometry vo(o);
+    Pose2 p = cam.w.start;
+    vo.process(cam.frame(p, 0.0, 1), Camera::mount());
+    double sum = 0;
+    int measured = 0, reanchored = 0;
+    for (int i = 1; i <= 20; ++i) {
+      p.yaw_rad += degToRad(10);
+      const VisualOdometryResult r = vo.process(cam.frame(p, 0.2 * i, 1 + i), Camera::mount(), Pose2{0, 0, degToRad(10)});
+      if (!r.measured) continue;
+      ++measured;
+      reanchored += r.reanchored;
+      sum += r.reading.yaw_change_rad;
+    }
+    if (reanchor) {
+      EXPECT_EQ(measured, 20);
+      EXPECT_GE(reanchored, 3);  // (4: every fifth frame or so the keyframe's corners have left the view)
+      EXPECT_NEAR(radToDeg(sum), 200.0, 1.0);
+    } else {
+      EXPECT_LE(measured, 18);  // (17: the frames that lose the keyframe are not placed)
+      EXPECT_EQ(reanchored, 0);
+    }
+  }
+}
+
 TEST(VisualOdometry, TheHeadsPanIsNotTakenForARobotTurn) {
   const Camera cam("room");
   VisualOdometry vo;

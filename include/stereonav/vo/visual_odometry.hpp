@@ -6,7 +6,9 @@
 // (eq. 9-11 at the corners), are tracked through the following left images (pyramidal Lucas-Kanade,
 // forward-backward checked) and the camera's pose against the keyframe is solved by PnP with RANSAC.
 // Each frame's motion is measured against the keyframe, not chained frame to frame, so the error does
-// not grow with the frame rate; a new keyframe is taken when too few corners survive.
+// not grow with the frame rate; a new keyframe is taken when too few corners survive, and when the
+// keyframe's corners are lost at once (a sharp turn) the previous frame becomes the keyframe and the
+// frame is measured against it. Without an encoder prediction, the last measured motion is the prior.
 #include <memory>
 #include <optional>
 
@@ -22,13 +24,20 @@ struct VisualOdometryOptions {
   int stereo_window_px = 11;          ///< odd: the correlation window of the sparse stereo match
   double max_disparity_px = 128.0;
   double min_stereo_score = 0.85;     ///< normalised cross-correlation a stereo match must reach
-  double max_depth_m = 12.0;          ///< farther corners have too little parallax for translation
+  double max_depth_m = 60.0;          ///< farther corners are dropped (far ones fix the rotation best)
+  double bucket_px = 0.0;             ///< > 0: corners picked per cell of this size, spread over the image
   int track_window_px = 21;           ///< Lucas-Kanade window
   int pyramid_levels = 3;
   double max_forward_backward_px = 0.5;
   double ransac_threshold_px = 1.0;
   int min_inliers = 25;               ///< fewer: no measurement this frame
   int keyframe_min_tracks = 80;       ///< fewer corners left: the current frame becomes the keyframe
+  /// Without an encoder prediction, the last measured motion (scaled to the time between frames)
+  /// seeds the tracker and the solve; false: no motion.
+  bool constant_velocity_prior = true;
+  /// When the keyframe's corners are lost, measure the frame against the previous frame's corners
+  /// (false: the frame is not placed and starts a keyframe).
+  bool reanchor_on_loss = true;
   void validate() const;
 };
 
@@ -37,9 +46,11 @@ struct VisualOdometryOptions {
 struct VisualOdometryResult {
   bool measured = false;
   VisualHeadingReading reading;  ///< the heading change since the previous frame
-  geometry::Transform robot_now_in_keyframe = geometry::Transform::Identity();
+  geometry::Transform robot_now_in_keyframe = geometry::Transform::Identity();  ///< against the keyframe measured
+  geometry::Transform motion = geometry::Transform::Identity();  ///< this frame's robot pose in the previous one's
   int tracked = 0, inliers = 0;
-  bool new_keyframe = false;
+  bool new_keyframe = false;  ///< this frame is the keyframe the next are measured against
+  bool reanchored = false;    ///< the keyframe's corners were lost: measured against the previous frame
 };
 
 class VisualOdometry {
@@ -50,7 +61,8 @@ class VisualOdometry {
   VisualOdometry& operator=(VisualOdometry&&) noexcept;
   /// A rectified pair taken with the left camera at `left_camera_to_robot`. `predicted_motion`: the
   /// robot's motion since the previous frame as the encoders see it (the previous robot frame ->
-  /// this one, a pose of this frame in the previous), used to seed the tracker and the solve.
+  /// this one, a pose of this frame in the previous), used to seed the tracker and the solve; without
+  /// one, the last measured motion (options.constant_velocity_prior).
   VisualOdometryResult process(const StereoFrame& frame, const geometry::Transform& left_camera_to_robot,
                                const std::optional<Pose2>& predicted_motion = std::nullopt);
   void reset();
