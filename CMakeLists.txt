@@ -14,6 +14,7 @@ option(STEREONAV_NATIVE "Compile the hot code for this machine's CPU (-march=nat
 option(STEREONAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STEREONAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STEREONAV_BUILD_BENCHMARKS "Build the Google Benchmark binary stereonav_bench" ON)
+option(STEREONAV_FUZZ "Build the libFuzzer harnesses of tests/fuzz (Clang; every target instrumented)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StereonavDependencies)
@@ -28,6 +29,9 @@ if(STEREONAV_BUILD_TESTS)
 endif()
 if(STEREONAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(STEREONAV_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(FeatureSummary)

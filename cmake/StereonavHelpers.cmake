@@ -9,6 +9,15 @@ endif()
 if(STEREONAV_NATIVE)
   target_compile_options(stereonav_flags INTERFACE -march=native)
 endif()
+if(STEREONAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STEREONAV_FUZZ needs Clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for the fuzzer in every library, ASan and UBSan everywhere; the harnesses add -fsanitize=fuzzer.
+  target_compile_options(stereonav_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
+  target_link_options(stereonav_flags INTERFACE -fsanitize=address,undefined)
+endif()
 if(STEREONAV_SANITIZE)
   target_compile_options(stereonav_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                    -fno-sanitize-recover=undefined)

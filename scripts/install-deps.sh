@@ -17,6 +17,7 @@ packages=(
   libboost-dev                       # Boost.Beast: the Foxglove WebSocket bridge
   libzstd-dev zlib1g-dev             # MCAP logs: zstd chunks, CRC-32
   chromium                           # the live view's browser test (driven by puppeteer-core)
+  clang libclang-rt-14-dev           # the libFuzzer harnesses (tests/fuzz, docs/fuzzing.md)
 )
 # Node.js and npm for the page's tests, unless a Node is already installed.
 command -v node >/dev/null || packages+=(nodejs)

@@ -19,6 +19,7 @@ stereonav_add_module(io
     io/image_io.cpp
     io/json.cpp
     io/kitti.cpp
+    io/opencv_storage.cpp
     io/mcap.cpp
     io/pfm.cpp
     io/ply.cpp

@@ -115,51 +115,56 @@ void RobotConfig::validate() const {
 
 RobotConfig parseRobotConfig(std::string_view text, const std::string& source, const RobotConfig& defaults) {
   const io::YamlReader rd("config", source);
-  const YAML::Node root = rd.load(text);
-  RobotConfig c = defaults;
-  if (!root || root.IsNull()) return c;  // an empty file: all defaults
-  rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field", "robot"});
-  if (const YAML::Node r = root["robot"]) {
-    rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
-    c.robot.port = rd.text(r, "robot", "port", c.robot.port);
-    c.robot.camera = rd.text(r, "robot", "camera", c.robot.camera);
-    c.robot.calib = rd.text(r, "robot", "calib", c.robot.calib);
-    const double baud = rd.number(r, "robot", "baud", c.robot.baud, 300, 4e6);
-    if (baud != std::floor(baud)) rd.fail(r["baud"], "robot.baud", fmt::format("{} is not a whole number", baud));
-    c.robot.baud = static_cast<int>(baud);
-  }
-  if (const YAML::Node e = root["estimator"]) {
-    const auto kind = e.IsScalar() ? positioning::estimatorKindFromString(e.Scalar()) : std::nullopt;
-    if (!kind) rd.fail(e, "estimator", fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", positioning::estimatorKindNames()));
-    c.estimator = *kind;
-  }
-  for (const Section& s : sections()) {
-    const YAML::Node n = root[s.name];
-    if (!n) continue;
-    std::vector<std::string_view> names;
-    for (const auto& k : s.numbers) names.emplace_back(k.key);
-    for (const auto& [k, ref] : s.flags) names.emplace_back(k);
-    for (const auto& [k, ref] : s.integers) names.emplace_back(k);
-    rd.allowKeys(n, s.name, names);
-    for (const NumberKey& k : s.numbers) {
-      double& v = k.ref(c);
-      v = rd.number(n, s.name, k.key, v / k.to_internal, k.lo, k.hi) * k.to_internal;
+  return rd.guard([&] {
+    const YAML::Node root = rd.load(text);
+    RobotConfig c = defaults;
+    if (!root || root.IsNull()) return c;  // an empty file: all defaults
+    rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field", "robot"});
+    if (const YAML::Node r = root["robot"]) {
+      rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
+      c.robot.port = rd.text(r, "robot", "port", c.robot.port);
+      c.robot.camera = rd.text(r, "robot", "camera", c.robot.camera);
+      c.robot.calib = rd.text(r, "robot", "calib", c.robot.calib);
+      const double baud = rd.number(r, "robot", "baud", c.robot.baud, 300, 4e6);
+      if (baud != std::floor(baud)) rd.fail(r["baud"], "robot.baud", fmt::format("{} is not a whole number", baud));
+      c.robot.baud = static_cast<int>(baud);
     }
-    for (const auto& [k, ref] : s.flags) ref(c) = rd.boolean(n, s.name, k, ref(c));
-    for (const auto& [k, ref] : s.integers) {
-      int& v = ref(c);
-      const double x = rd.number(n, s.name, k, static_cast<double>(v), 0, 1e9);
-      if (x != std::floor(x)) rd.fail(n[k], fmt::format("{}.{}", s.name, k), fmt::format("{} is not a whole number", x));
-      v = static_cast<int>(x);
+    if (const YAML::Node e = root["estimator"]) {
+      const auto kind = e.IsScalar() ? positioning::estimatorKindFromString(e.Scalar()) : std::nullopt;
+      if (!kind)
+        rd.fail(e, "estimator",
+                fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", positioning::estimatorKindNames()));
+      c.estimator = *kind;
     }
-  }
-  c.ekf.field = c.complex.field;
-  try {
-    c.validate();
-  } catch (const Error& e) {
-    throw Error(fmt::format("config '{}': {}", source, e.what()));
-  }
-  return c;
+    for (const Section& s : sections()) {
+      const YAML::Node n = root[s.name];
+      if (!n) continue;
+      std::vector<std::string_view> names;
+      for (const auto& k : s.numbers) names.emplace_back(k.key);
+      for (const auto& [k, ref] : s.flags) names.emplace_back(k);
+      for (const auto& [k, ref] : s.integers) names.emplace_back(k);
+      rd.allowKeys(n, s.name, names);
+      for (const NumberKey& k : s.numbers) {
+        double& v = k.ref(c);
+        v = rd.number(n, s.name, k.key, v / k.to_internal, k.lo, k.hi) * k.to_internal;
+      }
+      for (const auto& [k, ref] : s.flags) ref(c) = rd.boolean(n, s.name, k, ref(c));
+      for (const auto& [k, ref] : s.integers) {
+        int& v = ref(c);
+        const double x = rd.number(n, s.name, k, static_cast<double>(v), 0, 1e9);
+        if (x != std::floor(x))
+          rd.fail(n[k], fmt::format("{}.{}", s.name, k), fmt::format("{} is not a whole number", x));
+        v = static_cast<int>(x);
+      }
+    }
+    c.ekf.field = c.complex.field;
+    try {
+      c.validate();
+    } catch (const Error& e) {
+      throw Error(fmt::format("config '{}': {}", source, e.what()));
+    }
+    return c;
+  });
 }
 
 std::string readRobotConfigFile(const std::string& path) {

@@ -8,6 +8,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "opencv_storage.hpp"
 
 namespace stereonav::io {
 namespace {
@@ -20,6 +21,16 @@ cv::Mat readNode(const cv::FileStorage& fs, const std::string& file, const char*
                               file, key));
     }
     return {};
+  }
+  // Its declared size is checked before OpenCV allocates it (found by fuzz_calibration: a 12 GB
+  // matrix from a 60-byte file). A calibration's matrices are at most 3x4 and 14 coefficients.
+  constexpr int kMaxSide = 16;
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!node.isMap() || !rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 || static_cast<int>(rows) > kMaxSide ||
+      static_cast<int>(cols) < 1 || static_cast<int>(cols) > kMaxSide || !data.isSeq() ||
+      data.size() != static_cast<std::size_t>(static_cast<int>(rows) * static_cast<int>(cols))) {
+    throw Error(fmt::format("calibration '{}': field '{}' is not a matrix of at most {}x{} (rows, cols, data)", file,
+                            key, kMaxSide, kMaxSide));
   }
   cv::Mat m;
   try {
@@ -68,16 +79,21 @@ void toEigen(const cv::Mat& m, Eigen::MatrixBase<Derived>& out) {
 
 }  // namespace
 
+namespace {
+
+StereoCalibration parseStereoCalibration(const std::filesystem::path& path);
+
+}  // namespace
+
 StereoCalibration readStereoCalibration(const std::filesystem::path& path) {
+  return detail::guardStorage(path, "calibration", [&] { return parseStereoCalibration(path); });
+}
+
+namespace {
+
+StereoCalibration parseStereoCalibration(const std::filesystem::path& path) {
   const std::string file = path.string();
-  if (!std::filesystem::exists(path)) throw Error(fmt::format("cannot read calibration '{}': no such file", file));
-  cv::FileStorage fs;
-  try {
-    fs.open(file, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    throw Error(fmt::format("cannot parse calibration '{}': not an OpenCV YAML/XML file", file));
-  }
-  if (!fs.isOpened()) throw Error(fmt::format("cannot parse calibration '{}': not an OpenCV YAML/XML file", file));
+  const cv::FileStorage fs = detail::openTextStorage(path, "calibration");
 
   StereoCalibration c;
   toEigen(readMat(fs, file, "M1", 3, 3), c.M1);
@@ -98,12 +114,19 @@ StereoCalibration readStereoCalibration(const std::filesystem::path& path) {
   c.T *= unit_to_m;
   if (c.T.norm() <= 0.0) throw Error(fmt::format("calibration '{}': T is zero: the baseline must be positive", file));
 
+  const auto side = [&](const cv::FileNode& n, const char* key) {
+    const double v = n.isInt() || n.isReal() ? static_cast<double>(n) : -1.0;
+    if (!(v >= 1 && v <= 100000)) {
+      throw Error(fmt::format("calibration '{}': {} must be a number of pixels in [1, 100000]", file, key));
+    }
+    return static_cast<int>(v);
+  };
   if (const cv::FileNode w = fs["image_width"], h = fs["image_height"]; !w.empty() && !h.empty()) {
-    c.width_px = static_cast<int>(w);
-    c.height_px = static_cast<int>(h);
+    c.width_px = side(w, "image_width");
+    c.height_px = side(h, "image_height");
   } else if (const cv::FileNode s = fs["image_size"]; !s.empty() && s.isSeq() && s.size() == 2) {
-    c.width_px = static_cast<int>(s[0]);
-    c.height_px = static_cast<int>(s[1]);
+    c.width_px = side(s[0], "image_size");
+    c.height_px = side(s[1], "image_size");
   }
 
   const cv::Mat r1 = readMat(fs, file, "R1", 3, 3, false);
@@ -120,6 +143,8 @@ StereoCalibration readStereoCalibration(const std::filesystem::path& path) {
   }
   return c;
 }
+
+}  // namespace
 
 void writeStereoCalibration(const std::filesystem::path& path, const StereoCalibration& c) {
   const bool xml = path.extension() == ".xml";

@@ -1,4 +1,5 @@
 #include "stereonav/io/disparity_io.hpp"
+#include "stereonav/io/image_io.hpp"
 
 #include <fstream>
 #include <limits>
@@ -15,7 +16,7 @@ namespace {
 
 cv::Mat readAnyDepth(const std::filesystem::path& path, const char* what) {
   if (!std::filesystem::exists(path)) throw Error(fmt::format("cannot read {} '{}': no such file", what, path.string()));
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat m = imreadChecked(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(fmt::format("cannot read {} '{}': not a PNG/PGM image or a PFM file", what, path.string()));
   return m;
 }

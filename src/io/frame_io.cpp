@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "stereonav/core/error.hpp"
+#include "opencv_storage.hpp"
 #include "stereonav/io/atomic_file.hpp"
 
 namespace stereonav::io {
@@ -25,6 +26,16 @@ double readNumber(const cv::FileStorage& fs, const std::string& file, const char
   return v;
 }
 
+/// An image side: a whole number in [1, 100000] (checked before the conversion to int).
+int readSide(const cv::FileStorage& fs, const std::string& file, const char* key) {
+  const double v = readNumber(fs, file, key);
+  if (!(v >= 1 && v <= 100000) || v != std::floor(v)) {
+    throw Error(fmt::format("frame file '{}': field '{}' = {} must be a whole number of pixels in [1, 100000]", file,
+                            key, v));
+  }
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 void writeFrameInfo(const std::filesystem::path& path, const FrameInfo& f) {
@@ -40,35 +51,31 @@ void writeFrameInfo(const std::filesystem::path& path, const FrameInfo& f) {
 }
 
 FrameInfo readFrameInfo(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  if (!std::filesystem::exists(path)) throw Error(fmt::format("cannot read frame file '{}': no such file", file));
-  cv::FileStorage fs;
-  try {
-    fs.open(file, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-  }
-  if (!fs.isOpened()) throw Error(fmt::format("cannot parse frame file '{}': not an OpenCV YAML file", file));
-  FrameInfo f;
-  RectifiedGeometry& g = f.geometry;
-  g.width_px = static_cast<int>(readNumber(fs, file, "image_width"));
-  g.height_px = static_cast<int>(readNumber(fs, file, "image_height"));
-  g.focal_px = readNumber(fs, file, "focal_px");
-  g.cx_px = readNumber(fs, file, "cx_px");
-  g.cy_px = readNumber(fs, file, "cy_px");
-  g.baseline_m = readNumber(fs, file, "baseline_m");
-  g.doffs_px = fs["doffs_px"].empty() ? 0.0 : readNumber(fs, file, "doffs_px");
-  if (g.width_px <= 0 || g.height_px <= 0 || g.focal_px <= 0 || g.baseline_m <= 0) {
-    throw Error(fmt::format("frame file '{}': image size, focal_px and baseline_m must be positive", file));
-  }
-  f.pan_rad = readNumber(fs, file, "pan_deg") * kDeg;
-  f.tilt_rad = readNumber(fs, file, "tilt_deg") * kDeg;
-  f.pose.x_m = readNumber(fs, file, "x_m");
-  f.pose.y_m = readNumber(fs, file, "y_m");
-  f.pose.z_m = fs["z_m"].empty() ? 0.0 : readNumber(fs, file, "z_m");
-  f.pose.yaw_rad = readNumber(fs, file, "yaw_deg") * kDeg;
-  f.pose.pitch_rad = fs["pitch_deg"].empty() ? 0.0 : readNumber(fs, file, "pitch_deg") * kDeg;
-  f.pose.roll_rad = fs["roll_deg"].empty() ? 0.0 : readNumber(fs, file, "roll_deg") * kDeg;
-  return f;
+  return detail::guardStorage(path, "frame file", [&] {
+    const std::string file = path.string();
+    const cv::FileStorage fs = detail::openTextStorage(path, "frame file");
+    FrameInfo f;
+    RectifiedGeometry& g = f.geometry;
+    g.width_px = readSide(fs, file, "image_width");
+    g.height_px = readSide(fs, file, "image_height");
+    g.focal_px = readNumber(fs, file, "focal_px");
+    g.cx_px = readNumber(fs, file, "cx_px");
+    g.cy_px = readNumber(fs, file, "cy_px");
+    g.baseline_m = readNumber(fs, file, "baseline_m");
+    g.doffs_px = fs["doffs_px"].empty() ? 0.0 : readNumber(fs, file, "doffs_px");
+    if (g.width_px <= 0 || g.height_px <= 0 || g.focal_px <= 0 || g.baseline_m <= 0) {
+      throw Error(fmt::format("frame file '{}': image size, focal_px and baseline_m must be positive", file));
+    }
+    f.pan_rad = readNumber(fs, file, "pan_deg") * kDeg;
+    f.tilt_rad = readNumber(fs, file, "tilt_deg") * kDeg;
+    f.pose.x_m = readNumber(fs, file, "x_m");
+    f.pose.y_m = readNumber(fs, file, "y_m");
+    f.pose.z_m = fs["z_m"].empty() ? 0.0 : readNumber(fs, file, "z_m");
+    f.pose.yaw_rad = readNumber(fs, file, "yaw_deg") * kDeg;
+    f.pose.pitch_rad = fs["pitch_deg"].empty() ? 0.0 : readNumber(fs, file, "pitch_deg") * kDeg;
+    f.pose.roll_rad = fs["roll_deg"].empty() ? 0.0 : readNumber(fs, file, "roll_deg") * kDeg;
+    return f;
+  });
 }
 
 }  // namespace stereonav::io

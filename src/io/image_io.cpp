@@ -37,6 +37,18 @@ class SilencedStderr {
   int saved_;
 };
 
+}  // namespace
+
+cv::Mat imreadChecked(const std::filesystem::path& path, int flags) {
+  try {
+    return cv::imread(path.string(), flags);
+  } catch (const std::exception& e) {
+    throw Error(fmt::format("cannot read image '{}': {}", path.string(), e.what()));
+  }
+}
+
+namespace {
+
 cv::Mat readEightBit(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) {
     throw Error(fmt::format("cannot read image '{}': no such file", path.string()));
@@ -44,7 +56,7 @@ cv::Mat readEightBit(const std::filesystem::path& path) {
   cv::Mat m;
   {
     const SilencedStderr quiet;
-    m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    m = imreadChecked(path, cv::IMREAD_UNCHANGED);
   }
   if (m.empty()) {
     throw Error(fmt::format("cannot read image '{}': not a PNG, PPM/PGM or JPEG image", path.string()));

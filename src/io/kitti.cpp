@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/image_io.hpp"
 
 namespace stereonav::io {
 
@@ -142,7 +143,7 @@ KittiSequence openKittiSequence(const fs::path& dir, bool require_poses) {
     throw Error(fmt::format("{}: {} images, but {} has {}: the pairs must match", right_dir.string(), rights,
                             left_dir.string(), s.left.size()));
   }
-  const cv::Mat first = cv::imread(s.left.front().string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat first = imreadChecked(s.left.front(), cv::IMREAD_GRAYSCALE);
   if (first.empty()) throw Error(fmt::format("{}: not a readable image", s.left.front().string()));
   s.geometry = readKittiCalibration(dir / "calib.txt", first.cols, first.rows);
   const fs::path poses = dir / "poses.txt";

@@ -53,6 +53,15 @@ ImageF32 readPfm(const std::filesystem::path& path) {
   }
   in.get();  // the single whitespace after the scale
   const auto count = static_cast<std::size_t>(width * height);
+  // The header's size against the bytes the file has, before anything is allocated (found by
+  // fuzz_pfm: a 30-byte file that declared 100000x20000 floats, 8 GB).
+  std::error_code ec;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  const std::streamoff header_bytes = in.tellg();
+  if (ec || header_bytes < 0 || file_bytes < static_cast<std::uintmax_t>(header_bytes) + count * sizeof(float)) {
+    throw Error(fmt::format("PFM '{}' is truncated: its header says {}x{} floats, more than the file holds",
+                            path.string(), width, height));
+  }
   std::vector<char> raw(count * sizeof(float));
   in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
   if (in.gcount() != static_cast<std::streamsize>(raw.size())) {

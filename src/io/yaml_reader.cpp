@@ -17,6 +17,10 @@ YAML::Node YamlReader::load(std::string_view text) const {
   }
 }
 
+void YamlReader::failYaml(const YAML::Exception& e) const {
+  throw Error(fmt::format("{} '{}' line {}: {}", kind_, source_, e.mark.line + 1, e.msg.empty() ? "malformed" : e.msg));
+}
+
 void YamlReader::fail(const YAML::Node& node, std::string_view key, std::string_view message) const {
   const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
   throw Error(fmt::format("{} '{}' line {}: {}: {}", kind_, source_, line, key, message));
@@ -25,7 +29,8 @@ void YamlReader::fail(const YAML::Node& node, std::string_view key, std::string_
 void YamlReader::allowKeys(const YAML::Node& map, std::string_view context, std::span<const std::string_view> keys) const {
   if (!map.IsMap()) fail(map, context, "expected a map of keys");
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) fail(kv.first, context, "expected a word as each key");
+    const std::string key = kv.first.Scalar();
     if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
       std::string list;
       for (std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);

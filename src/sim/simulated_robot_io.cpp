@@ -7,8 +7,7 @@
 namespace stereonav::sim {
 
 SimulatedRobotIO::SimulatedRobotIO(const World& world, const SimulationOptions& options)
-    : world_(world),
-      options_(options),
+    : options_(options),
       robot_(world, options.robot, options.errors, options.seed),
       renderer_(world, options.camera) {
   requireThat(options.physics_dt_s > 0 && options.physics_dt_s <= 0.1, "simulation.physics_dt_s", options.physics_dt_s,

@@ -68,8 +68,9 @@ using Reader = io::YamlReader;
 Material material(const Reader& rd, const YAML::Node& map, std::string_view context, Material fallback) {
   const YAML::Node n = map["material"];
   if (!n) return fallback;
-  const auto m = materialFromString(n.as<std::string>());
-  if (!m) rd.fail(n, fmt::format("{}.material", context), fmt::format("'{}': use concrete, wood, paint, fabric, metal or tile", n.as<std::string>()));
+  const std::string name = rd.text(map, context, "material", "");
+  const auto m = materialFromString(name);
+  if (!m) rd.fail(n, fmt::format("{}.material", context), fmt::format("'{}': use concrete, wood, paint, fabric, metal or tile", name));
   return *m;
 }
 
@@ -139,12 +140,15 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
   if (!entry.IsMap() || entry.size() != 1) {
     rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill");
   }
-  const std::string kind = entry.begin()->first.as<std::string>();
+  if (!entry.begin()->first.IsScalar()) {
+    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill as the key");
+  }
+  const std::string kind = entry.begin()->first.Scalar();
   const YAML::Node n = entry.begin()->second;
   const std::string ctx = fmt::format("objects[{}].{}", index, kind);
   WorldObject obj;
   obj.kind = kind;
-  obj.label = n["name"] ? n["name"].as<std::string>() : fmt::format("{} {}", kind, index + 1);
+  obj.label = rd.text(n, ctx, "name", fmt::format("{} {}", kind, index + 1));
   if (const YAML::Node f = n["ferrous"]) {
     rd.allowKeys(f, ctx + ".ferrous", {"strength", "radius"});
     obj.magnetic = Magnetic{rd.positive(f, ctx + ".ferrous", "strength", std::nullopt, 100.0),
@@ -254,79 +258,86 @@ std::optional<int> obstacleAt(const World& w, Eigen::Vector2d p, double clearanc
 
 World parseWorld(std::string_view text, const std::string& source) {
   const Reader rd("world", source);
-  const YAML::Node root = rd.load(text);
-  if (!root.IsMap()) rd.fail(root, "world", "expected a map of keys (name, bounds, start, goal, objects, ...)");
-  rd.allowKeys(root, "world", {"name", "bounds", "wall_height", "texture", "lighting", "magnetic_declination_deg",
-                               "start", "goal", "objects"});
-  World w;
-  w.source = source;
-  w.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(source).stem().string();
-  const Eigen::VectorXd b = rd.vector(root, "world", "bounds", 4);
-  w.x_min_m = b[0];
-  w.y_min_m = b[1];
-  w.x_max_m = b[2];
-  w.y_max_m = b[3];
-  if (!(w.x_max_m - w.x_min_m > 1.0 && w.y_max_m - w.y_min_m > 1.0)) {
-    rd.fail(root["bounds"], "bounds", "need x_max > x_min + 1 and y_max > y_min + 1 (x_min, y_min, x_max, y_max)");
-  }
-  // Sized before anything is allocated for it (ground-truth grids, top views): a robot's room or hall.
-  if (w.x_max_m - w.x_min_m > kMaxWorldSideM || w.y_max_m - w.y_min_m > kMaxWorldSideM ||
-      std::max({std::abs(w.x_min_m), std::abs(w.y_min_m), std::abs(w.x_max_m), std::abs(w.y_max_m)}) > kMaxWorldCoordinateM) {
-    rd.fail(root["bounds"], "bounds",
-            fmt::format("the world may span at most {:.0f} m a side within +-{:.0f} m of the origin (got {:g} x {:g} m)",
-                        kMaxWorldSideM, kMaxWorldCoordinateM, w.x_max_m - w.x_min_m, w.y_max_m - w.y_min_m));
-  }
-  w.wall_height_m = rd.positive(root, "world", "wall_height", 2.2, 20.0);
-  if (const YAML::Node t = root["texture"]) {
-    rd.allowKeys(t, "texture", {"seed", "contrast"});
-    w.texture_seed = static_cast<std::uint64_t>(rd.number(t, "texture", "seed", 1.0, 0, 1e12));
-    w.texture_contrast = rd.number(t, "texture", "contrast", 1.0, 0.0, 2.0);
-  }
-  if (const YAML::Node l = root["lighting"]) {
-    rd.allowKeys(l, "lighting", {"ambient", "azimuth_deg", "elevation_deg"});
-    w.ambient = rd.number(l, "lighting", "ambient", 0.45, 0.0, 1.0);
-    const double az = degToRad(rd.number(l, "lighting", "azimuth_deg", 30.0, -360, 360));
-    const double el = degToRad(rd.number(l, "lighting", "elevation_deg", 60.0, 5, 90));
-    w.light_direction = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-  }
-  w.magnetic_declination_rad = degToRad(rd.number(root, "world", "magnetic_declination_deg", 0.0, -180, 180));
-  const YAML::Node start = rd.required(root, "world", "start");
-  rd.allowKeys(start, "start", {"x", "y", "yaw_deg"});
-  w.start = Pose2{rd.number(start, "start", "x", std::nullopt), rd.number(start, "start", "y", std::nullopt),
-                  degToRad(rd.number(start, "start", "yaw_deg", 0.0, -360, 360))};
-  const YAML::Node goal = rd.required(root, "world", "goal");
-  rd.allowKeys(goal, "goal", {"x", "y"});
-  w.goal = Eigen::Vector2d(rd.number(goal, "goal", "x", std::nullopt), rd.number(goal, "goal", "y", std::nullopt));
+  return rd.guard([&] {
+    const YAML::Node root = rd.load(text);
+    if (!root.IsMap()) rd.fail(root, "world", "expected a map of keys (name, bounds, start, goal, objects, ...)");
+    rd.allowKeys(root, "world",
+                 {"name", "bounds", "wall_height", "texture", "lighting", "magnetic_declination_deg", "start", "goal",
+                  "objects"});
+    World w;
+    w.source = source;
+    w.name = rd.text(root, "world", "name", std::filesystem::path(source).stem().string());
+    const Eigen::VectorXd b = rd.vector(root, "world", "bounds", 4);
+    w.x_min_m = b[0];
+    w.y_min_m = b[1];
+    w.x_max_m = b[2];
+    w.y_max_m = b[3];
+    if (!(w.x_max_m - w.x_min_m > 1.0 && w.y_max_m - w.y_min_m > 1.0)) {
+      rd.fail(root["bounds"], "bounds", "need x_max > x_min + 1 and y_max > y_min + 1 (x_min, y_min, x_max, y_max)");
+    }
+    // Sized before anything is allocated for it (ground-truth grids, top views): a robot's room or hall.
+    if (w.x_max_m - w.x_min_m > kMaxWorldSideM || w.y_max_m - w.y_min_m > kMaxWorldSideM ||
+        std::max({std::abs(w.x_min_m), std::abs(w.y_min_m), std::abs(w.x_max_m), std::abs(w.y_max_m)}) >
+            kMaxWorldCoordinateM) {
+      rd.fail(
+          root["bounds"], "bounds",
+          fmt::format("the world may span at most {:.0f} m a side within +-{:.0f} m of the origin (got {:g} x {:g} m)",
+                      kMaxWorldSideM, kMaxWorldCoordinateM, w.x_max_m - w.x_min_m, w.y_max_m - w.y_min_m));
+    }
+    w.wall_height_m = rd.positive(root, "world", "wall_height", 2.2, 20.0);
+    if (const YAML::Node t = root["texture"]) {
+      rd.allowKeys(t, "texture", {"seed", "contrast"});
+      w.texture_seed = static_cast<std::uint64_t>(rd.number(t, "texture", "seed", 1.0, 0, 1e12));
+      w.texture_contrast = rd.number(t, "texture", "contrast", 1.0, 0.0, 2.0);
+    }
+    if (const YAML::Node l = root["lighting"]) {
+      rd.allowKeys(l, "lighting", {"ambient", "azimuth_deg", "elevation_deg"});
+      w.ambient = rd.number(l, "lighting", "ambient", 0.45, 0.0, 1.0);
+      const double az = degToRad(rd.number(l, "lighting", "azimuth_deg", 30.0, -360, 360));
+      const double el = degToRad(rd.number(l, "lighting", "elevation_deg", 60.0, 5, 90));
+      w.light_direction = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    }
+    w.magnetic_declination_rad = degToRad(rd.number(root, "world", "magnetic_declination_deg", 0.0, -180, 180));
+    const YAML::Node start = rd.required(root, "world", "start");
+    rd.allowKeys(start, "start", {"x", "y", "yaw_deg"});
+    w.start = Pose2{rd.number(start, "start", "x", std::nullopt), rd.number(start, "start", "y", std::nullopt),
+                    degToRad(rd.number(start, "start", "yaw_deg", 0.0, -360, 360))};
+    const YAML::Node goal = rd.required(root, "world", "goal");
+    rd.allowKeys(goal, "goal", {"x", "y"});
+    w.goal = Eigen::Vector2d(rd.number(goal, "goal", "x", std::nullopt), rd.number(goal, "goal", "y", std::nullopt));
 
-  // The outer walls stand just outside the bounds.
-  const double t = 0.2, cx = 0.5 * (w.x_min_m + w.x_max_m), cy = 0.5 * (w.y_min_m + w.y_max_m);
-  const double hx = 0.5 * (w.x_max_m - w.x_min_m), hy = 0.5 * (w.y_max_m - w.y_min_m);
-  for (const auto& [c, half] : {std::pair{Eigen::Vector2d(cx, w.y_min_m - t / 2), Eigen::Vector2d(hx + t, t / 2)},
-                                std::pair{Eigen::Vector2d(cx, w.y_max_m + t / 2), Eigen::Vector2d(hx + t, t / 2)},
-                                std::pair{Eigen::Vector2d(w.x_min_m - t / 2, cy), Eigen::Vector2d(t / 2, hy + t)},
-                                std::pair{Eigen::Vector2d(w.x_max_m + t / 2, cy), Eigen::Vector2d(t / 2, hy + t)}}) {
-    w.solids.push_back(orientedBox(c, half.x(), half.y(), 0.0, 0.0, w.wall_height_m, Material::kPaint,
-                                   SolidRole::kObstacle, -1));
-  }
-  w.solids.push_back(orientedBox(Eigen::Vector2d(cx, cy), hx + t, hy + t, 0.0, w.wall_height_m, w.wall_height_m + 0.1,
-                                 Material::kPaint, SolidRole::kObstacle, -1));  // the ceiling
-  if (const YAML::Node objects = root["objects"]) {
-    if (!objects.IsSequence()) rd.fail(objects, "objects", "expected a list of objects");
-    for (std::size_t i = 0; i < objects.size(); ++i) parseObject(rd, objects[i], w, static_cast<int>(i));
-  }
-  const auto placed = [&](const YAML::Node& node, const char* what, Eigen::Vector2d p) {
-    if (!w.inside(p.x(), p.y())) {
-      rd.fail(node, what, fmt::format("({:.2f}, {:.2f}) lies outside the bounds [{}, {}] x [{}, {}]", p.x(), p.y(),
-                                      w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m));
+    // The outer walls stand just outside the bounds.
+    const double t = 0.2, cx = 0.5 * (w.x_min_m + w.x_max_m), cy = 0.5 * (w.y_min_m + w.y_max_m);
+    const double hx = 0.5 * (w.x_max_m - w.x_min_m), hy = 0.5 * (w.y_max_m - w.y_min_m);
+    for (const auto& [c, half] : {std::pair{Eigen::Vector2d(cx, w.y_min_m - t / 2), Eigen::Vector2d(hx + t, t / 2)},
+                                  std::pair{Eigen::Vector2d(cx, w.y_max_m + t / 2), Eigen::Vector2d(hx + t, t / 2)},
+                                  std::pair{Eigen::Vector2d(w.x_min_m - t / 2, cy), Eigen::Vector2d(t / 2, hy + t)},
+                                  std::pair{Eigen::Vector2d(w.x_max_m + t / 2, cy), Eigen::Vector2d(t / 2, hy + t)}}) {
+      w.solids.push_back(
+          orientedBox(c, half.x(), half.y(), 0.0, 0.0, w.wall_height_m, Material::kPaint, SolidRole::kObstacle, -1));
     }
-    if (const auto hit = obstacleAt(w, p, 0.15)) {
-      rd.fail(node, what, fmt::format("({:.2f}, {:.2f}) lies inside or within 0.15 m of '{}'", p.x(), p.y(),
-                                      *hit >= 0 ? w.objects[static_cast<std::size_t>(*hit)].label : "the outer wall"));
+    w.solids.push_back(orientedBox(Eigen::Vector2d(cx, cy), hx + t, hy + t, 0.0, w.wall_height_m, w.wall_height_m + 0.1,
+                                   Material::kPaint, SolidRole::kObstacle, -1));  // the ceiling
+    if (const YAML::Node objects = root["objects"]) {
+      if (!objects.IsSequence()) rd.fail(objects, "objects", "expected a list of objects");
+      for (std::size_t i = 0; i < objects.size(); ++i) parseObject(rd, objects[i], w, static_cast<int>(i));
     }
-  };
-  placed(start, "start", Eigen::Vector2d(w.start.x_m, w.start.y_m));
-  placed(goal, "goal", w.goal);
-  return w;
+    const auto placed = [&](const YAML::Node& node, const char* what, Eigen::Vector2d p) {
+      if (!w.inside(p.x(), p.y())) {
+        rd.fail(node, what,
+                fmt::format("({:.2f}, {:.2f}) lies outside the bounds [{}, {}] x [{}, {}]", p.x(), p.y(), w.x_min_m,
+                            w.x_max_m, w.y_min_m, w.y_max_m));
+      }
+      if (const auto hit = obstacleAt(w, p, 0.15)) {
+        rd.fail(node, what,
+                fmt::format("({:.2f}, {:.2f}) lies inside or within 0.15 m of '{}'", p.x(), p.y(),
+                            *hit >= 0 ? w.objects[static_cast<std::size_t>(*hit)].label : "the outer wall"));
+      }
+    };
+    placed(start, "start", Eigen::Vector2d(w.start.x_m, w.start.y_m));
+    placed(goal, "goal", w.goal);
+    return w;
+  });
 }
 
 World loadWorld(const std::string& name_or_path) {

@@ -60,6 +60,18 @@ TEST(World, AWorldTooLargeToAllocateIsAnErrorNamingTheBounds) {
   EXPECT_NE(far.find("within +-10000 m of the origin"), std::string::npos) << far;
 }
 
+TEST(World, AValueOfTheWrongShapeIsAnErrorNamingItsKey) {
+  // Found by fuzz_world: a map where a word was expected escaped as yaml-cpp's "bad conversion"
+  // (an internal error, exit 3).
+  EXPECT_EQ(errorOf(kHeader + "objects:\n  - box: {center: [1, 2], size: [1, 1, 1], material: {x: 1}}\n"),
+            "world 'test.yaml' line 6: objects[0].box.material: expected a word");
+  EXPECT_EQ(errorOf("name: [a, b]\nbounds: [0, 0, 6, 4]\nstart: {x: 1, y: 1}\ngoal: {x: 5, y: 3}\n"),
+            "world 'test.yaml' line 1: world.name: expected a word");
+  EXPECT_EQ(errorOf(kHeader + "objects:\n  - {[box]: {center: [1, 2]}}\n"),
+            "world 'test.yaml' line 6: objects[0]: expected one of box, cylinder, wall, table, ramp, sill as the key");
+  EXPECT_EQ(errorOf(kHeader + "{a: 1}: 2\n"), "world 'test.yaml' line 5: world: expected a word as each key");
+}
+
 TEST(World, StartOrGoalInsideAnObstacleIsAnError) {
   const std::string in_box =
       errorOf(kHeader + "objects:\n  - box: {name: crate, center: [1, 1], size: [0.6, 0.6, 0.5]}\n");

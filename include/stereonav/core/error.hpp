@@ -9,10 +9,12 @@
 
 namespace stereonav {
 
-/// Bad input: the message names the thing, the value and the fix, on one line.
+/// Bad input: the message names the thing, the value and the fix, on one line. Control characters in
+/// it (a newline inside a quoted value, say) are written as \n, \r, \t or \xNN, so it stays one line.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& message);
+  explicit Error(const char* message) : Error(std::string(message)) {}
 };
 
 /// A programming error: an invariant the code itself must keep.

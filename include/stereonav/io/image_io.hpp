@@ -19,6 +19,10 @@ void writePng(const std::filesystem::path& path, const ImageRgb8& image);
 /// Writes any cv::Mat that PNG supports (8-bit 1/3 channel BGR), atomically.
 void writePng(const std::filesystem::path& path, const cv::Mat& image);
 
+/// cv::imread with its exceptions (OpenCV asserts on an image over its size limits; found by
+/// fuzz_image) as one Error naming the file; an empty Mat when the file is no image it decodes.
+cv::Mat imreadChecked(const std::filesystem::path& path, int flags);
+
 /// Views and copies between stereonav images and cv::Mat (no ownership tricks: copies).
 cv::Mat toMat(const ImageU8& image);
 cv::Mat toMatBgr(const ImageRgb8& image);

@@ -40,7 +40,19 @@ class YamlReader {
   std::string text(const YAML::Node& map, std::string_view context, const char* key, std::string fallback) const;
   Eigen::VectorXd vector(const YAML::Node& map, std::string_view context, const char* key, int size) const;
 
+  /// Runs `parse`, turning any yaml-cpp exception it lets through (a value of the wrong shape where
+  /// no check above looked) into an Error with the line: every reader's last guard.
+  template <typename F>
+  auto guard(F&& parse) const -> decltype(parse()) {
+    try {
+      return parse();
+    } catch (const YAML::Exception& e) {
+      failYaml(e);
+    }
+  }
+
  private:
+  [[noreturn]] void failYaml(const YAML::Exception& e) const;
   std::string kind_, source_;
 };
 

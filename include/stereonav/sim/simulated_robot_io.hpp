@@ -32,7 +32,6 @@ class SimulatedRobotIO final : public RobotIO {
   geometry::Transform leftCameraToWorld() const;
 
  private:
-  const World& world_;
   SimulationOptions options_;
   SimRobot robot_;
   StereoRenderer renderer_;

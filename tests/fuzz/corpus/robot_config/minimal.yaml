@@ -1,0 +1,1 @@
+estimator: complex_vo

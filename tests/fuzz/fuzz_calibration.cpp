@@ -1,0 +1,12 @@
+// Stereo calibration files (OpenCV YAML or XML, what `stereonav calibrate` writes): the first byte
+// picks the extension, so both of cv::FileStorage's parsers are reached.
+#include "fuzz_support.hpp"
+#include "stereonav/io/calibration_io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  const char* ext = data[0] % 2 ? ".xml" : ".yaml";
+  stereonav::fuzz::expectParsedOrRefused(
+      [&] { stereonav::io::readStereoCalibration(stereonav::fuzz::asFile(data + 1, size - 1, ext)); });
+  return 0;
+}

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Runs each libFuzzer harness for SECONDS from its seed corpus (tests/fuzz/corpus/NAME; the world
+# harness also from worlds/). Exits non-zero at the first finding: a crash, a leak, undefined
+# behaviour, an input slower than 10 s or a reader that throws anything but a one-line Error. The
+# corpus grows in a temporary folder, never in the repository; findings are kept in
+# BUILD_DIR/fuzz-findings/.
+# usage: tests/fuzz/run.sh BUILD_DIR [SECONDS [NAME...]]   (docs/fuzzing.md)
+# FUZZ_SEED (default 1) seeds libFuzzer's mutations, so that CI's runs repeat; vary it by hand.
+# FUZZ_SEEDS_ONLY="NAME ...": those harnesses only replay their seed corpus (no mutation): CI's choice
+# for the two readers behind cv::FileStorage, whose parser still has hangs (docs/fuzzing.md).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+build=$(cd "$1" && pwd)
+seconds=${2:-30}
+shift $(($# < 2 ? $# : 2))
+names=("$@")
+[ ${#names[@]} -gt 0 ] || names=(world robot_config calibration pfm image csv frame board_line mcap kitti)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$build/fuzz-findings"
+for name in "${names[@]}"; do
+  harness="$build/tests/fuzz/fuzz_$name"
+  [ -x "$harness" ] || { echo "fuzz: $harness is missing: build the target fuzz_all (-DSTEREONAV_FUZZ=ON)"; exit 2; }
+  seeds=("$root/tests/fuzz/corpus/$name")
+  [ "$name" = world ] && seeds+=("$root/worlds")
+  mkdir -p "$work/$name"
+  limit=(-max_total_time="$seconds")
+  case " ${FUZZ_SEEDS_ONLY:-} " in *" $name "*) limit=(-runs=0) ;; esac
+  if "$harness" -seed="${FUZZ_SEED:-1}" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$build/fuzz-findings/$name-" "$work/$name" "${seeds[@]}" >"$work/$name.log" 2>&1; then
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/$name.log" | grep -o '[0-9]*$' || echo '?')
+    [ "${limit[0]}" = -runs=0 ] && echo "fuzz_$name: its seed corpus replayed ($runs inputs), no finding" ||
+      echo "fuzz_$name: $seconds s, $runs inputs, no finding"
+  else
+    echo "fuzz_$name: FINDING (inputs in $build/fuzz-findings/)"
+    tail -n 40 "$work/$name.log"
+    exit 1
+  fi
+done

@@ -1,0 +1,79 @@
+// The libFuzzer harnesses' findings (tests/fuzz, docs/fuzzing.md), each kept as a regression test:
+// the input that crashed, hung or escaped as the wrong exception is now one line of Error.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "stereonav/io/calibration_io.hpp"
+#include "stereonav/io/frame_io.hpp"
+#include "stereonav/io/image_io.hpp"
+#include "stereonav/io/pfm.hpp"
+#include "test_support.hpp"
+
+namespace stereonav::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path file(const std::string& name, const std::string& bytes) {
+  const fs::path path = test::freshTempDir("fuzz_findings") / name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+const std::string kMatrixHead = "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n";
+
+TEST(FuzzFindings, ACalibrationMatrixIsSizedBeforeOpenCvAllocatesIt) {
+  // fuzz_calibration: a 60-byte file declaring a 40000 x 40000 matrix made OpenCV allocate 12 GB.
+  const fs::path huge =
+      file("huge.yaml", "%YAML:1.0\nM1: !!opencv-matrix\n   rows: 40000\n   cols: 40000\n   dt: d\n   data: [ 1. ]\n");
+  test::expectErrorMentioning([&] { readStereoCalibration(huge); }, "field 'M1' is not a matrix of at most 16x16");
+}
+
+TEST(FuzzFindings, ACalibrationWithControlBytesIsRefusedBeforeOpenCvParsesIt) {
+  // fuzz_calibration: a NUL byte in an XML header crashed OpenCV 4.6's parser (a null dereference).
+  const fs::path nul = file("nul.xml", std::string("<?xml version=\0\0\0\"1.0\"?>\n<opencv_storage>\n", 45));
+  test::expectErrorMentioning([&] { readStereoCalibration(nul); }, "is 0x00, not printable ASCII");
+  // fuzz_calibration, later: a malformed XML declaration crashed it the same way.
+  test::expectErrorMentioning([&] { readStereoCalibration(file("head.xml", "<?xml \tLn-=")); },
+                              "an XML file must begin <?xml version=\"1.0\"?> <opencv_storage>");
+}
+
+TEST(FuzzFindings, CarriageReturnsInACalibrationDoNotHangTheParser) {
+  // fuzz_calibration: a run of carriage returns inside a flow sequence made OpenCV 4.6's YAML parser
+  // loop for ever; line ends are now newlines before it parses (here: a refusal, in time).
+  const fs::path cr = file("cr.yaml", kMatrixHead + "   data: [ 9.99e+02, 2.4\r\r\r\r\r\r\r\r\r@\r\r\r835e+01, 0. ]\n");
+  EXPECT_THROW(readStereoCalibration(cr), Error);
+  // Windows line ends are just line ends.
+  std::string crlf;
+  for (const char c : kMatrixHead) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  test::expectErrorMentioning([&] { readStereoCalibration(file("crlf.yaml", crlf + "   data: [ 1, 0 ]\r\n")); },
+                              "field 'M1' is not a matrix");
+}
+
+TEST(FuzzFindings, APfmHeaderIsCheckedAgainstTheFileBeforeAllocating) {
+  // fuzz_pfm: a 30-byte file declaring 100000 x 20000 floats allocated 8 GB before reading them.
+  test::expectErrorMentioning([&] { readPfm(file("big.pfm", "Pf\n100000\n20000\n-1\n0123")); },
+                              "is truncated: its header says 100000x20000 floats, more than the file holds");
+}
+
+TEST(FuzzFindings, AnImageOverOpenCvsSizeLimitIsAnError) {
+  // fuzz_image: a PGM header of 1 x 2000000000 pixels escaped as OpenCV's size assertion (cv::Exception).
+  test::expectErrorMentioning([&] { readGreyImage(file("tall.pgm", "P5\n1 2000000000\n255\n\x01")); }, "tall.pgm");
+}
+
+TEST(FuzzFindings, AFrameFileThatIsNotAMapIsAnError) {
+  // fuzz_frame: a top level that is a sequence escaped as OpenCV's "isMap()" assertion (cv::Exception).
+  test::expectErrorMentioning([&] { readFrameInfo(file("seq.yaml", "%YAML:1.0\n---\n- 1\n- 2\n")); }, "frame file");
+  // fuzz_frame, later: a second %YAML directive (and bytes over 0x7f) made OpenCV's YAML parser loop for ever.
+  test::expectErrorMentioning([&] { readFrameInfo(file("two.yaml", "%YAML:1.0\n---\n%YAML:1.0\n- 1\n")); },
+                              "more than one %YAML directive");
+  test::expectErrorMentioning([&] { readFrameInfo(file("ff.yaml", "%YAML:1.0\n---\xff\xff st\n")); },
+                              "is 0xff, not printable ASCII");
+  test::expectErrorMentioning(
+      [&] { readFrameInfo(file("wide.yaml", "%YAML:1.0\nimage_width: 1e300\nimage_height: 480\n")); },
+      "field 'image_width' = 1e+300 must be a whole number of pixels");
+}
+
+}  // namespace
+}  // namespace stereonav::io
