@@ -32,7 +32,8 @@ TEST(FuzzFindings, ACalibrationMatrixIsSizedBeforeOpenCvAllocatesIt) {
 
 TEST(FuzzFindings, ACalibrationWithControlBytesIsRefusedBeforeOpenCvParsesIt) {
   // fuzz_calibration: a NUL byte in an XML header crashed OpenCV 4.6's parser (a null dereference).
-  const fs::path nul = file("nul.xml", std::string("<?xml version=\0\0\0\"1.0\"?>\n<opencv_storage>\n", 45));
+  constexpr char kNulHead[] = "<?xml version=\0\0\0\"1.0\"?>\n<opencv_storage>\n";
+  const fs::path nul = file("nul.xml", std::string(kNulHead, sizeof kNulHead - 1));
   test::expectErrorMentioning([&] { readStereoCalibration(nul); }, "is 0x00, not printable ASCII");
   // fuzz_calibration, later: a malformed XML declaration crashed it the same way.
   test::expectErrorMentioning([&] { readStereoCalibration(file("head.xml", "<?xml \tLn-=")); },
