@@ -77,20 +77,6 @@ void toEigen(const cv::Mat& m, Eigen::MatrixBase<Derived>& out) {
   out = tmp;
 }
 
-}  // namespace
-
-namespace {
-
-StereoCalibration parseStereoCalibration(const std::filesystem::path& path);
-
-}  // namespace
-
-StereoCalibration readStereoCalibration(const std::filesystem::path& path) {
-  return detail::guardStorage(path, "calibration", [&] { return parseStereoCalibration(path); });
-}
-
-namespace {
-
 StereoCalibration parseStereoCalibration(const std::filesystem::path& path) {
   const std::string file = path.string();
   const cv::FileStorage fs = detail::openTextStorage(path, "calibration");
@@ -145,6 +131,10 @@ StereoCalibration parseStereoCalibration(const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+StereoCalibration readStereoCalibration(const std::filesystem::path& path) {
+  return detail::guardStorage(path, "calibration", [&] { return parseStereoCalibration(path); });
+}
 
 void writeStereoCalibration(const std::filesystem::path& path, const StereoCalibration& c) {
   const bool xml = path.extension() == ".xml";
