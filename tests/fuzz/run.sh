@@ -23,6 +23,9 @@ for name in "${names[@]}"; do
   [ -x "$harness" ] || { echo "fuzz: $harness is missing: build the target fuzz_all (-DSTEREONAV_FUZZ=ON)"; exit 2; }
   seeds=("$root/tests/fuzz/corpus/$name")
   [ "$name" = world ] && seeds+=("$root/worlds")
+  for dir in "${seeds[@]}"; do
+    [ -n "$(ls -A "$dir" 2>/dev/null)" ] || { echo "fuzz: the seed corpus $dir is missing or empty: add a seed file there"; exit 2; }
+  done
   mkdir -p "$work/$name"
   limit=(-max_total_time="$seconds")
   case " ${FUZZ_SEEDS_ONLY:-} " in *" $name "*) limit=(-runs=0) ;; esac
