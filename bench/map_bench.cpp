@@ -27,7 +27,7 @@ Scene makeScene(int width, int height) {
   const double tilt = degToRad(30);
   const sim::RenderedStereo r = sim::StereoRenderer(world, camera).render(
       geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, tilt), 1);
-  stereo::SadMatcher matcher(perception::robotMatcher());
+  stereo::StereoMatcher matcher(perception::robotMatcher());
   return Scene{matcher.compute(r.left, r.right), r.geometry, mapping::cameraToLevel({}, 0.0, tilt, 0, 0, 0.05)};
 }
 

@@ -34,17 +34,23 @@ stereonav_add_module(stereo
   SOURCES
     stereo/calibration.cpp
     stereo/evaluation.cpp
+    stereo/matcher.cpp
+    stereo/matcher_common.cpp
     stereo/opencv_peer.cpp
     stereo/rectification.cpp
     stereo/reference_sad.cpp
     stereo/reprojection.cpp
     stereo/sad_kernel_avx512.cpp
     stereo/sad_matcher.cpp
+    stereo/reference_sgm.cpp
+    stereo/sgm_kernel_avx512.cpp
+    stereo/sgm_matcher.cpp
     stereo/stereo_products.cpp
   PUBLIC_DEPS stereonav::core opencv_core Threads::Threads
   PRIVATE_DEPS opencv_calib3d opencv_imgproc)
 # The hot loops rely on auto-vectorisation.
-set_source_files_properties(stereo/sad_matcher.cpp stereo/sad_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(stereo/sad_matcher.cpp stereo/sad_kernel_avx512.cpp stereo/sgm_matcher.cpp
+                            stereo/sgm_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 stereonav_add_module(geometry
   SOURCES

@@ -11,33 +11,71 @@
 
 namespace stereonav::app {
 
-void addMatcherFlags(CLI::App& cmd, stereo::SadMatcherOptions& o) {
-  cmd.add_option("--min-disp", o.min_disparity_px, "smallest disparity searched [px] (d_min of eq. 9)")
-      ->capture_default_str();
-  cmd.add_option("--num-disp", o.num_disparities, "number of disparities searched")->capture_default_str();
-  cmd.add_option("--block", o.block_size, "SAD window size m (odd), eq. 9")->capture_default_str();
-  cmd.add_option("--threads", o.threads, "matcher threads (0 = all cores)")->capture_default_str();
+void addMatcherFlags(CLI::App& cmd, stereo::MatcherOptions& o) {
+  cmd.add_option_function<std::string>(
+         "--matcher",
+         [&o](const std::string& s) {
+           const auto k = stereo::matcherKindFromString(s);
+           if (!k) throw CLI::ValidationError("--matcher", "'" + s + "': use sad or sgm");
+           o.kind = *k;
+         },
+         "sad (block matching, eq. 9) or sgm (semi-global matching: dense on weak texture)")
+      ->default_str(std::string(stereo::toString(o.kind)));
+  // The settings both matchers have.
+  const auto both = [&cmd](const std::string& name, const std::string& help, int current,
+                           std::function<void(int)> set) {
+    cmd.add_option_function<int>(name, std::move(set), help)->default_str(std::to_string(current));
+  };
+  both("--min-disp", "smallest disparity searched [px] (d_min of eq. 9)", o.minDisparity(),
+       [&o](int d) { o.setRange(d, o.numDisparities()); });
+  both("--num-disp", "number of disparities searched", o.numDisparities(),
+       [&o](int n) { o.setRange(o.minDisparity(), n); });
+  both("--threads", "matcher threads (0 = all cores)", o.threads(), [&o](int n) { o.setThreads(n); });
+  cmd.add_option_function<int>(
+      "--uniqueness", [&o](int p) { o.sad.uniqueness_ratio_pct = o.sgm.uniqueness_ratio_pct = p; },
+      fmt::format("uniqueness ratio [%] (0 = off; default SAD {}, SGM {})", o.sad.uniqueness_ratio_pct,
+                  o.sgm.uniqueness_ratio_pct));
+  both("--lr-max-diff", "left-right check tolerance [px] (-1 = off)", o.sad.lr_max_diff_px,
+       [&o](int d) { o.sad.lr_max_diff_px = o.sgm.lr_max_diff_px = d; });
+  cmd.add_flag_callback(
+      "--no-subpixel", [&o] { o.sad.subpixel = o.sgm.subpixel = false; }, "integer disparities only");
+  cmd.add_flag_callback(
+      "--robust", [&o] { o.makeRobust(); },
+      "robot preset: left-right check 1 px and speckle removal 100/2 px (fewer, more reliable pixels)");
+  both("--speckle-window", "largest speckle removed [px] (0 = off)", o.sad.speckle_window_px,
+       [&o](int n) { o.sad.speckle_window_px = o.sgm.speckle_window_px = n; });
+  both("--speckle-range", "disparity step inside a region [px]", o.sad.speckle_range_px,
+       [&o](int n) { o.sad.speckle_range_px = o.sgm.speckle_range_px = n; });
+  // SAD's own.
+  cmd.add_option("--block", o.sad.block_size, "SAD window size m (odd), eq. 9")->capture_default_str();
   cmd.add_option_function<std::string>(
          "--prefilter",
          [&o](const std::string& s) {
            const auto p = stereo::prefilterFromString(s);
            if (!p) throw CLI::ValidationError("--prefilter", "'" + s + "': use xsobel or none");
-           o.prefilter = *p;
+           o.sad.prefilter = *p;
          },
-         "xsobel (robust to brightness differences) or none")
+         "SAD: xsobel (robust to brightness differences) or none")
       ->default_str("xsobel");
-  cmd.add_option("--prefilter-cap", o.prefilter_cap, "x-Sobel clamp, 1..63")->capture_default_str();
-  cmd.add_option("--texture", o.texture_threshold, "texture threshold (0 = off)")->capture_default_str();
-  cmd.add_option("--uniqueness", o.uniqueness_ratio_pct, "uniqueness ratio [%] (0 = off)")->capture_default_str();
-  cmd.add_option("--lr-max-diff", o.lr_max_diff_px, "left-right check tolerance [px] (-1 = off)")
+  cmd.add_option("--prefilter-cap", o.sad.prefilter_cap, "SAD: x-Sobel clamp, 1..63")->capture_default_str();
+  cmd.add_option("--texture", o.sad.texture_threshold, "SAD: texture threshold (0 = off)")->capture_default_str();
+  // SGM's own.
+  cmd.add_option_function<std::string>(
+         "--cost",
+         [&o](const std::string& s) {
+           const auto c = stereo::matchingCostFromString(s);
+           if (!c) throw CLI::ValidationError("--cost", "'" + s + "': use census or bt");
+           o.sgm.cost = *c;
+         },
+         "SGM: matching cost, census (Hamming distance) or bt (Birchfield-Tomasi, per pixel)")
+      ->default_str("census");
+  cmd.add_option("--census-window", o.sgm.block_size, "SGM: census window m (odd, 3..7)")->capture_default_str();
+  cmd.add_option("--paths", o.sgm.paths, "SGM: aggregation paths, 4 or 8")->capture_default_str();
+  cmd.add_option("--p1", o.sgm.p1, "SGM: penalty of a 1 px disparity step")->capture_default_str();
+  cmd.add_option("--p2", o.sgm.p2, "SGM: penalty of a larger step (>= p1)")->capture_default_str();
+  cmd.add_option("--p2-step", o.sgm.p2_intensity_step,
+                 "SGM: P2 falls as T/|dI| beyond this intensity step T (0 = constant P2)")
       ->capture_default_str();
-  cmd.add_flag("!--no-subpixel", o.subpixel, "integer disparities only");
-  cmd.add_flag_callback(
-      "--robust", [&o] { o.makeRobust(); },
-      "robot preset: left-right check 1 px and speckle removal 100/2 px (fewer, more reliable pixels)");
-  cmd.add_option("--speckle-window", o.speckle_window_px, "largest speckle removed [px] (0 = off)")
-      ->capture_default_str();
-  cmd.add_option("--speckle-range", o.speckle_range_px, "disparity step inside a region [px]")->capture_default_str();
 }
 
 void printTimings(const std::vector<StageTime>& timings) {

@@ -11,12 +11,13 @@
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
-#include "stereonav/stereo/sad_matcher.hpp"
+#include "stereonav/stereo/matcher.hpp"
 
 namespace stereonav::app {
 
-/// Adds --min-disp --num-disp --block --threads --prefilter ... bound to `options`.
-void addMatcherFlags(CLI::App& cmd, stereo::SadMatcherOptions& options);
+/// Adds --matcher, the settings both matchers share (--min-disp --num-disp --threads --robust ...),
+/// SAD's (--block --prefilter ...) and SGM's (--cost --paths --p1 --p2 ...), bound to `options`.
+void addMatcherFlags(CLI::App& cmd, stereo::MatcherOptions& options);
 
 /// The matcher's flags, then --cell --range --slope-limit --step-limit --overhang-limit
 /// --no-noise-widening --rule --unknown-passable --arc-length --stride, bound to `options`.

@@ -23,7 +23,7 @@ struct CameraCheckArgs {
   std::string camera, out = "stereonav-camera";
   robot::StereoSourceOptions source;
   int frames = 30;
-  stereo::SadMatcherOptions matcher;
+  stereo::MatcherOptions matcher;
 };
 
 /// The rectified pair side by side with a horizontal line every 40 rows: in a good rectification a
@@ -63,7 +63,7 @@ void runCameraCheck(const CameraCheckArgs& a) {
   const StereoProducts products = stereo::runStereo(last->left, last->right, io::fromMatBgr(colour), a.matcher, g);
   const std::filesystem::path dir(a.out);
   std::vector<std::string> files =
-      io::writeStereoProducts(dir, products, a.matcher.min_disparity_px + a.matcher.num_disparities);
+      io::writeStereoProducts(dir, products, a.matcher.disparityEnd());
   io::writePng(dir / "rectified_check.png", io::fromMatBgr(epipolarCheck(*last)));
   files.push_back("rectified_check.png");
   fmt::print("wrote {}/{{{}}} (the last pair)\n", a.out, fmt::join(files, ","));

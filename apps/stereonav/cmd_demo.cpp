@@ -32,7 +32,7 @@ struct DemoArgs {
   std::string out = "stereonav-demo", world = "room";
   double tilt_deg = 15;
   std::uint64_t seed = 1;
-  stereo::SadMatcherOptions matcher = perception::robotMatcher();  // what a robot runs: robust, 128 disparities
+  stereo::MatcherOptions matcher = perception::robotMatcher();  // what a robot runs: robust, 128 disparities
 };
 
 /// Depth error of the valid pixels against the true depth: median |z - z_true| / z_true.
@@ -62,15 +62,20 @@ void runDemo(const DemoArgs& a) {
 
   const ImageU8 visible = stereo::visibleInRight(scene.disparity);  // truth known and seen by both cameras
   const auto ours = stereo::evaluateDisparity(products.disparity, scene.disparity, &visible);
-  std::optional<stereo::DisparityMetrics> bm;
-  if (a.matcher.num_disparities % 16 == 0 && a.matcher.block_size >= 5 && a.matcher.min_disparity_px == 0) {
-    bm = stereo::evaluateDisparity(
-        stereo::opencvStereoBM(scene.left, scene.right,
-                               {.num_disparities = a.matcher.num_disparities,
-                                .block_size = a.matcher.block_size,
-                                .speckle_window_px = a.matcher.speckle_window_px,
-                                .speckle_range_px = a.matcher.speckle_range_px,
-                                .lr_max_diff_px = a.matcher.lr_max_diff_px}),
+  // The OpenCV peer of the chosen matcher: StereoBM with the same settings, or StereoSGBM (5 paths,
+  // block 5, OpenCV's suggested P1 and P2).
+  const bool sad = a.matcher.kind == stereo::MatcherKind::kSad;
+  const stereo::SadMatcherOptions& m = a.matcher.sad;
+  std::optional<stereo::DisparityMetrics> peer;
+  if (a.matcher.numDisparities() % 16 == 0 && a.matcher.minDisparity() == 0 && (!sad || m.block_size >= 5)) {
+    peer = stereo::evaluateDisparity(
+        sad ? stereo::opencvStereoBM(scene.left, scene.right,
+                                     {.num_disparities = m.num_disparities,
+                                      .block_size = m.block_size,
+                                      .speckle_window_px = m.speckle_window_px,
+                                      .speckle_range_px = m.speckle_range_px,
+                                      .lr_max_diff_px = m.lr_max_diff_px})
+            : stereo::opencvStereoSGBM(scene.left, scene.right, {.num_disparities = a.matcher.numDisparities()}),
         scene.disparity, &visible);
   }
 
@@ -79,9 +84,9 @@ void runDemo(const DemoArgs& a) {
   io::writePng(dir / "left.png", scene.left);
   io::writePng(dir / "right.png", scene.right);
   io::writePfm(dir / "disparity_gt.pfm", scene.disparity);
-  auto files = writeStereoProducts(dir, products, a.matcher.min_disparity_px + a.matcher.num_disparities);
+  auto files = writeStereoProducts(dir, products, a.matcher.disparityEnd());
   // One picture for a person: left image | computed disparity | true disparity.
-  const io::ColourScale scale{0.0f, static_cast<float>(a.matcher.min_disparity_px + a.matcher.num_disparities),
+  const io::ColourScale scale{0.0f, static_cast<float>(a.matcher.disparityEnd()),
                               "disparity px"};
   cv::Mat left_bgr, panel;
   cv::cvtColor(io::toMat(scene.left), left_bgr, cv::COLOR_GRAY2BGR);
@@ -94,25 +99,26 @@ void runDemo(const DemoArgs& a) {
                 cv::LINE_AA);
   };
   caption("left image", 0);
-  caption("stereonav SAD disparity", computed.cols);
+  caption(sad ? "stereonav SAD disparity" : "stereonav SGM disparity", computed.cols);
   caption("ground truth", 2 * computed.cols);
   io::writePng(dir / "overview.png", panel);
   files.insert(files.begin(), {"overview.png", "left.png", "right.png", "disparity_gt.pfm"});
 
-  fmt::print("\nstages (a second frame, buffers warm; {} matcher thread{}):\n", a.matcher.threads,
-             a.matcher.threads == 1 ? "" : "s");
+  fmt::print("\nstages (a second frame, buffers warm; {} matcher thread{}):\n", a.matcher.threads(),
+             a.matcher.threads() == 1 ? "" : "s");
   printTimings(products.timings);
   fmt::print("\naccuracy against the renderer's ground truth ({} pixels seen by both cameras):\n",
              ours.evaluated_pixels);
   fmt::print("  {:<12} {:>8} {:>8} {:>8} {:>8}\n", "", "bad>1px", "bad>2px", "density", "MAE px");
   fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", "stereonav", 100 * ours.badAt(1.0),
              100 * ours.badAt(2.0), 100 * ours.density, ours.mean_abs_error_px);
-  if (bm) {
-    fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", "cv::StereoBM", 100 * bm->badAt(1.0),
-               100 * bm->badAt(2.0), 100 * bm->density, bm->mean_abs_error_px);
+  if (peer) {
+    fmt::print("  {:<12} {:>7.2f}% {:>7.2f}% {:>7.1f}% {:>8.3f}\n", sad ? "cv::StereoBM" : "cv::StereoSGBM",
+               100 * peer->badAt(1.0), 100 * peer->badAt(2.0), 100 * peer->density, peer->mean_abs_error_px);
   }
-  fmt::print("  (both with LR check {} px, speckle window {} px; the same block {} and {} disparities)\n",
-             a.matcher.lr_max_diff_px, a.matcher.speckle_window_px, a.matcher.block_size, a.matcher.num_disparities);
+  fmt::print("  (stereonav: {};\n   {})\n", a.matcher.describe(),
+             sad ? "cv::StereoBM with the same block, range, LR check and speckle filter"
+                 : "cv::StereoSGBM: MODE_SGBM, block 5, P1 8*5^2, P2 32*5^2, its LR check at 1 px");
   fmt::print("  median depth error of matched pixels: {:.2f}% of the distance\n",
              100 * medianRelativeDepthError(*products.depth, scene.depth, visible));
   fmt::print("\nwrote {}/{{{}}}\n", a.out, fmt::join(files, ","));

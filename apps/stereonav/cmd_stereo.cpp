@@ -22,7 +22,7 @@ namespace {
 struct StereoArgs {
   std::string left, right, out, calib;
   double baseline_m = 0, focal_px = 0;
-  stereo::SadMatcherOptions matcher;
+  stereo::MatcherOptions matcher;
 };
 
 void runStereoCommand(const StereoArgs& a) {
@@ -57,15 +57,14 @@ void runStereoCommand(const StereoArgs& a) {
   StereoProducts products = runStereo(left, right, colour, a.matcher, geometry);
   products.timings.insert(products.timings.begin(), timings.begin(), timings.end());
   const auto t2 = std::chrono::steady_clock::now();
-  const auto files = writeStereoProducts(a.out, products, a.matcher.min_disparity_px + a.matcher.num_disparities);
+  const auto files = writeStereoProducts(a.out, products, a.matcher.disparityEnd());
   products.timings.push_back(
       {"write outputs", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count()});
 
   long long valid = 0;
   for (float d : products.disparity.pixels()) valid += std::isfinite(d);
-  fmt::print("stereo: {}x{}, disparities [{}, {}), block {}: {:.1f}% of pixels matched\n", left.width(),
-             left.height(), a.matcher.min_disparity_px, a.matcher.min_disparity_px + a.matcher.num_disparities,
-             a.matcher.block_size, 100.0 * static_cast<double>(valid) / static_cast<double>(products.disparity.size()));
+  fmt::print("stereo: {}x{}, {}: {:.1f}% of pixels matched\n", left.width(), left.height(), a.matcher.describe(),
+             100.0 * static_cast<double>(valid) / static_cast<double>(products.disparity.size()));
   printTimings(products.timings);
   fmt::print("wrote {}/{{{}}}\n", a.out, fmt::join(files, ","));
   if (!geometry) fmt::print("(no --calib: depth.pfm and points.ply need the camera geometry)\n");

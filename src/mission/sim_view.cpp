@@ -5,7 +5,7 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/sim/ground_truth.hpp"
-#include "stereonav/stereo/sad_matcher.hpp"
+#include "stereonav/stereo/matcher.hpp"
 
 namespace stereonav::mission {
 
@@ -43,7 +43,7 @@ Eigen::Vector2d goalFromPixel(const sim::World& world, const behavior::MissionOp
   if (!r.left.contains(u, v)) {
     throw Error(fmt::format("--goal-pixel {},{}: outside the {}x{} left image", u, v, r.left.width(), r.left.height()));
   }
-  stereo::SadMatcher matcher(o.perception.matcher);
+  stereo::StereoMatcher matcher(o.perception.matcher);
   const DisparityImage d = matcher.compute(r.left, r.right);
   const auto p = perception::pixelToWorld(d, r.geometry, u, v, view.level(), view.robot, o.wheel_radius_m);
   if (!p) {

@@ -106,7 +106,7 @@ void writeViewMap(const std::filesystem::path& dir, const ViewMap& m, const View
   io::writePng(dir / "world_map.png", wp.base);
   io::writePng(dir / "left.png", m.left);
   io::writeColourisedPng(dir / "disparity.png", pipe.disparity(),
-                         io::ColourScale{0.0f, static_cast<float>(pipe.options().matcher.num_disparities), "disparity px"});
+                         io::ColourScale{0.0f, static_cast<float>(pipe.options().matcher.numDisparities()), "disparity px"});
   io::writeFileAtomically(dir / "arcs.csv", arcsCsv(pipe.planner(), m.frame_plan, pipe.terrain().geometry));
   viz::LocalMapPicture window_pic{&pipe.planner(), &m.window_plan, m.goal_level, 16};
   io::writePng(dir / "window_map.png", viz::drawLocalMap(m.window, window_pic));

@@ -44,7 +44,7 @@ FramePipeline::FramePipeline(const FramePipelineOptions& options)
       planner_(options.window.geometry(), options.planner) {
   mapping::OcclusionOptions occlusion = options_.occlusion;
   if (occlusion.near_from_column_px < 0) {
-    occlusion.near_from_column_px = options_.matcher.min_disparity_px + options_.matcher.num_disparities;
+    occlusion.near_from_column_px = options_.matcher.disparityEnd();
   }
   grid_.setOcclusion(occlusion);
 }

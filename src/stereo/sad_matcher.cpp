@@ -23,6 +23,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/validate.hpp"
+#include "matcher_common.hpp"
 #include "sad_detail.hpp"
 
 namespace stereonav::stereo {
@@ -36,9 +37,7 @@ std::optional<Prefilter> prefilterFromString(std::string_view s) {
 }
 
 void SadMatcherOptions::validate() const {
-  requireThat(min_disparity_px >= 0, "min_disparity_px", min_disparity_px, ">= 0 (disparity d >= 0, left reference)");
-  requireThat(num_disparities > 0, "num_disparities", num_disparities, "> 0");
-  requireThat(num_disparities <= 1024, "num_disparities", num_disparities, "<= 1024");
+  detail::validateDisparityRange(min_disparity_px, num_disparities, 1024);
   requireThat(block_size >= 3 && block_size % 2 == 1, "block_size", block_size, "odd and >= 3");
   requireThat(block_size <= 255, "block_size", block_size, "<= 255");
   requireInRange("prefilter_cap", prefilter_cap, 1, 63);
@@ -53,8 +52,7 @@ void SadMatcherOptions::validateFor(int width_px, int height_px) const {
   validate();
   requireThat(block_size <= std::min(width_px, height_px), "block_size", block_size,
               fmt::format("no larger than the image ({}x{})", width_px, height_px));
-  requireThat(min_disparity_px + num_disparities <= width_px, "min_disparity_px + num_disparities",
-              min_disparity_px + num_disparities, fmt::format("<= the image width {}", width_px));
+  detail::validateRangeFits(min_disparity_px, num_disparities, width_px);
 }
 
 void prefilterXSobel(const ImageU8& image, int cap, ImageU8& out) {
@@ -344,9 +342,6 @@ void matchBand(const PaddedImage& left, const PaddedImage& right, const PaddedIm
   }
 }
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
@@ -379,11 +374,7 @@ DisparityImage SadMatcher::compute(const ImageU8& left, const ImageU8& right, Ma
 void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityImage& disparity,
                          MatchTimings* timings) {
   using namespace detail;
-  if (left.empty() || right.empty()) throw Error("stereo pair: an image is empty");
-  if (!sameSize(left, right)) {
-    throw Error(fmt::format("stereo pair: left is {}x{} but right is {}x{}: both images must have the same size",
-                            left.width(), left.height(), right.width(), right.height()));
-  }
+  requireStereoPair(left, right);
   const SadMatcherOptions& o = options_;
   o.validateFor(left.width(), left.height());
   MatcherWorkspace& ws = *workspace_;
@@ -429,8 +420,7 @@ void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
 
   ws.disp_int.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   if (!sameSize(disparity, left)) disparity = DisparityImage(w, h);
-  int threads = o.threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : o.threads;
-  threads = std::clamp(threads, 1, std::max(1, h / 8));
+  const int threads = bandThreads(o.threads, h);
   const long long max_cost = static_cast<long long>(o.block_size) * o.block_size * o.maxAbsDifference();
   const bool narrow = max_cost < std::numeric_limits<std::uint16_t>::max();
   const bool avx512 = o.kernel == MatcherKernel::kAuto && avx512KernelUsable(p, max_cost);
@@ -457,12 +447,7 @@ void SadMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
 
   t0 = std::chrono::steady_clock::now();
   if (o.speckle_window_px > 0) {
-    cv::Mat ints(h, w, CV_16SC1, ws.disp_int.data());
-    cv::filterSpeckles(ints, kInvalid, o.speckle_window_px, o.speckle_range_px, ws.speckle_buffer);
-    float* out = disparity.data();
-    for (std::size_t i = 0; i < ws.disp_int.size(); ++i) {
-      if (ws.disp_int[i] == kInvalid) out[i] = std::numeric_limits<float>::quiet_NaN();
-    }
+    removeSpeckles(ws.disp_int, w, h, o.speckle_window_px, o.speckle_range_px, ws.speckle_buffer, disparity);
   }
   if (timings) timings->speckle_ms = msSince(t0);
 }

@@ -15,15 +15,16 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
-                         const SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         const MatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
                          bool warm_up) {
   StereoProducts out;
-  SadMatcher matcher(options);
+  StereoMatcher matcher(options);
   if (warm_up) matcher.compute(left, right, out.disparity);
   MatchTimings t;
   matcher.compute(left, right, out.disparity, &t);
-  out.timings.push_back({"prefilter", t.prefilter_ms});
-  out.timings.push_back({"SAD matching + filters (eq. 9)", t.matching_ms});
+  const bool sad = options.kind == MatcherKind::kSad;
+  out.timings.push_back({sad ? "prefilter" : "census transform", t.prefilter_ms});
+  out.timings.push_back({sad ? "SAD matching + filters (eq. 9)" : "SGM costs, paths + winners", t.matching_ms});
   out.timings.push_back({"speckle removal", t.speckle_ms});
   if (geometry) {
     out.depth.emplace();

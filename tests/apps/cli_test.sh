@@ -53,6 +53,16 @@ if "$bin" stereo "$work/demo/left.png" "$work/demo/right.png" --out "$work/s" --
 else
   bad "stereo: $(tail -3 "$work/s.txt")"
 fi
+# Semi-global matching: the same products, denser than SAD on the rendered room's painted walls.
+if "$bin" stereo "$work/demo/left.png" "$work/demo/right.png" --out "$work/sg" --baseline-m 0.12 --focal-px 492.8 \
+  --matcher sgm --num-disp 128 >"$work/sg.txt" 2>&1 && [ -s "$work/sg/depth.pfm" ] && grep -q "SGM costs" "$work/sg.txt" &&
+  "$bin" stereo "$work/demo/left.png" "$work/demo/right.png" --out "$work/sa" --num-disp 128 >"$work/sa.txt" 2>&1 &&
+  [ "$(grep -o '[0-9.]*% of pixels matched' "$work/sg.txt" | cut -d. -f1)" -gt \
+    "$(grep -o '[0-9.]*% of pixels matched' "$work/sa.txt" | cut -d. -f1)" ]; then
+  ok
+else
+  bad "stereo --matcher sgm: $(tail -3 "$work/sg.txt") / $(tail -1 "$work/sa.txt")"
+fi
 if "$bin" stereo-eval "$work/s/disparity.pfm" "$work/demo/disparity_gt.pfm" >"$work/e.txt" 2>&1 &&
   grep -q "all with GT" "$work/e.txt"; then
   ok
@@ -235,6 +245,11 @@ expect_error "block > image" "block_size = 251: must be no larger than the image
 expect_error "num-disp 0" "num_disparities = 0" "$work/o5" -- stereo "$img" "$img" --out "$work/o5" --num-disp 0
 expect_error "num-disp too wide" "<= the image width 640" "$work/o6" -- stereo "$img" "$img" --out "$work/o6" --num-disp 700
 expect_error "bad prefilter" "prefilter" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --prefilter sharp
+expect_error "bad matcher" "--matcher.*use sad or sgm" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --matcher bm
+expect_error "sgm p2 < p1" "p2 = 5: must be >= p1 = 7" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --matcher sgm --p2 5
+expect_error "sgm even window" "block_size = 4: must be odd" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --matcher sgm --census-window 4
+expect_error "sgm paths" "paths = 6: must be 4 or 8" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --matcher sgm --paths 6
+expect_error "sgm range too wide" "<= the image width 640" "$work/o7" -- stereo "$img" "$img" --out "$work/o7" --matcher sgm --num-disp 240 --min-disp 500
 expect_error "unknown flag" "see stereonav --help" "$work/o8" -- stereo "$img" "$img" --out "$work/o8" --frobnicate
 printf '%%YAML:1.0\n---\nimage_width: 640\n' >"$work/bad_calib.yml"
 expect_error "calib lacks field" "lacks field 'M1'" "$work/o9" -- stereo "$img" "$img" --out "$work/o9" --calib "$work/bad_calib.yml"

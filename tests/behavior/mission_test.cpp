@@ -97,7 +97,7 @@ TEST(Mission, GoalPickedByPixelLandsOnTheTruePointOfThatPixel) {
   const double tilt = degToRad(30);
   const sim::RenderedStereo r = sim::StereoRenderer(w, sim::StereoCameraModel{}).render(
       geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, tilt), 1);
-  stereo::SadMatcher matcher(perception::robotMatcher());
+  stereo::StereoMatcher matcher(perception::robotMatcher());
   const DisparityImage d = matcher.compute(r.left, r.right);
   const mapping::FrameTransform level = mapping::cameraToLevel({}, 0.0, tilt, 0, 0, 0.05);
   const geometry::Transform cam_to_world = geometry::robotToWorld(robot) * geometry::cameraToRobot({}, 0.0, tilt);

@@ -1,4 +1,5 @@
 stereonav_add_test(stereo sad_matcher stereonav::stereo stereonav::sim)
+stereonav_add_test(stereo sgm_matcher stereonav::stereo stereonav::sim)
 stereonav_add_test(stereo synthetic_accuracy stereonav::stereo stereonav::sim)
 stereonav_add_test(stereo reprojection stereonav::stereo)
 stereonav_add_test(stereo evaluation stereonav::stereo)

@@ -1,6 +1,7 @@
 // The accuracy bar on real data: on every Middlebury 2001 scene, at default settings, stereonav's
 // bad-2px over ground-truth-valid pixels (invalid = bad) is no worse than cv::StereoBM's with the
-// same block size and disparity range. Skips visibly without ../shared/data.
+// same block size and disparity range; and semi-global matching's no worse than cv::StereoSGBM's
+// (MODE_SGBM, block 5, P1 = 8*5^2, P2 = 32*5^2), with a lower mean. Skips visibly without ../shared/data.
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include "stereonav/stereo/evaluation.hpp"
 #include "stereonav/stereo/opencv_peer.hpp"
 #include "stereonav/stereo/sad_matcher.hpp"
+#include "stereonav/stereo/sgm_matcher.hpp"
 #include "test_support.hpp"
 
 namespace stereonav::stereo {
@@ -35,6 +37,27 @@ TEST(Middlebury2001, NoWorseThanStereoBMOnEveryScene) {
     EXPECT_LT(r.mean_abs_error_px, ours.mean_abs_error_px) << scene.name;
   }
   EXPECT_EQ(scenes, 8);
+}
+
+TEST(Middlebury2001, SgmNoWorseThanStereoSGBMOnEverySceneAndBetterOnAverage) {
+  STEREONAV_REQUIRE_SHARED_DATA("stereo/middlebury2001");
+  int scenes = 0;
+  double ours_sum = 0, sgbm_sum = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(data_dir)) {
+    if (!std::filesystem::exists(entry.path() / "meta.txt")) continue;
+    ++scenes;
+    const io::StereoScene scene = io::readStereoScene(entry.path());
+    const ImageU8 left = io::readGreyImage(scene.left), right = io::readGreyImage(scene.right);
+    SgmMatcher matcher(SgmMatcherOptions{.num_disparities = scene.num_disparities_16});
+    const double ours = evaluateDisparity(matcher.compute(left, right), scene.ground_truth).badAt(2.0);
+    const double sgbm =
+        evaluateDisparity(opencvStereoSGBM(left, right, {.num_disparities = scene.num_disparities_16}), scene.ground_truth)
+            .badAt(2.0);
+    EXPECT_LE(ours, sgbm) << scene.name;
+    ours_sum += ours, sgbm_sum += sgbm;
+  }
+  EXPECT_EQ(scenes, 8);
+  EXPECT_LT(ours_sum, sgbm_sum);
 }
 
 }  // namespace

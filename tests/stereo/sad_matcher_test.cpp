@@ -7,39 +7,15 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/stereo/reference_sad.hpp"
 #include "stereonav/stereo/sad_matcher.hpp"
+#include "matcher_test_support.hpp"
 #include "test_support.hpp"
 
 namespace stereonav::stereo {
 namespace {
 
+using test::expectSameDisparity;
 using test::randomImage;
-
-/// A random pair where the right view is the left one shifted by `shift` plus noise, so that the
-/// winners are meaningful and the filters have something to keep and to reject.
-std::pair<ImageU8, ImageU8> shiftedRandomPair(int w, int h, int shift, std::uint64_t seed) {
-  ImageU8 left = randomImage(w, h, seed);
-  ImageU8 right(w, h);
-  Rng rng(seed + 99);
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const int src = std::min(u + shift, w - 1);
-      const int noisy = left(src, v) + static_cast<int>(rng.normal(0, 12));
-      right(u, v) = static_cast<std::uint8_t>(std::clamp(noisy, 0, 255));
-    }
-  return {left, right};
-}
-
-void expectSameDisparity(const DisparityImage& fast, const DisparityImage& ref, const std::string& what) {
-  ASSERT_TRUE(sameSize(fast, ref));
-  int mismatches = 0;
-  for (int v = 0; v < ref.height(); ++v)
-    for (int u = 0; u < ref.width(); ++u) {
-      const float a = fast(u, v), b = ref(u, v);
-      const bool same = (std::isnan(a) && std::isnan(b)) || std::abs(a - b) <= 1e-5f;
-      if (!same && ++mismatches <= 5) ADD_FAILURE() << what << ": at (" << u << "," << v << ") fast " << a << " ref " << b;
-    }
-  EXPECT_EQ(mismatches, 0) << what;
-}
+using test::shiftedRandomPair;
 
 // Both implementations of the cost volume must equal the reference (kAuto is the AVX-512 kernel on
 // machines built for it, and the portable one elsewhere).

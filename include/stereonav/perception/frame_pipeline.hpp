@@ -9,20 +9,22 @@
 #include "stereonav/core/stereo_geometry.hpp"
 #include "stereonav/mapping/terrain_map.hpp"
 #include "stereonav/planning/arc_planner.hpp"
-#include "stereonav/stereo/sad_matcher.hpp"
+#include "stereonav/stereo/matcher.hpp"
 
 namespace stereonav::perception {
 
-inline stereo::SadMatcherOptions robotMatcher() {
-  stereo::SadMatcherOptions o;
-  o.num_disparities = 128;
+/// What a robot runs: the robust preset of either matcher over 128 disparities (SAD unless chosen).
+inline stereo::MatcherOptions robotMatcher(stereo::MatcherKind kind = stereo::MatcherKind::kSad) {
+  stereo::MatcherOptions o;
+  o.kind = kind;
+  o.setRange(0, 128);
   return o.makeRobust();
 }
 
 struct FramePipelineOptions {
   /// A robot runs the robust preset, over 128 disparities: at 30 degrees tilt the ground at the bottom
   /// of the image is about 0.5 m away, d = B f / z = 118 px.
-  stereo::SadMatcherOptions matcher = robotMatcher();
+  stereo::MatcherOptions matcher = robotMatcher();
   mapping::WindowOptions window;
   mapping::ObstacleOptions obstacles;
   mapping::OcclusionOptions occlusion;  ///< obstacles inferred from holes in the disparity
@@ -72,7 +74,7 @@ class FramePipeline {
 
  private:
   FramePipelineOptions options_;
-  stereo::SadMatcher matcher_;
+  stereo::StereoMatcher matcher_;
   mapping::LocalGrid grid_;
   planning::ArcPlanner planner_;
   DisparityImage disparity_;

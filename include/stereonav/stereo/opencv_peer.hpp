@@ -1,5 +1,6 @@
 #pragma once
-// cv::StereoBM, the peer stereonav's matcher is measured against (accuracy tables, benchmarks).
+// cv::StereoBM and cv::StereoSGBM, the peers stereonav's matchers are measured against (accuracy
+// tables, benchmarks).
 #include "stereonav/core/image.hpp"
 
 namespace stereonav::stereo {
@@ -16,5 +17,18 @@ struct OpenCvBmSettings {
 /// StereoBM's disparity as float pixels, NaN where it marks a pixel invalid. Throws Error when the
 /// settings break StereoBM's rules.
 DisparityImage opencvStereoBM(const ImageU8& left, const ImageU8& right, const OpenCvBmSettings& settings);
+
+struct OpenCvSgbmSettings {
+  int num_disparities = 64;  ///< multiple of 16 (StereoSGBM's rule)
+  int block_size = 5;        ///< odd, >= 1
+  int p1 = 8 * 5 * 5;        ///< OpenCV's suggestion, 8 * channels * block^2
+  int p2 = 32 * 5 * 5;       ///< 32 * channels * block^2
+  bool three_way = false;    ///< MODE_SGBM_3WAY (its fastest) instead of MODE_SGBM (5 paths)
+  // The rest at StereoSGBM's defaults (its left-right check at 1 px, no uniqueness, no speckle filter).
+};
+
+/// StereoSGBM's disparity as float pixels, NaN where it marks a pixel invalid. Throws Error when the
+/// settings break StereoSGBM's rules.
+DisparityImage opencvStereoSGBM(const ImageU8& left, const ImageU8& right, const OpenCvSgbmSettings& settings);
 
 }  // namespace stereonav::stereo

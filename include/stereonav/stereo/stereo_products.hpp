@@ -1,10 +1,10 @@
 #pragma once
-// A rectified pair through the SAD matcher (eq. 9) and, with a geometry, reprojection (eq. 10-11).
+// A rectified pair through the chosen matcher (SAD, eq. 9, or SGM) and, with a geometry, reprojection (eq. 10-11).
 #include <optional>
 
 #include "stereonav/core/stereo_geometry.hpp"
 #include "stereonav/core/stereo_products.hpp"
-#include "stereonav/stereo/sad_matcher.hpp"
+#include "stereonav/stereo/matcher.hpp"
 
 namespace stereonav::stereo {
 
@@ -12,7 +12,7 @@ namespace stereonav::stereo {
 /// With `warm_up`, the matcher first runs once untimed, so the timings are those of a robot's steady
 /// state (buffers allocated) rather than of a first frame.
 StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageRgb8& left_colour,
-                         const SadMatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
+                         const MatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
                          bool warm_up = false);
 
 }  // namespace stereonav::stereo

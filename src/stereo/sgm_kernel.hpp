@@ -1,0 +1,80 @@
+#pragma once
+// Private to the stereo module: SgmMatcher's aggregation kernels and what they share.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "stereonav/core/image.hpp"
+#include "stereonav/stereo/sgm_matcher.hpp"
+
+namespace stereonav::stereo::detail {
+
+/// Bound on one path's L (the largest cost + P2): eight paths' sums stay inside 16 bits.
+constexpr int kSgmMaxPathCost = 8000;
+/// The value of lanes outside the range: never the minimum, and + P1 still inside 16 bits.
+constexpr std::uint16_t kSgmGuard = 0x7FFF;
+/// Lanes of the AVX-512 kernel's vectors (16-bit).
+constexpr int kSgmAvx512Lanes = 32;
+
+inline int roundUp(int n, int multiple) { return (n + multiple - 1) / multiple * multiple; }
+
+/// One pass's scratch, kept from call to call. A pixel's L of one path is a slot of guard + lanes +
+/// guard values (the guards hold kSgmGuard, read as the neighbours of the first and last disparity).
+struct PassBuffers {
+  std::size_t slot_lanes = 0, guard_lanes = 0;
+  std::vector<std::uint16_t> cost;            ///< two rows' costs [row][u][lane]
+  std::vector<std::uint64_t> reversed;        ///< the right census row, reversed
+  std::vector<std::uint32_t> reversed32;      ///< the same in 32 bits (AVX-512 kernel, windows up to 5x5), padded
+  std::vector<std::int16_t> lo_l, hi_l, lo_r, hi_r;  ///< Birchfield-Tomasi's intervals of the row
+  std::vector<std::uint16_t> sums;            ///< two rows' sums (second pass), [v & 1][u][lane]
+  std::vector<std::uint16_t> rows;            ///< [path][parity][u] slots of the paths from the previous row
+  std::vector<std::uint16_t> row_min;         ///< [path][parity][u]: min_k of those slots
+  std::vector<std::uint16_t> horizontal;      ///< two slots: the path along the row
+  std::vector<std::uint16_t> start;           ///< a slot of zeros: the previous L of a path's first pixel
+  void resize(int w, int lanes, int vertical_paths, int guard);
+  std::size_t bytes() const {
+    return (cost.capacity() + sums.capacity() + rows.capacity() + row_min.capacity() + horizontal.capacity() +
+            start.capacity()) * 2 + reversed.capacity() * 8 + reversed32.capacity() * 4 + (lo_l.capacity() + hi_l.capacity() + lo_r.capacity() + hi_r.capacity()) * 2;
+  }
+};
+
+/// Scratch of the winners of one row.
+struct WinnerBuffers {
+  std::vector<std::uint16_t> right_cost;
+  std::vector<std::int16_t> right_k;
+};
+
+struct PassInput {
+  const SgmMatcherOptions* options;
+  const ImageU8 *left, *right;
+  const Image<std::uint64_t> *census_left, *census_right;
+  int lanes;  ///< per pixel: the range, rounded up to the kernel's vector
+};
+
+/// Where a pass puts each row's sums (target), what they start from (initial: another pass's sums of
+/// the row, or null for zeros), and what follows once the row is complete (done).
+struct RowSink {
+  std::function<std::uint16_t*(int v, PassBuffers&)> target;
+  std::function<const std::uint16_t*(int v)> initial;
+  std::function<void(int v, const std::uint16_t* sums)> done;
+};
+
+/// The matching costs of row v into `cost` ([u][lane], Cmax where u - d < 0, 0 beyond the range).
+void costRow(const SgmMatcherOptions& o, const ImageU8& left, const ImageU8& right, const Image<std::uint64_t>& cl,
+             const Image<std::uint64_t>& cr, int v, int lanes, PassBuffers& b, std::uint16_t* cost);
+
+/// One pass (forward: top-down and left to right, with the paths from the left and above; backward:
+/// the mirror), every row's sums of its paths into sink.target(v). Both kernels give identical sums.
+void aggregatePassPortable(const PassInput& in, bool forward, PassBuffers& b, const RowSink& sink);
+void aggregatePassAvx512(const PassInput& in, bool forward, PassBuffers& b, const RowSink& sink);
+/// The winners of one row from its sums S[u][lane] (both passes added), by the rules of
+/// finishSgmPixel; out_int gets the integer winner (-1 = invalid) for the speckle filter.
+void winnersRowPortable(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t* sums, WinnerBuffers& b,
+                        std::int16_t* out_int, float* out);
+void winnersRowAvx512(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t* sums, WinnerBuffers& b,
+                      std::int16_t* out_int, float* out);
+/// True when this build has the AVX-512 kernel.
+bool sgmAvx512Usable(const SgmMatcherOptions& o);
+
+}  // namespace stereonav::stereo::detail
