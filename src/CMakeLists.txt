@@ -76,7 +76,7 @@ stereonav_add_module(vo
 stereonav_add_module(config
   SOURCES
     config/robot_config.cpp
-  PUBLIC_DEPS stereonav::positioning
+  PUBLIC_DEPS stereonav::positioning stereonav::stereo
   PRIVATE_DEPS stereonav::io)
 
 stereonav_add_module(mapping

@@ -20,7 +20,7 @@ namespace stereonav::app {
 void addMatcherFlags(CLI::App& cmd, stereo::MatcherOptions& options);
 
 /// The matcher's flags, then --cell --range --slope-limit --step-limit --overhang-limit
-/// --no-noise-widening --rule --unknown-passable --arc-length --stride, bound to `options`.
+/// --no-noise-widening --rule --unknown-passable --no-hidden-obstacles --arc-length --stride, bound to `options`.
 void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
 
 /// --ed --eb --slip --compass-noise-deg --hard-iron-x --hard-iron-y, bound to `errors` (the simulator's

@@ -12,12 +12,14 @@ namespace stereonav::app {
 namespace {
 
 using mission::kEstimatorHelp;
+using mission::kMatcherHelp;
 using mission::kMissionEstimator;
 
 struct BenchArgs {
   std::string worlds = "random:1..20", out = "stereonav-bench-nav";
   int jobs = 0;
   std::string estimator = kMissionEstimator, config;
+  std::string matcher = "sad";
 };
 
 void runBenchNav(const BenchArgs& a) {
@@ -26,6 +28,7 @@ void runBenchNav(const BenchArgs& a) {
   for (const auto& n : names) worlds.push_back(sim::loadWorld(n));  // every world readable before any mission
   const int jobs = resolveJobs(a.jobs);
   behavior::MissionOptions options = mission::defaultMissionOptions();
+  options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
@@ -58,6 +61,7 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
+  cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runBenchNav(*a); });

@@ -27,6 +27,7 @@ namespace stereonav::app {
 namespace {
 
 using mission::kEstimatorHelp;
+using mission::kMatcherHelp;
 
 /// A progress bar on a terminal: the share of the start's distance to the goal covered, by the
 /// estimate (what a real robot knows), twice a second of robot time.
@@ -170,6 +171,7 @@ void registerRun(CLI::App& app) {
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
+  cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->add_option("--serve", a->serve,

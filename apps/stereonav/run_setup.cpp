@@ -62,6 +62,7 @@ RunSetup prepareRun(const RunArgs& a) {
   o.goal.arrival_m = std::min(o.goal.arrival_m, a.goal_threshold_m);
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = s.world.magnetic_declination_rad;
+  o.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
   const config::RobotConfig config =
       a.config_yaml.empty()
           ? mission::applyRobotConfig(o, a.config, a.estimator, a.complex)
@@ -109,6 +110,7 @@ io::mcap::KeyValues runInfo(const RunArgs& a, const RunSetup& s) {
       {"goal_threshold_m", fmt::format("{}", a.goal_threshold_m)},
       {"time_limit_s", fmt::format("{}", s.options.survive.time_limit_s)},
       {"estimator", a.estimator},
+      {"matcher", a.matcher},
       {"averaging_distance_m", fmt::format("{}", a.complex.averaging_distance_m)},
       {"gate_rad", fmt::format("{}", a.complex.gate_rad)},
       {"follow_trend", a.complex.follow_trend ? "true" : "false"},
@@ -149,6 +151,7 @@ RunArgs runArgsFromInfo(const io::mcap::KeyValues& info, const std::string& log_
   a.time_limit_s = number("time_limit_s");
   a.time_limit_given = true;
   a.estimator = get("estimator");
+  if (const auto it = info.find("matcher"); it != info.end()) a.matcher = it->second;  // older logs: sad
   a.complex.averaging_distance_m = number("averaging_distance_m");
   a.complex.gate_rad = number("gate_rad");
   a.complex.follow_trend = get("follow_trend") == "true";

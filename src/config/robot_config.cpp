@@ -119,7 +119,7 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
     const YAML::Node root = rd.load(text);
     RobotConfig c = defaults;
     if (!root || root.IsNull()) return c;  // an empty file: all defaults
-    rd.allowKeys(root, "config", {"estimator", "odometry", "complex", "ekf", "field", "robot"});
+    rd.allowKeys(root, "config", {"estimator", "matcher", "odometry", "complex", "ekf", "field", "robot"});
     if (const YAML::Node r = root["robot"]) {
       rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
       c.robot.port = rd.text(r, "robot", "port", c.robot.port);
@@ -135,6 +135,11 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
         rd.fail(e, "estimator",
                 fmt::format("'{}': use one of {}", e.IsScalar() ? e.Scalar() : "?", positioning::estimatorKindNames()));
       c.estimator = *kind;
+    }
+    if (const YAML::Node m = root["matcher"]) {
+      const auto kind = m.IsScalar() ? stereo::matcherKindFromString(m.Scalar()) : std::nullopt;
+      if (!kind) rd.fail(m, "matcher", fmt::format("'{}': use sad or sgm", m.IsScalar() ? m.Scalar() : "?"));
+      c.matcher = *kind;
     }
     for (const Section& s : sections()) {
       const YAML::Node n = root[s.name];
@@ -186,6 +191,10 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
       "# stereonav robot configuration (docs/formats.md). Angles in degrees, lengths in metres;\n"
       "# a key left out keeps the command's default.\n";
   if (want("estimator")) out += fmt::format("estimator: {}   # {}\n", positioning::toString(c.estimator), positioning::estimatorKindNames());
+  if (want("matcher")) {
+    out += fmt::format("matcher: {}   # sad (block matching, eq. 9) or sgm (semi-global matching; docs/sgm.md)\n",
+                       stereo::toString(c.matcher));
+  }
   for (const Section& s : sections()) {
     if (!want(s.name)) continue;
     out += fmt::format("\n{}:   # {}\n", s.name, s.help);

@@ -27,6 +27,12 @@ positioning::EstimatorKind parseEstimatorKind(const std::string& name) {
   return *kind;
 }
 
+stereo::MatcherKind parseMatcherKind(const std::string& name) {
+  const auto kind = stereo::matcherKindFromString(name);
+  if (!kind) throw Error(fmt::format("--matcher '{}': use sad or sgm", name));
+  return *kind;
+}
+
 behavior::MissionOptions defaultMissionOptions() {
   behavior::MissionOptions o;
   const sim::RobotGeometry robot;
@@ -40,7 +46,7 @@ namespace {
 /// What the command's flags say of positioning, before a config overlays it.
 config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
                                      const positioning::ComplexOptions& complex) {
-  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}};
+  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}, options.perception.matcher.kind};
 }
 
 void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {
@@ -48,6 +54,7 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
   options.odometry = robot.odometry;
   options.complex = robot.complex;
   options.ekf = robot.ekf;
+  options.perception.matcher.kind = robot.matcher;
   options.validate();
 }
 

@@ -120,6 +120,7 @@ fi
 expect_error "eval frame interval" "--frame-interval" "$work/pe2" -- positioning-eval --world ferrous --visual --frame-interval 0 --out "$work/pe2"
 expect_error "run averaging" "averaging_distance" "$work/rg" -- run --averaging-distance -1 --out "$work/rg"
 expect_error "run estimator" "--estimator 'kalman': use one of .*complex_vo" "$work/rg" -- run --estimator kalman --out "$work/rg"
+expect_error "run matcher" "--matcher 'bm': use sad or sgm" "$work/rg" -- run --matcher bm --out "$work/rg"
 
 # Odometry calibration recovers the simulator's Ed and Eb (their deviations from 1) within 10 %.
 if "$bin" calibrate-odometry --ed 1.004 --eb 1.01 --slip 0.0005 --runs 5 >"$work/co.txt" 2>&1 &&

@@ -117,6 +117,18 @@ TEST(RobotConfig, TheRobotSectionNamesTheDevicesAndWritesBack) {
   EXPECT_NE(errorOf("robot: {serial: /dev/ttyUSB0}\n").find("robot.serial: unknown key"), std::string::npos);
 }
 
+TEST(RobotConfig, TheMatcherKeyChoosesTheStereoMatcherAndWritesBack) {
+  EXPECT_EQ(parseRobotConfig("", "empty.yaml", {}).matcher, stereo::MatcherKind::kSad);
+  RobotConfig flags;
+  flags.matcher = stereo::MatcherKind::kSgm;
+  EXPECT_EQ(parseRobotConfig("estimator: ekf\n", "robot.yaml", flags).matcher, stereo::MatcherKind::kSgm)
+      << "a file without the key keeps the command's choice";
+  const RobotConfig c = parseRobotConfig("matcher: sgm\n", "robot.yaml", {});
+  EXPECT_EQ(c.matcher, stereo::MatcherKind::kSgm);
+  EXPECT_EQ(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).matcher, stereo::MatcherKind::kSgm);
+  EXPECT_NE(errorOf("matcher: bm\n").find("line 1: matcher: 'bm': use sad or sgm"), std::string::npos) << errorOf("matcher: bm\n");
+}
+
 TEST(RobotConfig, AMissingFileIsAnErrorNamingIt) {
   try {
     loadRobotConfig("/nonexistent/robot.yaml", {});

@@ -85,6 +85,39 @@ TEST_F(Replay, AnotherEstimatorPartsFromTheRecordingAndSaysWhere) {
   EXPECT_NE(c.first_difference.find("recorded"), std::string::npos);
 }
 
+TEST(ReplaySgm, AMissionWithSemiGlobalMatchingReplaysBitForBitAndSadPartsFromIt) {
+  const auto path = std::filesystem::temp_directory_path() / ("stereonav_replay_sgm_" + std::to_string(::getpid()) + ".mcap");
+  const sim::World world = sim::loadWorld("room");
+  behavior::MissionOptions options = mission::defaultMissionOptions();
+  options.survive.time_limit_s = 30;  // past the look-around turn, into the first arcs
+  options.perception.matcher.kind = stereo::MatcherKind::kSgm;
+  {
+    Recorder recorder(path, {{"robot", "sim"}});
+    mission::simulateMission(world, world.goal, options,
+                             {.seed = 5, .keep_track = false, .observers = {&recorder}, .control = nullptr,
+                              .on_truth = [&recorder](double t, const Pose3& p) { recorder.truth(t, p); },
+                              .wrap_io = [&recorder](RobotIO& sim) { return recorder.wrap(sim); }});
+    recorder.close({{"status", "stopped"}});
+  }
+  const auto replayWith = [&](stereo::MatcherKind kind) {
+    behavior::MissionOptions o = options;
+    o.perception.matcher.kind = kind;
+    const LogPlayer player(path);
+    behavior::MissionControl control(false);
+    ReplayRobotIO io(player, control, /*skip_first_goal=*/true);
+    Estimates estimates;
+    mission::runMission(io, world.start, world.goal, o,
+                        mission::MissionRun{.keep_track = false, .observers = {&estimates}, .control = &control,
+                                            .truth = nullptr, .on_truth = {}});
+    return io.comparison();
+  };
+  const ReplayComparison same = replayWith(stereo::MatcherKind::kSgm);
+  EXPECT_GT(same.commands, 50);
+  EXPECT_EQ(same.commands_differing, 0) << same.first_difference;
+  EXPECT_GT(replayWith(stereo::MatcherKind::kSad).commands_differing, 0) << "the matcher shapes the decisions";
+  std::filesystem::remove(path);
+}
+
 TEST_F(Replay, ALogWithoutSensorFramesIsRefused) {
   const auto path = std::filesystem::temp_directory_path() / ("stereonav_replay_empty_" + std::to_string(::getpid()) + ".mcap");
   {

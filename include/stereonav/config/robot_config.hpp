@@ -8,6 +8,7 @@
 
 #include "stereonav/positioning/dead_reckoning.hpp"
 #include "stereonav/positioning/estimator.hpp"
+#include "stereonav/stereo/matcher.hpp"
 
 namespace stereonav::config {
 
@@ -26,6 +27,7 @@ struct RobotConfig {
   positioning::ComplexOptions complex;
   positioning::EkfOptions ekf;
   RobotHardware robot;
+  stereo::MatcherKind matcher = stereo::MatcherKind::kSad;  ///< the stereo matcher the missions run
   void validate() const;
 };
 
@@ -36,10 +38,12 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
 std::string readRobotConfigFile(const std::string& path);
 /// Reads the file at `path` and parses it.
 RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults);
-/// The config as a commented file: every key of the named sections (all: "estimator", "odometry",
-/// "complex", "ekf", "field", "robot"); it parses back to the same config (to 6 significant digits in degrees).
-std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std::string_view> sections = {
-                                                          "estimator", "odometry", "complex", "ekf", "field", "robot"});
+/// The config as a commented file: every key of the named sections (all: "estimator", "matcher",
+/// "odometry", "complex", "ekf", "field", "robot"); it parses back to the same config (to 6 significant
+/// digits in degrees).
+std::string robotConfigYaml(const RobotConfig& config,
+                            std::initializer_list<std::string_view> sections = {"estimator", "matcher", "odometry", "complex",
+                                                                                "ekf", "field", "robot"});
 
 /// `text` (a config file's contents) with its odometry section set to `odometry`, the other keys kept
 /// (comments are not: yaml-cpp does not keep them). A broken `text` is the Error parseRobotConfig

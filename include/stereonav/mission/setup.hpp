@@ -17,6 +17,10 @@ inline constexpr const char* kMissionEstimator = "complex_vo";
 inline constexpr const char* kEstimatorHelp =
     "positioning: dead_reckoning, compass, complex (§II.C), ekf, complex_vo or ekf_vo (complex, the EKF, with the camera's heading changes)";
 
+inline constexpr const char* kMatcherHelp =
+    "stereo matcher: sad (block matching, eq. 9) or sgm (semi-global matching, dense on weak texture); the robot "
+    "config's matcher key overrides";
+
 /// The stack's options for the simulator's nominal robot.
 behavior::MissionOptions defaultMissionOptions();
 
@@ -39,5 +43,7 @@ config::RobotConfig applyRobotConfigText(behavior::MissionOptions& options, std:
 
 /// An estimator's name -> kind; throws Error naming the choices.
 positioning::EstimatorKind parseEstimatorKind(const std::string& name);
+/// The --matcher name (sad or sgm); Error naming the flag otherwise.
+stereo::MatcherKind parseMatcherKind(const std::string& name);
 
 }  // namespace stereonav::mission
