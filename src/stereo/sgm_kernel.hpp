@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "stereonav/core/image.hpp"
+#include "sgm_detail.hpp"
 #include "stereonav/stereo/sgm_matcher.hpp"
 
 namespace stereonav::stereo::detail {
@@ -26,7 +27,7 @@ struct PassBuffers {
   std::vector<std::uint16_t> cost;            ///< two rows' costs [row][u][lane]
   std::vector<std::uint64_t> reversed;        ///< the right census row, reversed
   std::vector<std::uint32_t> reversed32;      ///< the same in 32 bits (AVX-512 kernel, windows up to 5x5), padded
-  std::vector<std::int16_t> lo_l, hi_l, lo_r, hi_r;  ///< Birchfield-Tomasi's intervals of the row
+  std::vector<BtInterval> left_intervals, right_intervals;  ///< Birchfield-Tomasi's, of the row
   std::vector<std::uint16_t> sums;            ///< two rows' sums (second pass), [v & 1][u][lane]
   std::vector<std::uint16_t> rows;            ///< [path][parity][u] slots of the paths from the previous row
   std::vector<std::uint16_t> row_min;         ///< [path][parity][u]: min_k of those slots
@@ -35,7 +36,8 @@ struct PassBuffers {
   void resize(int w, int lanes, int vertical_paths, int guard);
   std::size_t bytes() const {
     return (cost.capacity() + sums.capacity() + rows.capacity() + row_min.capacity() + horizontal.capacity() +
-            start.capacity()) * 2 + reversed.capacity() * 8 + reversed32.capacity() * 4 + (lo_l.capacity() + hi_l.capacity() + lo_r.capacity() + hi_r.capacity()) * 2;
+            start.capacity()) * 2 + reversed.capacity() * 8 + reversed32.capacity() * 4 +
+           (left_intervals.capacity() + right_intervals.capacity()) * sizeof(BtInterval);
   }
 };
 

@@ -227,10 +227,10 @@ void winnersT(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t*
   }
   for (int u = 0; u < w; ++u) {
     const std::uint16_t* s = sums + static_cast<std::size_t>(u) * lanes;
+    const auto sum = [s](int kk) { return static_cast<long>(s[kk]); };
     const int k_max = std::min(nd - 1, u - d_min);
     if (k_max < 0) {
-      out_int[u] = -1;
-      out[u] = std::numeric_limits<float>::quiet_NaN();
+      storeSgmPixel(o, k_max, 0, sum, -1, -1, out_int[u], out[u]);
       continue;
     }
     __m512i x[NV];
@@ -261,8 +261,7 @@ void winnersT(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t*
       second = m == 0xFFFF ? -1 : m;
     }
     const int rk = lr ? b.right_k[static_cast<std::size_t>(w - 1 - (u - d_min - k_best))] : -1;
-    out[u] = finishSgmPixel(o, k_max, k_best, [s](int kk) { return static_cast<long>(s[kk]); }, second, rk);
-    out_int[u] = std::isnan(out[u]) ? std::int16_t{-1} : static_cast<std::int16_t>(d_min + k_best);
+    storeSgmPixel(o, k_max, k_best, sum, second, rk, out_int[u], out[u]);
   }
 }
 

@@ -114,24 +114,17 @@ void costRow(const SgmMatcherOptions& o, const ImageU8& left, const ImageU8& rig
     const std::uint8_t* lrow = left.row(v);
     const std::uint8_t* rrow = right.row(v);
     for (int x = 0; x < w; ++x) {
-      const auto interval = [&](const std::uint8_t* row, std::int16_t& lo, std::int16_t& hi) {
-        const int c = 2 * row[x], m = row[std::max(x - 1, 0)] + row[x], p = row[x] + row[std::min(x + 1, w - 1)];
-        lo = static_cast<std::int16_t>(std::min({c, m, p}));
-        hi = static_cast<std::int16_t>(std::max({c, m, p}));
-      };
-      interval(lrow, b.lo_l[x], b.hi_l[x]);
-      interval(rrow, b.lo_r[x], b.hi_r[x]);
+      b.left_intervals[static_cast<std::size_t>(x)] = btInterval(lrow, x, w);
+      b.right_intervals[static_cast<std::size_t>(x)] = btInterval(rrow, x, w);
     }
     for (int u = 0; u < w; ++u) {
       std::uint16_t* __restrict c = cost + static_cast<std::size_t>(u) * lanes;
-      const int il = 2 * lrow[u], lo_l = b.lo_l[u], hi_l = b.hi_l[u];
+      const int il = 2 * lrow[u];
+      const BtInterval left = b.left_intervals[static_cast<std::size_t>(u)];
       const int valid = std::clamp(u - d_min + 1, 0, nd);
       for (int k = 0; k < valid; ++k) {
         const int j = u - d_min - k;
-        const int ir = 2 * rrow[j];
-        const int d_left = std::max({0, il - b.hi_r[j], b.lo_r[j] - il});
-        const int d_right = std::max({0, ir - hi_l, lo_l - ir});
-        c[k] = static_cast<std::uint16_t>(std::min(d_left, d_right) / 2);
+        c[k] = static_cast<std::uint16_t>(btCost(il, left, 2 * rrow[j], b.right_intervals[static_cast<std::size_t>(j)]));
       }
       for (int k = valid; k < nd; ++k) c[k] = cmax;
     }
@@ -172,8 +165,8 @@ void PassBuffers::resize(int w, int lanes, int vertical_paths, int guard) {
     guard_lanes = G;
     cost.assign(2 * W * L, 0);
     reversed.assign(W, 0);
-    reversed32.assign(W + L + 64, 0);
-    lo_l.assign(W, 0), hi_l.assign(W, 0), lo_r.assign(W, 0), hi_r.assign(W, 0);
+    left_intervals.assign(W, {});
+    right_intervals.assign(W, {});
     sums.assign(2 * W * L, 0);
     rows.assign(static_cast<std::size_t>(2 * vertical_paths) * W * slot, kSgmGuard);
     row_min.assign(static_cast<std::size_t>(2 * vertical_paths) * W, 0);
@@ -255,10 +248,10 @@ void winnersRowPortable(const SgmMatcherOptions& o, int w, int lanes, const std:
   }
   for (int u = 0; u < w; ++u) {
     const std::uint16_t* s = sums + static_cast<std::size_t>(u) * lanes;
+    const auto sum = [s](int k) { return static_cast<long>(s[k]); };
     const int k_max = std::min(nd - 1, u - d_min);
     if (k_max < 0) {
-      out_int[u] = -1;
-      out[u] = std::numeric_limits<float>::quiet_NaN();
+      storeSgmPixel(o, k_max, 0, sum, -1, -1, out_int[u], out[u]);
       continue;
     }
     int k_best = 0;
@@ -274,8 +267,7 @@ void winnersRowPortable(const SgmMatcherOptions& o, int w, int lanes, const std:
       second = any ? m : -1;
     }
     const int rk = lr ? b.right_k[static_cast<std::size_t>(w - 1 - (u - d_min - k_best))] : -1;
-    out[u] = finishSgmPixel(o, k_max, k_best, [s](int k) { return static_cast<long>(s[k]); }, second, rk);
-    out_int[u] = std::isnan(out[u]) ? std::int16_t{-1} : static_cast<std::int16_t>(d_min + k_best);
+    storeSgmPixel(o, k_max, k_best, sum, second, rk, out_int[u], out[u]);
   }
 }
 
