@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   });
   const mission::MissionOutcome m = mission::simulateMission(
       world, world.goal, options,
-      {.seed = 1, .keep_track = true, .observers = {&printer, &frames}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      {.seed = 1, .keep_track = true, .observers = {&printer, &frames}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   watchdog.request_stop();
   mission::writeRunReport(out, {&world, world.name, 1, options, "", m, frames.files()});
   fmt::print("{}: {}, {:.3f} m from the goal; reports in {}/\n", behavior::toString(m.result.status), m.result.reason,

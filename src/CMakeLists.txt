@@ -145,6 +145,7 @@ stereonav_add_module(robot
     robot/board_emulator.cpp
     robot/board_protocol.cpp
     robot/capture_stereo_source.cpp
+    robot/faults.cpp
     robot/serial_port.cpp
     robot/serial_robot_io.cpp
     robot/stereo_source.cpp
@@ -166,14 +167,16 @@ stereonav_add_module(log
 stereonav_add_module(mission
   SOURCES
     mission/bench.cpp
+    mission/bench_report.cpp
+    mission/fault_matrix.cpp
     mission/report.cpp
     mission/setup.cpp
     mission/sim_view.cpp
     mission/robot_mission.cpp
     mission/simulated_mission.cpp
     mission/view_map.cpp
-  PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::log stereonav::sim stereonav::viz stereonav::io opencv_core
-  PRIVATE_DEPS opencv_imgproc)
+  PUBLIC_DEPS stereonav::behavior stereonav::config stereonav::log stereonav::robot stereonav::sim stereonav::viz stereonav::io opencv_core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 
 # The stages against ground truth: mapping (map-eval), positioning (positioning-eval), visual odometry (vo-eval).
 stereonav_add_module(eval

@@ -2,6 +2,7 @@
 add_executable(stereonav
   cli_flags.cpp
   cmd_bench_nav.cpp
+  cmd_fault_matrix.cpp
   cmd_calibrate.cpp
   cmd_calibrate_odometry.cpp
   cmd_camera.cpp

@@ -152,6 +152,20 @@ void addRobotConfigFlag(CLI::App& cmd, std::string& path) {
     if (CLI::Option* other = cmd.get_option_no_throw(name)) opt->excludes(other);
 }
 
+robot::FaultSpec FaultFlags::spec() const {
+  robot::FaultSpec spec = file.empty() ? robot::FaultSpec{} : robot::loadFaultSpec(file);
+  for (const std::string& f : faults) spec.faults.push_back(robot::parseFaultFlag(f));
+  return spec;
+}
+
+void addFaultFlags(CLI::App& cmd, FaultFlags& flags) {
+  cmd.add_option("--faults", flags.file, "inject the faults of this file between the robot and the stack (docs/faults.md)");
+  cmd.add_option("--fault", flags.faults,
+                 "inject a fault, KIND[:from_s=S,to_s=S,share=P,magnitude=M], repeatable; kinds: " + robot::faultKindNames())
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 Pose2 parsePose(const std::string& text, const char* flag) {
   std::istringstream in(text);
   Pose2 p;

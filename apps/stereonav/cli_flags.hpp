@@ -10,6 +10,7 @@
 #include "stereonav/core/stereo_products.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/positioning/estimator.hpp"
+#include "stereonav/robot/faults.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/stereo/matcher.hpp"
 
@@ -35,6 +36,15 @@ void addComplexPositioningFlags(CLI::App& cmd, positioning::ComplexOptions& opti
 /// --config FILE (a robot config, docs/formats.md), bound to `path`. It cannot be combined with the
 /// command's positioning flags (--estimator and the complex-positioning ones): put those in the file.
 void addRobotConfigFlag(CLI::App& cmd, std::string& path);
+
+/// --faults FILE and --fault KIND[:key=value,...] (repeated): faults to inject (docs/faults.md).
+struct FaultFlags {
+  std::string file;
+  std::vector<std::string> faults;
+  /// The file's faults, then the flags'; throws Error naming the bad one.
+  robot::FaultSpec spec() const;
+};
+void addFaultFlags(CLI::App& cmd, FaultFlags& flags);
 
 /// "x,y,yaw_deg" (metres, degrees); `flag` names the option in errors.
 Pose2 parsePose(const std::string& text, const char* flag);

@@ -1,4 +1,6 @@
 // stereonav bench-nav: many missions (one per thread at a time) and their statistics.
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "cli_flags.hpp"
@@ -20,35 +22,57 @@ struct BenchArgs {
   int jobs = 0;
   std::string estimator = kMissionEstimator, config;
   std::string matcher = "sad";
+  std::string shard;
+  FaultFlags faults;
 };
 
-void runBenchNav(const BenchArgs& a) {
-  const std::vector<std::string> names = mission::expandWorlds(a.worlds);
-  std::vector<sim::World> worlds;
-  for (const auto& n : names) worlds.push_back(sim::loadWorld(n));  // every world readable before any mission
-  const int jobs = resolveJobs(a.jobs);
-  behavior::MissionOptions options = mission::defaultMissionOptions();
-  options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
-  mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
-  const std::filesystem::path dir(a.out);
-  io::ensureDirectory(dir);
-  fmt::print("{} missions on {} thread{}\n", worlds.size(), jobs, jobs == 1 ? "" : "s");
-  const auto progress = [](std::size_t done, std::size_t total, const mission::BenchRow& row, const std::string& error) {
-    const mission::MissionOutcome& m = row.outcome;
-    fmt::print("[{:>3}/{}] {:<22} {:<12} goal error {:.3f} m  {:.1f} s sim / {:.1f} s wall\n", done, total, row.world,
-               error.empty() ? std::string(behavior::toString(m.result.status)) : "error: " + error, m.goal_error_m,
-               m.result.time_s, m.wall_s);
-  };
-  const std::vector<mission::BenchRow> rows = mission::runBench(names, worlds, options, jobs, progress);
-  const mission::BenchSummary s = mission::summarizeBench(rows);
-  mission::writeBenchReport(dir, rows, s, a.worlds, options, a.config);
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out = "stereonav-bench-nav";
+};
+
+void printSummary(const mission::BenchSummary& s, const std::string& out) {
   fmt::print("\n{:<26} {}\n{:<26} {:.1f} % (95 % interval {:.1f}-{:.1f} %, Wilson)\n{:<26} {}\n{:<26} {}\n{:<26} {}\n{:<26} {:.3f} m / {:.3f} m\n{:<26} {:.3f}\n"
              "{:<26} {:.2f} ms / {:.2f} ms\n",
              "missions", s.missions, "success rate", 100.0 * s.success_rate, 100.0 * s.success_ci95.lo,
              100.0 * s.success_ci95.hi, "collisions", s.collisions, "timeouts", s.timeouts,
              "unreachable", s.unreachable, "goal error median / p95", s.median_goal_error_m, s.p95_goal_error_m, "SPL", s.spl,
              "cycle mean / worst", s.mean_cycle_ms, s.worst_cycle_ms);
-  fmt::print("wrote {}/{{results.csv,summary.json}}\n", a.out);
+  fmt::print("wrote {}/{{results.csv,summary.json}}\n", out);
+}
+
+void runBenchNav(const BenchArgs& a) {
+  const mission::BenchShard shard = a.shard.empty() ? mission::BenchShard{} : mission::parseShard(a.shard);
+  const robot::FaultSpec faults = a.faults.spec();
+  const std::vector<mission::BenchMission> missions = mission::benchMissions(a.worlds, shard, faults);
+  const int jobs = resolveJobs(a.jobs);
+  behavior::MissionOptions options = mission::defaultMissionOptions();
+  options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
+  mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
+  const std::filesystem::path dir(a.out);
+  io::ensureDirectory(dir);
+  fmt::print("{} missions{} on {} thread{}\n", missions.size(),
+             shard.whole() ? "" : fmt::format(" (shard {}/{} of {})", shard.index, shard.count, mission::expandWorlds(a.worlds).size()),
+             jobs, jobs == 1 ? "" : "s");
+  const auto progress = [](std::size_t done, std::size_t total, const mission::BenchRow& row, const std::string& error) {
+    fmt::print("[{:>3}/{}] {:<22} {:<12} goal error {:.3f} m  {:.1f} s sim / {:.1f} s wall\n", done, total, row.world,
+               error.empty() ? std::string(behavior::toString(row.status)) : "error: " + error, row.goal_error_m,
+               row.time_s, row.wall_s);
+    std::fflush(stdout);  // progress shows in a log file (a batch job's) as it happens
+  };
+  const std::vector<mission::BenchRow> rows = mission::runBench(missions, options, jobs, progress);
+  const mission::BenchSummary s = mission::summarizeBench(rows);
+  mission::writeBenchReport(dir, rows, s, mission::BenchSetup::of(a.worlds, options, a.config, shard, faults));
+  printSummary(s, a.out);
+}
+
+void runMerge(const MergeArgs& a) {
+  std::vector<std::filesystem::path> dirs(a.dirs.begin(), a.dirs.end());
+  const mission::MergedBench merged = mission::mergeBenchShards(dirs);
+  const mission::BenchSummary s = mission::summarizeBench(merged.rows);
+  mission::writeBenchReport(a.out, merged.rows, s, merged.setup);
+  fmt::print("merged {} shards of --worlds {}", dirs.size(), merged.setup.worlds_spec);
+  printSummary(s, a.out);
 }
 
 }  // namespace
@@ -63,8 +87,19 @@ void registerBenchNav(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
+  addFaultFlags(*cmd, a->faults);
+  cmd->add_option("--shard", a->shard,
+                  "K/N: run only shard K of N (missions i with i mod N = K-1, seeds as in the whole run); "
+                  "combine the shards with bench-nav merge (docs/cluster.md)");
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
-  cmd->callback([a] { runBenchNav(*a); });
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge = cmd->add_subcommand("merge", "combine the shards' results and summary, exactly as one run would have written them");
+  merge->add_option("DIRS", m->dirs, "the shards' --out directories, every shard of one run once")->required();
+  merge->add_option("--out", m->out, "output directory")->capture_default_str();
+  merge->callback([m] { runMerge(*m); });
+  cmd->callback([a, merge] {
+    if (!merge->parsed()) runBenchNav(*a);
+  });
 }
 
 }  // namespace stereonav::app

@@ -55,6 +55,7 @@ class ProgressBar final : public behavior::MissionObserver {
 void runRun(const RunArgs& a) {
   // Everything that can be wrong with the input is checked before the run and before DIR exists.
   const RunSetup setup = prepareRun(a);
+  const robot::FaultSpec faults = a.faults.spec();
   const sim::World& world = setup.world;
   const behavior::MissionOptions& o = setup.options;
   const std::optional<Eigen::Vector2d>& goal = setup.goal;
@@ -110,7 +111,7 @@ void runRun(const RunArgs& a) {
   mission::RealTimePacer pacer(a.speed);
   std::vector<behavior::MissionObserver*> observers{&progress, &frames, &interrupt};
   mission::SimulatedMissionOptions run{.seed = a.seed, .keep_track = true, .observers = {}, .control = &control,
-                                       .on_truth = {}, .wrap_io = {}};
+                                       .on_truth = {}, .wrap_io = {}, .faults = faults};
   if (recorder) {
     observers.push_back(recorder.get());
     run.wrap_io = [&recorder](RobotIO& simulator) { return recorder->wrap(simulator); };
@@ -133,10 +134,16 @@ void runRun(const RunArgs& a) {
   };
   mission::MissionOutcome m;
   if (board) {
-    std::unique_ptr<RobotIO> recording = recorder ? recorder->wrap(*board) : nullptr;
-    m = mission::runMission(recording ? *recording : *board, world.start, goal, o,
+    std::unique_ptr<robot::FaultyRobotIO> faulty;
+    if (!faults.empty()) {
+      faulty = std::make_unique<robot::FaultyRobotIO>(*board, faults, a.seed, o.odometry.wheel_base_m, board->board().encoder_bits);
+    }
+    RobotIO& sensed = faulty ? static_cast<RobotIO&>(*faulty) : *board;
+    std::unique_ptr<RobotIO> recording = recorder ? recorder->wrap(sensed) : nullptr;
+    m = mission::runMission(recording ? *recording : sensed, world.start, goal, o,
                             mission::MissionRun{.keep_track = true, .observers = observers, .control = &control,
                                                 .truth = nullptr, .on_truth = {}});
+    if (faulty) m.faults_injected = faulty->counts().total();
   } else {
     m = mission::simulateMission(world, goal, o, run);
   }
@@ -173,6 +180,7 @@ void registerRun(CLI::App& app) {
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
+  addFaultFlags(*cmd, a->faults);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->add_option("--serve", a->serve,
                   "serve the live view at [ADDR:]PORT (e.g. 8080 or 127.0.0.1:8080; 0 = a free port): watch, and send goals "

@@ -18,6 +18,7 @@ void registerMap(CLI::App& app);
 void registerMapEval(CLI::App& app);
 void registerRun(CLI::App& app);
 void registerBenchNav(CLI::App& app);
+void registerFaultMatrix(CLI::App& app);
 void registerCamera(CLI::App& app);
 void registerReplay(CLI::App& app);
 void registerView(CLI::App& app);

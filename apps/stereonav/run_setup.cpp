@@ -181,6 +181,7 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
   fmt::print("\n{:<22} {}\n", "status",
              fmt::format("{}{}", behavior::toString(r.status), m.success() ? " (success)" : ""));
   fmt::print("{:<22} {}\n", "reason", r.reason);
+  if (m.faults_injected > 0) fmt::print("{:<22} {} readings, cycles or commands changed (docs/faults.md)\n", "faults injected", m.faults_injected);
   // A real robot has no truth: what only the truth can say is said to be unknown.
   const auto truth = [&m](double v) { return m.has_truth ? fmt::format("{:.3f} m", v) : std::string("unknown"); };
   fmt::print("{:<22} {} (true distance from the goal at the stop)\n", "goal error", truth(m.goal_error_m));

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "stereonav/behavior/mission.hpp"
+#include "cli_flags.hpp"
 #include "stereonav/io/mcap.hpp"
 #include "stereonav/mission/robot_mission.hpp"
 #include "stereonav/mission/setup.hpp"
@@ -31,6 +32,7 @@ struct RunArgs {
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
   std::string world_yaml;   ///< a replay's world file as it was recorded ("" = load `world`)
   std::string config_yaml;  ///< a replay's robot config as it was recorded
+  FaultFlags faults;        ///< injected between the robot (simulated or real) and the stack
 };
 
 /// A real robot's devices, from the command line over the robot config's `robot` section.

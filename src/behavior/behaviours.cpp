@@ -33,10 +33,12 @@ Proposal stop(std::string reason, MissionStatus ends = MissionStatus::kRunning) 
 void SurviveOptions::validate() const {
   requireThat(sensor_timeout_s > 0, "survive.sensor_timeout_s", sensor_timeout_s, "> 0");
   requireThat(time_limit_s > 0, "survive.time_limit_s", time_limit_s, "> 0");
+  requireThat(bumper_confirm_cycles >= 1, "survive.bumper_confirm_cycles", bumper_confirm_cycles, ">= 1");
 }
 
 std::optional<Proposal> Survive::propose(const Situation& s) const {
-  if (s.bumper) return stop("collision felt: stop and hold", MissionStatus::kCollision);
+  if (s.bumper && s.bumper_cycles >= o_.bumper_confirm_cycles) return stop("collision felt: stop and hold", MissionStatus::kCollision);
+  if (s.bumper) return stop("bumper pressed: stop until it is released or the press is confirmed");
   if (s.emergency_stop) return stop("emergency stop", MissionStatus::kEmergencyStop);
   if (!s.pose_valid) return stop("positioning fault: the pose is not finite", MissionStatus::kSensorFault);
   if (s.seconds_since_encoders > o_.sensor_timeout_s) {

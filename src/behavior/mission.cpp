@@ -295,6 +295,8 @@ MissionResult Mission::run() {
     s.distance_m = result.estimated_distance_m;
     s.goal_m = goal_;
     s.bumper = frame.bumper;
+    bumper_cycles_ = frame.bumper ? bumper_cycles_ + 1 : 0;
+    s.bumper_cycles = bumper_cycles_;
     s.seconds_since_encoders = frame.time_s - last_encoder_time_;
     s.pose_valid = finitePose(pose);
     if (have_plan_) {

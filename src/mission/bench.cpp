@@ -8,8 +8,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/parallel.hpp"
-#include "stereonav/io/atomic_file.hpp"
-#include "stereonav/io/json.hpp"
+#include "stereonav/sim/world.hpp"
 
 namespace stereonav::mission {
 
@@ -55,27 +54,93 @@ double percentile(std::vector<double> v, double p) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-std::vector<BenchRow> runBench(const std::vector<std::string>& names, const std::vector<sim::World>& worlds,
-                               const behavior::MissionOptions& options, int jobs, const BenchProgress& progress) {
-  std::vector<BenchRow> rows(worlds.size());
+BenchShard parseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  const auto number = [](const std::string& digits) {
+    if (digits.empty() || digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+    return std::stoi(digits);
+  };
+  const int k = slash == std::string::npos ? -1 : number(text.substr(0, slash));
+  const int n = slash == std::string::npos ? -1 : number(text.substr(slash + 1));
+  if (k < 1 || n < k || n > 10000) {
+    throw Error(fmt::format("--shard '{}': write K/N with 1 <= K <= N <= 10000, e.g. --shard 3/8 "
+                            "(Slurm: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT with --array=1-8)",
+                            text));
+  }
+  return BenchShard{.index = k, .count = n};
+}
+
+std::vector<std::size_t> shardMissions(std::size_t total, const BenchShard& shard) {
+  std::vector<std::size_t> missions;
+  for (std::size_t i = static_cast<std::size_t>(shard.index - 1); i < total; i += static_cast<std::size_t>(shard.count))
+    missions.push_back(i);
+  return missions;
+}
+
+std::vector<BenchMission> benchMissions(const std::string& worlds_spec, const BenchShard& shard,
+                                        const robot::FaultSpec& faults) {
+  const std::vector<std::string> names = expandWorlds(worlds_spec);
+  std::vector<BenchMission> missions;
+  for (const std::size_t i : shardMissions(names.size(), shard))
+    missions.push_back(BenchMission{.name = names[i], .world = sim::loadWorld(names[i]), .seed = i + 1, .faults = faults});
+  return missions;
+}
+
+BenchRow BenchRow::of(std::string world, std::uint64_t seed, const MissionOutcome& m) {
+  return BenchRow{.world = std::move(world),
+                  .seed = seed,
+                  .status = m.result.status,
+                  .success = m.success(),
+                  .collision = m.collision.has_value(),
+                  .goal_error_m = m.goal_error_m,
+                  .est_error_m = m.est_error_m,
+                  .path_length_m = m.path_length_m,
+                  .shortest_m = m.shortest_m,
+                  .spl = m.spl(),
+                  .time_s = m.result.time_s,
+                  .cycles = m.result.cycles,
+                  .frames = m.result.frames,
+                  .recoveries = m.result.recoveries,
+                  .mean_cycle_ms = m.result.mean_cycle_ms,
+                  .worst_cycle_ms = m.result.worst_cycle_ms,
+                  .wall_s = m.wall_s};
+}
+
+BenchSetup BenchSetup::of(std::string worlds_spec, const behavior::MissionOptions& options, std::string config_path,
+                          const BenchShard& shard, const robot::FaultSpec& faults) {
+  return BenchSetup{.worlds_spec = std::move(worlds_spec),
+                    .estimator = std::string(positioning::toString(options.estimator)),
+                    .matcher = std::string(stereo::toString(options.perception.matcher.kind)),
+                    .config_path = std::move(config_path),
+                    .faults = robot::describeFaults(faults),
+                    .shard = shard};
+}
+
+std::vector<BenchRow> runBench(const std::vector<BenchMission>& missions, const behavior::MissionOptions& options,
+                               int jobs, const BenchProgress& progress) {
+  std::vector<BenchRow> rows(missions.size());
   std::size_t done = 0;
   std::mutex lock_progress;
-  const std::vector<std::string> errors = runInParallel(worlds.size(), jobs, [&](std::size_t i) {
+  const std::vector<std::string> errors = runInParallel(missions.size(), jobs, [&](std::size_t i) {
+    const BenchMission& mission = missions[i];
     std::string error;
-    rows[i].world = names[i];
-    rows[i].seed = i + 1;
+    rows[i].world = mission.name;
+    rows[i].seed = mission.seed;
     try {
-      rows[i].outcome = simulateMission(worlds[i], worlds[i].goal, options, SimulatedMissionOptions{.seed = i + 1, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {}, .wrap_io = {}});
+      const MissionOutcome outcome = simulateMission(
+          mission.world, mission.world.goal, options,
+          SimulatedMissionOptions{.seed = mission.seed, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {}, .wrap_io = {}, .faults = mission.faults});
+      rows[i] = BenchRow::of(mission.name, mission.seed, outcome);
     } catch (const std::exception& e) {
       error = e.what();
     }
     const std::lock_guard<std::mutex> lock(lock_progress);
     ++done;
-    if (progress) progress(done, worlds.size(), rows[i], error);
+    if (progress) progress(done, missions.size(), rows[i], error);
     if (!error.empty()) throw Error(error);  // reported below, after every mission has run
   });
   for (std::size_t i = 0; i < errors.size(); ++i)
-    if (!errors[i].empty()) throw Error(fmt::format("mission in {} failed: {}", names[i], errors[i]));
+    if (!errors[i].empty()) throw Error(fmt::format("mission in {} failed: {}", missions[i].name, errors[i]));
   return rows;
 }
 
@@ -85,15 +150,14 @@ BenchSummary summarizeBench(const std::vector<BenchRow>& rows) {
   double spl = 0, cycle_ms = 0;
   std::vector<double> goal_errors;
   for (const BenchRow& row : rows) {
-    const MissionOutcome& m = row.outcome;
-    s.successes += m.success();
-    s.collisions += m.collision.has_value();
-    s.timeouts += m.result.status == behavior::MissionStatus::kTimeout;
-    s.unreachable += m.result.status == behavior::MissionStatus::kUnreachable;
-    spl += m.spl();
-    cycle_ms += m.result.mean_cycle_ms;
-    s.worst_cycle_ms = std::max(s.worst_cycle_ms, m.result.worst_cycle_ms);
-    goal_errors.push_back(m.goal_error_m);
+    s.successes += row.success;
+    s.collisions += row.collision;
+    s.timeouts += row.status == behavior::MissionStatus::kTimeout;
+    s.unreachable += row.status == behavior::MissionStatus::kUnreachable;
+    spl += row.spl;
+    cycle_ms += row.mean_cycle_ms;
+    s.worst_cycle_ms = std::max(s.worst_cycle_ms, row.worst_cycle_ms);
+    goal_errors.push_back(row.goal_error_m);
   }
   const double n = static_cast<double>(rows.size());
   s.success_rate = s.successes / n;
@@ -103,34 +167,6 @@ BenchSummary summarizeBench(const std::vector<BenchRow>& rows) {
   s.spl = spl / n;
   s.mean_cycle_ms = cycle_ms / n;
   return s;
-}
-
-void writeBenchReport(const std::filesystem::path& dir, const std::vector<BenchRow>& rows, const BenchSummary& s,
-                      const std::string& worlds_spec, const behavior::MissionOptions& options,
-                      const std::string& config_path) {
-  std::string csv =
-      "world,seed,status,success,goal_error_m,est_error_m,collision,path_length_m,shortest_path_m,spl,time_s,cycles,frames,"
-      "recoveries,mean_cycle_ms,worst_cycle_ms,wall_s\n";
-  for (const BenchRow& row : rows) {
-    const MissionOutcome& m = row.outcome;
-    csv += fmt::format("{},{},{},{},{:.4f},{:.4f},{},{:.3f},{},{:.4f},{:.2f},{},{},{},{:.4f},{:.4f},{:.3f}\n", row.world, row.seed,
-                       behavior::toString(m.result.status), m.success() ? 1 : 0, m.goal_error_m, m.est_error_m,
-                       m.collision ? 1 : 0, m.path_length_m, m.shortest_m ? fmt::format("{:.3f}", *m.shortest_m) : "",
-                       m.spl(), m.result.time_s, m.result.cycles, m.result.frames, m.result.recoveries, m.result.mean_cycle_ms,
-                       m.result.worst_cycle_ms, m.wall_s);
-  }
-  io::ensureDirectory(dir);
-  io::writeFileAtomically(dir / "results.csv", csv);
-  io::writeFileAtomically(
-      dir / "summary.json",
-      fmt::format("{{\n  \"worlds\": {},\n  \"estimator\": \"{}\",\n  \"config\": {},\n  \"missions\": {},\n  \"success_rate\": {:.4f},\n"
-                  "  \"success_rate_ci95\": [{:.4f}, {:.4f}],\n  \"collisions\": {},\n"
-                  "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
-                  "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
-                  io::jsonString(worlds_spec), positioning::toString(options.estimator),
-                  io::jsonStringOrNull(config_path), s.missions, s.success_rate, s.success_ci95.lo, s.success_ci95.hi,
-                  s.collisions, s.timeouts, s.unreachable, s.median_goal_error_m, s.p95_goal_error_m, s.spl,
-                  s.mean_cycle_ms, s.worst_cycle_ms));
 }
 
 }  // namespace stereonav::mission

@@ -27,13 +27,20 @@ MissionOutcome simulateMission(const sim::World& world, const std::optional<Eige
   so.seed = run.seed;
   sim::SimulatedRobotIO simulator(w, so);
   const SimulatorTruth truth(simulator);
+  std::unique_ptr<robot::FaultyRobotIO> faulty;
+  if (!run.faults.empty()) {
+    faulty = std::make_unique<robot::FaultyRobotIO>(simulator, run.faults, run.seed, so.robot.wheel_base_m,
+                                                    so.robot.encoder_counter_bits);
+  }
+  RobotIO& sensed = faulty ? static_cast<RobotIO&>(*faulty) : simulator;
   std::unique_ptr<RobotIO> wrapped;
-  if (run.wrap_io) wrapped = run.wrap_io(simulator);
-  RobotIO& io = wrapped ? *wrapped : simulator;
+  if (run.wrap_io) wrapped = run.wrap_io(sensed);
+  RobotIO& io = wrapped ? *wrapped : sensed;
   MissionOutcome out = runMission(io, w.start, goal, options,
                                   MissionRun{.keep_track = run.keep_track, .observers = run.observers, .control = run.control,
                                              .truth = &truth, .on_truth = run.on_truth});
   if (goal) out.shortest_m = sim::shortestPathLength(w, so.robot);
+  if (faulty) out.faults_injected = faulty->counts().total();
   return out;
 }
 

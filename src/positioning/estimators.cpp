@@ -22,6 +22,7 @@ std::string_view toString(ReadingStatus s) {
     case ReadingStatus::kRejectedField: return "field magnitude or inclination off";
     case ReadingStatus::kRejectedNoHistory: return "older than the encoder history";
     case ReadingStatus::kNotUsed: return "not used by this estimator";
+    case ReadingStatus::kRejectedStuck: return "stuck: the same as the reading before";
   }
   return "?";
 }
@@ -96,7 +97,16 @@ ReadingStatus Estimator::screenCompass(const CompassReading& r) {
   }
   if (r.time_s < last_compass_time_) return ReadingStatus::kRejectedTimeReversed;
   last_compass_time_ = r.time_s;
-  return ReadingStatus::kUsed;
+  // A frozen compass (a hung bus that returns its last registers) repeats its reading to the last
+  // bit while the robot turns; believed, its steady wrong heading would be reacquired. A reading
+  // equal to the one before while the encoders have turned the robot since is refused.
+  const double yaw_now = encoder_turn_rad_;
+  const bool same = last_compass_ && last_compass_->yaw_rad == r.yaw_rad && last_compass_->pitch_rad == r.pitch_rad &&
+                    last_compass_->roll_rad == r.roll_rad && last_compass_->field_body == r.field_body;
+  const bool stuck = same && std::abs(angleDifference(yaw_now, yaw_at_last_compass_)) > kStuckTurnRad;
+  if (!same) yaw_at_last_compass_ = yaw_now;  // repeated: the turn counts from the first of them
+  last_compass_ = r;
+  return stuck ? ReadingStatus::kRejectedStuck : ReadingStatus::kUsed;
 }
 
 ReadingStatus Estimator::screenEncoders(const EncoderReading& r) {
@@ -140,7 +150,10 @@ class DeadReckoningEstimator final : public Estimator {
   std::string_view name() const override { return "dead_reckoning"; }
   ReadingStatus updateEncoders(const EncoderReading& r) override {
     const ReadingStatus s = screenEncoders(r);
-    if (s == ReadingStatus::kUsed) dr_.update(r);
+    if (s == ReadingStatus::kUsed) {
+      dr_.update(r);
+      encoder_turn_rad_ += dr_.lastTurn();
+    }
     return count(s, Sensor::kEncoders);
   }
   ReadingStatus updateCompass(const CompassReading& r) override { return count(screenCompass(r), Sensor::kCompass); }
@@ -159,6 +172,7 @@ class CompassEstimator final : public Estimator {
     const ReadingStatus s = screenEncoders(r);
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
+    encoder_turn_rad_ += dr_.lastTurn();
     advance(pose_, dr_.lastTravel(), pose_.yaw_rad);
     return count(s, Sensor::kEncoders);
   }
@@ -200,38 +214,63 @@ ReadingStatus screenVisual(const VisualHeadingReading& r) {
 class VisualHeadingCorrection {
  public:
   static constexpr double kHistoryS = 30.0;
+  static constexpr double kMaxExtrapolationS = 0.1;  ///< one control cycle
   void recordEncoders(double time_s, double unwrapped_heading_rad) {
     history_.emplace_back(time_s, unwrapped_heading_rad);
     while (history_.front().first < time_s - kHistoryS) history_.pop_front();
+    // The last interval used ended after the encoders' newest reading then (a reading repeated or
+    // late, a frame stamped early): now that the encoders have passed its end, its end's heading is
+    // known and replaces the one extrapolated. Else that guess would stay in the offset wherever the
+    // next interval does not start at this end (a frame the camera could not measure).
+    if (unsettled_ && time_s >= last_time_s_) {
+      const double settled = *headingAt(last_time_s_);
+      offset_rad_ += last_heading_rad_ - settled;
+      last_heading_rad_ = settled;
+      unsettled_ = false;
+    }
   }
   ReadingStatus apply(const VisualHeadingReading& r, double gate_rad) {
     if (const ReadingStatus s = screenVisual(r); s != ReadingStatus::kUsed) return s;
     // Intervals must follow one another: one that began before the last one used ended would count
     // the turn between twice.
     if (r.time_s < r.reference_time_s || r.reference_time_s < last_time_s_) return ReadingStatus::kRejectedTimeReversed;
-    const auto before = headingAt(r.reference_time_s), after = headingAt(r.time_s);
+    // An interval that starts where the last one used ended starts from the heading that one ended
+    // at, not from the history as it is now: then a chain of intervals counts the encoders' turn
+    // exactly once whatever the stamps, even where an end was past the newest encoder reading.
+    const auto before = r.reference_time_s == last_time_s_ ? std::optional<double>(last_heading_rad_) : headingAt(r.reference_time_s);
+    const auto after = headingAt(r.time_s);
     if (!before || !after) return ReadingStatus::kRejectedNoHistory;
     const double difference = r.yaw_change_rad - (*after - *before);
     if (std::abs(difference) > gate_rad) return ReadingStatus::kRejectedGate;
     offset_rad_ += difference;
     last_time_s_ = r.time_s;
+    last_heading_rad_ = *after;
+    unsettled_ = r.time_s > history_.back().first;
     return ReadingStatus::kUsed;
   }
   double offset() const { return offset_rad_; }
 
  private:
-  /// The encoder heading at `t` (linear between records; the last one after them).
+  /// The encoder heading at `t`: linear between records; after the last, on at the last two's rate
+  /// for at most kMaxExtrapolationS (then held), so that a camera frame stamped a little after the
+  /// newest encoder reading is not measured against a heading that lags it (clock_jitter, docs/faults.md).
   std::optional<double> headingAt(double t) const {
     if (history_.empty() || t < history_.front().first) return std::nullopt;
     const auto later = std::upper_bound(history_.begin(), history_.end(), t,
                                         [](double time, const auto& e) { return time < e.first; });
-    if (later == history_.end()) return history_.back().second;
+    if (later == history_.end()) {
+      const auto& [t1, h1] = history_.back();
+      if (history_.size() < 2) return h1;
+      const auto& [t0, h0] = history_[history_.size() - 2];
+      return t1 > t0 ? h1 + (h1 - h0) / (t1 - t0) * std::min(t - t1, kMaxExtrapolationS) : h1;
+    }
     const auto& [t1, h1] = *later;
     const auto& [t0, h0] = *std::prev(later);
     return t1 > t0 ? h0 + (h1 - h0) * (t - t0) / (t1 - t0) : h1;
   }
   std::deque<std::pair<double, double>> history_;  ///< (time, unwrapped encoder heading)
-  double offset_rad_ = 0, last_time_s_ = -1e300;
+  double offset_rad_ = 0, last_time_s_ = -1e300, last_heading_rad_ = 0;  ///< the last interval used: its end
+  bool unsettled_ = false;  ///< its end's heading extrapolated, past the encoders' newest reading
 };
 
 class ComplexEstimator final : public Estimator {
@@ -254,6 +293,7 @@ class ComplexEstimator final : public Estimator {
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     const double before = headingRec();
     dr_.update(r);
+    encoder_turn_rad_ += dr_.lastTurn();
     advance(pose_, dr_.lastTravel(), before);  // eq. 2 with the corrected heading
     since_reading_m_ += std::abs(dr_.lastTravel());
     encoder_heading_unwrapped_ += dr_.lastTurn();
@@ -383,6 +423,7 @@ class ComplexEstimator final : public Estimator {
 template <int N>
 class EkfEstimator final : public Estimator {
   static_assert(N == 4 || N == 5);
+  static constexpr double kMaxEncoderLagS = 0.02;  ///< a camera frame's stamp past the newest encoder reading
   static constexpr bool kVisual = N == 5;
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
@@ -405,6 +446,7 @@ class EkfEstimator final : public Estimator {
     const ReadingStatus s = screenEncoders(r);
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
+    encoder_turn_rad_ += dr_.lastTurn();
     const double du = dr_.lastTravel(), dth = dr_.lastTurn(), heading = x_[2] + 0.5 * dth;
     x_[0] += du * std::cos(heading);
     x_[1] += du * std::sin(heading);
@@ -455,6 +497,14 @@ class EkfEstimator final : public Estimator {
       return ReadingStatus::kNotUsed;
     } else {
       if (const ReadingStatus s = screenVisual(r); s != ReadingStatus::kUsed) return count(s, Sensor::kCamera);
+      // A frame after the encoders' newest reading (a reading repeated or late): the filter's yaw is
+      // not yet the frame's, so neither a correction nor a clone can be taken from it; the next
+      // interval then starts afresh. Else the encoders' turn since their reading would count twice
+      // wherever the next interval does not start at this frame (encoder_dropout, docs/faults.md).
+      if (r.time_s > last_encoder_time_ + kMaxEncoderLagS) {
+        clone_time_s_ = -1e300;
+        return count(ReadingStatus::kRejectedNoHistory, Sensor::kCamera);
+      }
       if (r.time_s < r.reference_time_s || r.reference_time_s < clone_time_s_ - 1e-9) {
         return count(ReadingStatus::kRejectedTimeReversed, Sensor::kCamera);
       }

@@ -213,13 +213,56 @@ if [ "$int_rc" -eq 0 ] && grep -q '"status": "stopped"' "$work/int/report.json" 
 else
   bad "run interrupted: exit $int_rc, $(tail -3 "$work/int.txt")"
 fi
-if "$bin" bench-nav --worlds "$work/small_world.yaml,$work/small_world.yaml" --jobs 2 --out "$work/bn" >"$work/bn.txt" 2>&1 &&
-  grep -q '"missions": 2' "$work/bn/summary.json" && grep -q '"success_rate": 1.0000' "$work/bn/summary.json" &&
-  [ "$(wc -l <"$work/bn/results.csv")" -eq 3 ]; then
+three="$work/small_world.yaml,$work/small_world.yaml,$work/small_world.yaml"
+if "$bin" bench-nav --worlds "$three" --jobs 2 --out "$work/bn" >"$work/bn.txt" 2>&1 &&
+  grep -q '"missions": 3' "$work/bn/summary.json" && grep -q '"success_rate": 1.0000' "$work/bn/summary.json" &&
+  [ "$(wc -l <"$work/bn/results.csv")" -eq 4 ]; then
   ok
 else
   bad "bench-nav: $(tail -5 "$work/bn.txt")"
 fi
+# The same run in two shards, merged: the whole run's rows and summary. The stack's own timings
+# (mean_cycle_ms, worst_cycle_ms, wall_s: columns 15-17) differ between any two runs. Shard 1 and the
+# merge run through docs/cluster.md's Slurm scripts, with the variables Slurm would set.
+slurm="$(dirname "$0")/../../scripts/slurm"
+if "$bin" bench-nav --worlds "$three" --jobs 1 --shard 2/2 --out "$work/bn2" >"$work/bn2.txt" 2>&1 &&
+  SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=2 STEREONAV="$bin" WORLDS="$three" SHARDS_DIR="$work/shards" \
+    bash "$slurm/bench-nav-shards.sbatch" >"$work/bn1.txt" 2>&1 &&
+  grep -q '"shard": "2/2"' "$work/bn2/summary.json" && [ "$(wc -l <"$work/bn2/results.csv")" -eq 2 ] &&
+  mv "$work/bn2" "$work/shards/2" &&
+  STEREONAV="$bin" SHARDS_DIR="$work/shards" MERGED_DIR="$work/bnm" bash "$slurm/bench-nav-merge.sbatch" >"$work/bnm.txt" 2>&1 &&
+  diff <(cut -d, -f1-14 "$work/bn/results.csv") <(cut -d, -f1-14 "$work/bnm/results.csv") >"$work/bnm.diff" &&
+  diff <(grep -v cycle_ms "$work/bn/summary.json") <(grep -v cycle_ms "$work/bnm/summary.json") >>"$work/bnm.diff"; then
+  ok
+else
+  bad "bench-nav shards merged: $(tail -3 "$work/bnm.txt" "$work/bn1.txt" "$work/bnm.diff" 2>&1)"
+fi
+# Faults between the simulator and the stack: the mission still reaches its goal and says what was injected.
+if "$bin" run --world "$work/small_world.yaml" --fault compass_spike:share=0.2 --fault camera_drop:share=0.3 --out "$work/flt" >"$work/flt.txt" 2>&1 &&
+  grep -q '"success": true' "$work/flt/report.json" && grep -q "^faults injected" "$work/flt.txt"; then
+  ok
+else
+  bad "run with faults: $(tail -5 "$work/flt.txt")"
+fi
+expect_error "fault unknown kind" "unknown fault kind 'compas'; the kinds: compass_spike" "$work/fe1" -- run --fault compas --out "$work/fe1"
+expect_error "fault bad share" "share 2 must be in \\(0, 1\\]" "$work/fe2" -- bench-nav --worlds random:1..2 --fault camera_drop:share=2 --out "$work/fe2"
+expect_error "faults file missing" "--faults '$work/none.yaml': no such file" "$work/fe3" -- run --faults "$work/none.yaml" --out "$work/fe3"
+printf 'faults:\n  - {kind: camera_black, from_s: 9, to_s: 3}\n' >"$work/bad_faults.yaml"
+expect_error "faults file bad window" "bad_faults.yaml.*line 2.*need 0 <= from_s < to_s" "$work/fe4" -- run --faults "$work/bad_faults.yaml" --out "$work/fe4"
+# The fault matrix on one world, one kind at one severity: the baseline and the faulted case, its files.
+if "$bin" fault-matrix --worlds "$work/small_world.yaml" --kinds camera_drop --severity high --jobs 2 --out "$work/fm" >"$work/fm.txt" 2>&1 &&
+  [ "$(wc -l <"$work/fm/missions.csv")" -eq 3 ] && [ "$(wc -l <"$work/fm/matrix.csv")" -eq 3 ] &&
+  grep -q '^camera_drop,high,camera_drop:share=0.5,1,1.0000' "$work/fm/matrix.csv" && grep -q '"fault": "none"' "$work/fm/matrix.json" &&
+  [ -s "$work/fm/matrix.png" ]; then
+  ok
+else
+  bad "fault-matrix: $(tail -5 "$work/fm.txt")"
+fi
+expect_error "fault-matrix bad kind" "--kinds: 'compass' is not a fault kind" "$work/fm1" -- fault-matrix --kinds compass --out "$work/fm1"
+expect_error "fault-matrix bad severity" "--severity 'medium': write low, high or both" "$work/fm2" -- fault-matrix --severity medium --out "$work/fm2"
+expect_error "bench-nav bad shard" "--shard '3/2': write K/N" "$work/bs1" -- bench-nav --worlds random:1..2 --shard 3/2 --out "$work/bs1"
+expect_error "merge missing shard" "shard 1/2 is missing" "$work/bs2" -- bench-nav merge "$work/shards/2" --out "$work/bs2"
+expect_error "merge a whole run" "is a whole bench-nav run" "$work/bs3" -- bench-nav merge "$work/bn" "$work/shards/2" --out "$work/bs3"
 expect_error "serve bad port" "--serve '99999': write \[ADDR:\]PORT" "$work/sv1" -- run --serve 99999 --out "$work/sv1"
 expect_error "serve open address" "non-loopback address needs --token" "$work/sv2" -- run --serve 0.0.0.0:0 --out "$work/sv2"
 expect_error "foxglove open address" "Foxglove bridge has no token" "$work/fx1" -- run --foxglove 0.0.0.0:0 --out "$work/fx1"

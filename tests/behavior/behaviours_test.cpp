@@ -32,7 +32,7 @@ Situation planned(const planning::Plan& plan, const planning::ArcPlanner& planne
 TEST(Survive, SilentWhenAllIsWell) { EXPECT_FALSE(Survive().propose(at(0, 0, 0, {5, 0}))); }
 
 TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
-  const Survive survive(SurviveOptions{0.5, 100.0});
+  const Survive survive(SurviveOptions{0.5, 100.0, 2});
   auto check = [&](Situation s, MissionStatus expected) {
     const auto p = survive.propose(s);
     ASSERT_TRUE(p);
@@ -42,7 +42,9 @@ TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
   };
   // One fault at a time, each on an otherwise healthy situation.
   const std::pair<void (*)(Situation&), MissionStatus> faults[] = {
-      {[](Situation& s) { s.bumper = true; }, MissionStatus::kCollision},
+      {[](Situation& s) { s.bumper = true, s.bumper_cycles = 2; }, MissionStatus::kCollision},
+      // A first cycle's press stops the robot but ends nothing: it may be the bumper's chatter.
+      {[](Situation& s) { s.bumper = true, s.bumper_cycles = 1; }, MissionStatus::kRunning},
       {[](Situation& s) { s.emergency_stop = true; }, MissionStatus::kEmergencyStop},
       {[](Situation& s) { s.seconds_since_encoders = 0.8; }, MissionStatus::kSensorFault},
       {[](Situation& s) { s.pose_valid = false; }, MissionStatus::kSensorFault},

@@ -30,7 +30,7 @@ class Replay : public ::testing::Test {
         world, world.goal, options_,
         {.seed = 3, .keep_track = true, .observers = {&recorder}, .control = nullptr,
          .on_truth = [&recorder](double t, const Pose3& p) { recorder.truth(t, p); },
-         .wrap_io = [&recorder](RobotIO& sim) { return recorder.wrap(sim); }}));
+         .wrap_io = [&recorder](RobotIO& sim) { return recorder.wrap(sim); }, .faults = {}}));
     recorder.close({{"status", "stopped"}});
   }
   static void TearDownTestSuite() {
@@ -96,7 +96,7 @@ TEST(ReplaySgm, AMissionWithSemiGlobalMatchingReplaysBitForBitAndSadPartsFromIt)
     mission::simulateMission(world, world.goal, options,
                              {.seed = 5, .keep_track = false, .observers = {&recorder}, .control = nullptr,
                               .on_truth = [&recorder](double t, const Pose3& p) { recorder.truth(t, p); },
-                              .wrap_io = [&recorder](RobotIO& sim) { return recorder.wrap(sim); }});
+                              .wrap_io = [&recorder](RobotIO& sim) { return recorder.wrap(sim); }, .faults = {}});
     recorder.close({{"status", "stopped"}});
   }
   const auto replayWith = [&](stereo::MatcherKind kind) {

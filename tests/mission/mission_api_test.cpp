@@ -95,7 +95,7 @@ TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReports
     control.stop();
   });
   const MissionOutcome m = simulateMission(
-      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      world, world.goal, options, {.seed = 2, .keep_track = true, .observers = {&counter}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   operator_thread.join();
 
   EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
@@ -133,7 +133,7 @@ TEST(MissionApi, AStopDuringTheCalibrationTurnEndsTheMission) {
     if (cycles == 5) control.stop();
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      simulateMission(world, world.goal, defaultMissionOptions(), {.seed = 1, .keep_track = false, .observers = {&stopper}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kStopped);
   EXPECT_EQ(cycles, 5);
 }
@@ -156,7 +156,7 @@ TEST(MissionApi, AnEmergencyStopHoldsTheRobotAtOnceAndResumeDrivesOnToTheGoal) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 4, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   ASSERT_GT(held_at, 0);
   ASSERT_GT(static_cast<long>(m.track.size()), held_at + 40) << behavior::toString(m.result.status) << ": " << m.result.reason;
   // Standing still while held, after the first held cycle's braking.
@@ -180,7 +180,7 @@ TEST(MissionApi, ANewGoalReplacesTheOldOne) {
     }
   };
   const MissionOutcome m =
-      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      simulateMission(world, world.goal, quickOptions(), {.seed = 5, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kReached) << m.result.reason;
   EXPECT_EQ(m.goal_m, Eigen::Vector2d(3.5, 1.2));
   EXPECT_LT(m.goal_error_m, 0.2);
@@ -209,7 +209,7 @@ TEST(MissionApi, WaitingForGoalsTheRobotStandsUntilOneComesAndWaitsAgainAfterRea
     if (reached_at > 0 && cycle == reached_at + 15) control.stop();  // stood there, waiting, for 1.5 s
   };
   const MissionOutcome m =
-      simulateMission(world, std::nullopt, options, {.seed = 3, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
+      simulateMission(world, std::nullopt, options, {.seed = 3, .keep_track = true, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   EXPECT_EQ(m.result.status, MissionStatus::kStopped) << m.result.reason;
   EXPECT_EQ(m.result.goals_reached, 1);
   ASSERT_GT(reached_at, 20);
@@ -248,7 +248,7 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
     valid = control.setGoalPixel(vu, vv);
     control.stop();
   };
-  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}});
+  simulateMission(world, world.goal, quickOptions(), {.seed = 1, .keep_track = false, .observers = {&op}, .control = &control, .on_truth = {}, .wrap_io = {}, .faults = {}});
   ASSERT_TRUE(asked);
   EXPECT_FALSE(outside.accepted);
   EXPECT_NE(outside.reason.find("outside"), std::string::npos);
@@ -259,6 +259,47 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
   EXPECT_GT(valid.goal_m.x(), 1.3);
   EXPECT_LT(valid.goal_m.x(), 4.0);
   EXPECT_NEAR(valid.goal_m.y(), 2.0, 1.0);
+}
+
+}  // namespace
+}  // namespace stereonav::mission
+
+namespace stereonav::mission {
+namespace {
+
+/// Watches every estimated pose of a mission.
+class PoseWatcher final : public behavior::MissionObserver {
+ public:
+  void onCycle(const CycleRecord& c) override {
+    ++cycles;
+    finite = finite && std::isfinite(c.estimated.x_m) && std::isfinite(c.estimated.y_m) && std::isfinite(c.estimated.yaw_rad);
+  }
+  int cycles = 0;
+  bool finite = true;
+};
+
+TEST(MissionApi, FaultsInjectedBetweenTheSimulatorAndTheStackAreDrawnFromTheSeed) {
+  const sim::World world = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 4.5, y: 2}\n", "room");
+  robot::FaultSpec faults;
+  for (const char* f : {"compass_spike:share=0.2", "encoder_glitch:share=0.02", "camera_drop:share=0.3", "clock_jitter:magnitude=0.01"})
+    faults.faults.push_back(robot::parseFaultFlag(f));
+  const auto run = [&](std::uint64_t seed, PoseWatcher& watcher) {
+    // With the compass's calibration turn: without it the start heading alone leaves 0.19 m here.
+    return simulateMission(world, world.goal, defaultMissionOptions(),
+                           {.seed = seed, .keep_track = true, .observers = {&watcher}, .control = nullptr, .on_truth = {},
+                            .wrap_io = {}, .faults = faults});
+  };
+  PoseWatcher w1, w2;
+  const MissionOutcome a = run(3, w1), b = run(3, w2);
+  EXPECT_GT(a.faults_injected, 50);
+  EXPECT_EQ(a.faults_injected, b.faults_injected);
+  EXPECT_EQ(a.goal_error_m, b.goal_error_m);  // same seed, same faults, same mission
+  ASSERT_EQ(a.track.size(), b.track.size());
+  EXPECT_TRUE(w1.finite);
+  EXPECT_GT(w1.cycles, 10);
+  // Spiked compass readings are rejected, not believed: the mission still ends at its goal.
+  EXPECT_TRUE(a.success()) << behavior::toString(a.result.status) << ": " << a.result.reason << ", " << a.goal_error_m << " m";
+  EXPECT_GT(a.result.compass_rejected, 0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "stereonav/core/angles.hpp"
+#include "stereonav/core/rng.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
 #include "stereonav/sim/robot.hpp"
@@ -11,13 +12,15 @@
 namespace stereonav::positioning {
 namespace {
 
-/// A clean reading: heading yaw, level, the earth field in the body frame (60 degrees dip).
+/// A clean reading: heading yaw, level, the earth field in the body frame (60 degrees dip), with a
+/// magnetometer's least noise (a nano-unit that moves with the time): a real sensor never repeats a
+/// reading to the last bit; a frozen one does (AFrozenCompassIsRefusedOnceTheRobotTurns).
 CompassReading reading(double t, double yaw) {
   CompassReading c;
   c.time_s = t;
   c.yaw_rad = wrapAngle(yaw);
   const double north = 0.5 * std::numbers::pi - yaw;  // the field's direction seen from the body
-  c.field_body = Eigen::Vector3d(std::cos(north), std::sin(north), -std::tan(degToRad(60)));
+  c.field_body = Eigen::Vector3d(std::cos(north), std::sin(north), -std::tan(degToRad(60)) + 1e-9 * std::sin(977.0 * t));
   return c;
 }
 
@@ -98,6 +101,38 @@ void driveOn(Estimator& e, double metres, double& t, std::uint32_t& left, std::u
   }
 }
 
+TEST(Estimators, AFrozenCompassIsRefusedOnceTheRobotTurns) {
+  // The compass freezes at 0 degrees; the robot then drives arcs that turn it 90 degrees left. The
+  // estimators that fuse the compass with the encoders refuse the frozen readings and follow the
+  // encoders' turn, where complex positioning would otherwise reacquire the steady 0 (compass_stuck,
+  // docs/faults.md). (The compass estimator, whose heading is the compass's, can only hold its last.)
+  for (const EstimatorKind kind : {EstimatorKind::kComplex, EstimatorKind::kEkf}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{});
+    double t = 0;
+    std::uint32_t left = 0, right = 0;
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    const CompassReading frozen = reading(0, 0.0);
+    // 90 degrees over 8 m of arcs: the right wheel 1 % further each step.
+    const auto step = static_cast<std::uint32_t>(std::lround(0.01 / kMetresPerTick));
+    const double turn_per_step = 0.5 * std::numbers::pi / 800;
+    const auto extra = static_cast<std::uint32_t>(std::lround(turn_per_step * odometry().wheel_base_m / kMetresPerTick));
+    for (int i = 0; i < 800; ++i) {
+      t += 0.05;
+      left += step;
+      right += step + extra;
+      e->updateEncoders(EncoderReading{t, left, right});
+      if (i % 5 == 0) {
+        CompassReading r = frozen;
+        r.time_s = t;
+        e->updateCompass(r);
+      }
+    }
+    const double encoder_turn = extra * 800 * kMetresPerTick / odometry().wheel_base_m;
+    EXPECT_NEAR(angleDifference(e->pose().yaw_rad, encoder_turn), 0.0, degToRad(3)) << toString(kind);
+    EXPECT_GT(e->stats().by_status[static_cast<std::size_t>(ReadingStatus::kRejectedStuck)], 150) << toString(kind);
+  }
+}
+
 TEST(ComplexPositioning, ReacquiresASteadyCompassBeyondTheGate) {
   ComplexOptions never;
   never.reacquire_spread_rad = 0;  // only the gate's opening after averaging_distance_m
@@ -162,6 +197,63 @@ TEST(ComplexPositioningVisual, TheCamerasHeadingChangeUndoesAWheelSlip) {
     driveOn(*e, 1.0, t, left, right, [](double tt) { return reading(tt, 0.0); });  // and the compass agrees
     EXPECT_NEAR(radToDeg(e->pose().yaw_rad), 0.0, after_camera) << toString(kind);
     EXPECT_EQ(e->stats().visual_used, 1);
+  }
+}
+
+TEST(ComplexPositioningVisual, JitteredCameraStampsDoNotBiasAChainOfHeadingChanges) {
+  // A turn in place at 0.6 rad/s; the camera measures each 0.2 s interval's turn exactly, but its
+  // frames are stamped up to a few tens of milliseconds off, often after the newest encoder reading.
+  // The intervals' encoder turns must add up to the whole turn: complex_vo counted the lead of
+  // every frame stamped late twice, 9.6 degrees over this turn, before it chained the intervals.
+  for (const EstimatorKind kind : {EstimatorKind::kComplexVisual, EstimatorKind::kEkfVisual}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{});
+    Rng rng(4);
+    const auto half = static_cast<std::uint32_t>(std::lround(0.5 * 0.06 * odometry().wheel_base_m / kMetresPerTick));
+    const double step_rad = 2.0 * half * kMetresPerTick / odometry().wheel_base_m;
+    std::uint32_t left = 1u << 20, right = 1u << 20;
+    e->updateEncoders(EncoderReading{0, left, right});
+    double previous_stamp = 0;
+    int used = 0;
+    for (int k = 1; k <= 120; ++k) {
+      left -= half, right += half;
+      const double t = 0.1 * k;
+      e->updateEncoders(EncoderReading{t, left, right});
+      if (k % 2 != 0) continue;
+      const double stamp = t + rng.normal(0, 0.01);
+      if (k > 2) used += e->updateVisual(VisualHeadingReading{stamp, previous_stamp, 2 * step_rad, 100}) == ReadingStatus::kUsed;
+      previous_stamp = stamp;
+    }
+    EXPECT_GE(used, 55) << toString(kind);
+    EXPECT_NEAR(angleDifference(e->pose().yaw_rad, wrapAngle(120 * step_rad)), 0.0, degToRad(0.5)) << toString(kind);
+  }
+}
+
+TEST(ComplexPositioningVisual, ARepeatedEncoderReadingBeforeAnUnmeasuredFrameLeavesNoError) {
+  // The board repeats its last reading (stamp and all) in the cycle of a camera frame, so the frame
+  // ends after the encoders' newest reading; the camera then fails to measure the next frame, so no
+  // interval starts where that one ended. Once the encoders report again their turn up to the frame
+  // is known and replaces the guess: before, each such pair left the lead (one cycle's turn) in the
+  // heading, 0.06 rad here, for good.
+  for (const EstimatorKind kind : {EstimatorKind::kComplexVisual, EstimatorKind::kEkfVisual}) {
+    auto e = makeEstimator(kind, odometry(), Pose2{});
+    const auto half = static_cast<std::uint32_t>(std::lround(0.5 * 0.06 * odometry().wheel_base_m / kMetresPerTick));
+    const double step_rad = 2.0 * half * kMetresPerTick / odometry().wheel_base_m;
+    std::uint32_t left = 1u << 20, right = 1u << 20;
+    EncoderReading last{0, left, right};
+    e->updateEncoders(last);
+    double frame_before = 0;
+    for (int k = 1; k <= 120; ++k) {
+      left -= half, right += half;
+      const double t = 0.1 * k;
+      const bool repeated = k % 10 == 4;  // the board falls silent for a cycle
+      if (!repeated) last = EncoderReading{t, left, right};
+      e->updateEncoders(last);
+      if (k % 2 != 0) continue;
+      // The camera could not measure frame 6 and starts afresh from it: the next interval starts at 6.
+      if (k % 10 != 6 && k > 2) e->updateVisual(VisualHeadingReading{t, frame_before, (t - frame_before) / 0.1 * step_rad, 100});
+      frame_before = t;
+    }
+    EXPECT_NEAR(angleDifference(e->pose().yaw_rad, wrapAngle(120 * step_rad)), 0.0, degToRad(0.5)) << toString(kind);
   }
 }
 

@@ -6,3 +6,4 @@ add_test(NAME robot.CrossProcess
 # Alone: a real-time mission whose host must keep its 100 ms cycles (docs/protocol.md, "Measured").
 set_tests_properties(robot.CrossProcess PROPERTIES LABELS robot TIMEOUT 600 RUN_SERIAL TRUE)
 stereonav_add_test(robot stereo_source stereonav::robot stereonav::stereo stereonav::io opencv_videoio opencv_calib3d)
+stereonav_add_test(robot faults stereonav::robot)

@@ -29,6 +29,7 @@ struct Situation {
   double distance_m = 0;         ///< estimated distance travelled
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< world
   bool bumper = false;           ///< a collision was felt
+  int bumper_cycles = 0;         ///< cycles in a row the bumper has been pressed, this one included
   bool emergency_stop = false;
   double seconds_since_encoders = 0;  ///< age of the last good encoder reading
   bool pose_valid = true;        ///< the estimator's pose is finite
@@ -52,6 +53,10 @@ struct Proposal {
 struct SurviveOptions {
   double sensor_timeout_s = 0.5;
   double time_limit_s = 600.0;
+  /// A press stops the robot at once; pressed this many cycles in a row it is a collision that ends
+  /// the mission. One cycle alone is a bumper's chatter (bumper_chatter, docs/faults.md): the robot,
+  /// standing, goes on when it is released.
+  int bumper_confirm_cycles = 2;
   void validate() const;
 };
 class Survive {

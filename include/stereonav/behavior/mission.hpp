@@ -124,6 +124,7 @@ class Mission {
   mapping::TerrainMap window_;
   bool have_plan_ = false, direct_clear_ = false;
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
+  int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed
   double fuse_ms_sum_ = 0;
   perception::StageTimes frame_sum_;
   Survive survive_;

@@ -41,6 +41,7 @@ struct MissionOutcome {
   std::vector<TrackRow> track;                           ///< with keep_track
   std::shared_ptr<const mapping::WorldGrid> world_grid;  ///< as the mission left it, with keep_track
   double wall_s = 0;
+  long long faults_injected = 0;  ///< readings, cycles or commands the fault layer changed (docs/faults.md)
   /// Reached, truly within `threshold_m` of the goal, without a collision (by the estimate where
   /// there is no truth).
   bool success(double threshold_m = 0.2) const {

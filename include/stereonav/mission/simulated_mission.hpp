@@ -10,6 +10,7 @@
 
 #include "stereonav/behavior/mission.hpp"
 #include "stereonav/mission/robot_mission.hpp"
+#include "stereonav/robot/faults.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/world.hpp"
 
@@ -22,8 +23,11 @@ struct SimulatedMissionOptions {
   behavior::MissionControl* control = nullptr;        ///< requests from other threads
   /// Called on the mission's thread after every cycle with the true pose (a viewer's true track).
   std::function<void(double time_s, const Pose3& truth)> on_truth;
-  /// Wraps the simulator's RobotIO before the mission is given it (a recorder); empty: none.
+  /// Wraps the simulator's RobotIO (behind the faults) before the mission is given it (a recorder,
+  /// which so records what the stack sensed); empty: none.
   std::function<std::unique_ptr<RobotIO>(RobotIO& simulator)> wrap_io;
+  /// Faults injected between the simulator and the stack (docs/faults.md), drawn from the seed.
+  robot::FaultSpec faults;
 };
 
 /// Runs one mission from the world's start to `goal` on the simulator with realistic errors. Without

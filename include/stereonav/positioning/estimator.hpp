@@ -25,13 +25,14 @@ enum class ReadingStatus {
   kRejectedField,         ///< field magnitude or inclination off: the sign of nearby iron
   kRejectedNoHistory,     ///< a visual heading change from before the encoder history kept
   kNotUsed,               ///< this estimator does not use such readings
+  kRejectedStuck,         ///< a compass reading equal, to the last bit, to the one before: a frozen sensor
 };
 std::string_view toString(ReadingStatus s);
 
 struct EstimatorStats {
   long long compass_used = 0, compass_rejected = 0, encoder_rejected = 0;
   long long compass_reacquired = 0;  ///< complex positioning: restarts of the mean on a steady compass
-  std::array<long long, 8> by_status{};
+  std::array<long long, 9> by_status{};
   long long visual_used = 0, visual_rejected = 0;
 };
 
@@ -67,6 +68,10 @@ class Estimator {
 
   EstimatorStats stats_;
   double last_compass_time_ = -1e300, last_encoder_time_ = -1e300;
+  std::optional<CompassReading> last_compass_;  ///< the last one screened
+  double encoder_turn_rad_ = 0;                 ///< the encoders' heading change since the start (unwrapped)
+  double yaw_at_last_compass_ = 0;              ///< encoder_turn_rad_ when the compass's value was first read
+  static constexpr double kStuckTurnRad = 0.0174533;  ///< 1 degree
 };
 
 struct ComplexOptions {
