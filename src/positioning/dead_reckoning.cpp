@@ -30,18 +30,35 @@ DeadReckoning::DeadReckoning(const OdometryGeometry& geometry, const Pose2& star
   pose_.yaw_rad = start.yaw_rad;
 }
 
+std::pair<double, double> DeadReckoning::wheelTravel(const EncoderReading& now, const EncoderReading& before) const {
+  const double per_tick = 2.0 * std::numbers::pi / geo_.ticks_per_rev;
+  return {static_cast<double>(tickDelta(now.left_ticks, before.left_ticks, geo_.counter_bits)) * per_tick * geo_.left_wheel_radius_m,
+          static_cast<double>(tickDelta(now.right_ticks, before.right_ticks, geo_.counter_bits)) * per_tick * geo_.right_wheel_radius_m};
+}
+
+bool DeadReckoning::plausible(const EncoderReading& r, double max_accel_mps2) const {
+  const double dt = r.time_s - last_.time_s;
+  if (!has_last_ || !(dt > 1e-6)) return true;
+  const auto [dL, dR] = wheelTravel(r, last_);
+  const double allowed = max_accel_mps2 * dt + 0.05;
+  return std::abs(dL / dt - left_mps_) <= allowed && std::abs(dR / dt - right_mps_) <= allowed;
+}
+
+void DeadReckoning::resync(const EncoderReading& r) {
+  last_ = r;
+  has_last_ = true;
+  left_mps_ = right_mps_ = 0.0;
+  last_du_ = last_dtheta_ = 0.0;
+}
+
 void DeadReckoning::update(const EncoderReading& r, double climb_rad) {
   if (!has_last_) {
-    last_ = r;
-    has_last_ = true;
-    last_du_ = last_dtheta_ = 0.0;
+    resync(r);
     return;
   }
-  const double per_tick = 2.0 * std::numbers::pi / geo_.ticks_per_rev;
-  const double dL = static_cast<double>(tickDelta(r.left_ticks, last_.left_ticks, geo_.counter_bits)) * per_tick *
-                    geo_.left_wheel_radius_m;
-  const double dR = static_cast<double>(tickDelta(r.right_ticks, last_.right_ticks, geo_.counter_bits)) * per_tick *
-                    geo_.right_wheel_radius_m;
+  const auto [dL, dR] = wheelTravel(r, last_);
+  const double dt = r.time_s - last_.time_s;
+  if (dt > 1e-6) left_mps_ = dL / dt, right_mps_ = dR / dt;
   last_ = r;
   const double du = 0.5 * (dL + dR);                  // eq. 3
   const double dtheta = (dR - dL) / geo_.wheel_base_m;  // eq. 4, counter-clockwise yaw (the paper's is clockwise)

@@ -23,6 +23,7 @@ std::string_view toString(ReadingStatus s) {
     case ReadingStatus::kRejectedNoHistory: return "older than the encoder history";
     case ReadingStatus::kNotUsed: return "not used by this estimator";
     case ReadingStatus::kRejectedStuck: return "stuck: the same as the reading before";
+    case ReadingStatus::kRejectedImplausible: return "implausible: a wheel's speed jumped beyond what a motor gives";
   }
   return "?";
 }
@@ -109,9 +110,20 @@ ReadingStatus Estimator::screenCompass(const CompassReading& r) {
   return stuck ? ReadingStatus::kRejectedStuck : ReadingStatus::kUsed;
 }
 
-ReadingStatus Estimator::screenEncoders(const EncoderReading& r) {
+ReadingStatus Estimator::screenEncoders(const EncoderReading& r, DeadReckoning& dr) {
   if (!std::isfinite(r.time_s)) return ReadingStatus::kRejectedNotFinite;
   if (r.time_s < last_encoder_time_) return ReadingStatus::kRejectedTimeReversed;
+  if (!dr.plausible(r, kMaxWheelAccelMps2)) {
+    // A counter glitch (a bit error on the line, a loose cable): one reading off, the next right
+    // again relative to the last taken. A counter that jumped for good is taken as the new origin.
+    if (++implausible_in_a_row_ >= kImplausibleResync) {
+      dr.resync(r);
+      implausible_in_a_row_ = 0;
+      last_encoder_time_ = r.time_s;
+    }
+    return ReadingStatus::kRejectedImplausible;
+  }
+  implausible_in_a_row_ = 0;
   last_encoder_time_ = r.time_s;
   return ReadingStatus::kUsed;
 }
@@ -149,7 +161,7 @@ class DeadReckoningEstimator final : public Estimator {
   DeadReckoningEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start) {}
   std::string_view name() const override { return "dead_reckoning"; }
   ReadingStatus updateEncoders(const EncoderReading& r) override {
-    const ReadingStatus s = screenEncoders(r);
+    const ReadingStatus s = screenEncoders(r, dr_);
     if (s == ReadingStatus::kUsed) {
       dr_.update(r);
       encoder_turn_rad_ += dr_.lastTurn();
@@ -169,7 +181,7 @@ class CompassEstimator final : public Estimator {
   CompassEstimator(const OdometryGeometry& g, const Pose2& start) : dr_(g, start), pose_(fromPlanar(start)) {}
   std::string_view name() const override { return "compass"; }
   ReadingStatus updateEncoders(const EncoderReading& r) override {
-    const ReadingStatus s = screenEncoders(r);
+    const ReadingStatus s = screenEncoders(r, dr_);
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
     encoder_turn_rad_ += dr_.lastTurn();
@@ -289,7 +301,7 @@ class ComplexEstimator final : public Estimator {
   std::string_view name() const override { return visual_ ? "complex_vo" : "complex"; }
 
   ReadingStatus updateEncoders(const EncoderReading& r) override {
-    const ReadingStatus s = screenEncoders(r);
+    const ReadingStatus s = screenEncoders(r, dr_);
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     const double before = headingRec();
     dr_.update(r);
@@ -443,7 +455,7 @@ class EkfEstimator final : public Estimator {
   std::string_view name() const override { return kVisual ? "ekf_vo" : "ekf"; }
 
   ReadingStatus updateEncoders(const EncoderReading& r) override {
-    const ReadingStatus s = screenEncoders(r);
+    const ReadingStatus s = screenEncoders(r, dr_);
     if (s != ReadingStatus::kUsed) return count(s, Sensor::kEncoders);
     dr_.update(r);
     encoder_turn_rad_ += dr_.lastTurn();

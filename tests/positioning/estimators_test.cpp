@@ -74,17 +74,25 @@ TEST(ComplexPositioning, A180DegreeSpikeOver1MetreMovesTheHeadingLessThanTheGate
 
 /// A complex estimator whose encoders' heading jumped 30 degrees (a wheel slipped on a bump) after
 /// 2 m of agreement with the compass: the correction the compass now asks for lies beyond the gate.
+/// The wheels slip: over half a second (ten readings, as a wheel can) the encoders see a 30 degree
+/// turn left that the robot does not make. From `ticks` on both counters to (left, right).
+void slipLeft(Estimator& e, double& t, std::uint32_t ticks, std::uint32_t& left, std::uint32_t& right) {
+  const auto half = static_cast<std::uint32_t>(std::lround(0.5 * degToRad(30) * odometry().wheel_base_m / kMetresPerTick));
+  for (std::uint32_t k = 1; k <= 10; ++k) {
+    left = ticks - half * k / 10;
+    right = ticks + half * k / 10;
+    t += 0.05;
+    e.updateEncoders(EncoderReading{t, left, right});
+  }
+}
+
 std::unique_ptr<Estimator> afterASlip(const ComplexOptions& o, double& t, std::uint32_t& left, std::uint32_t& right) {
   auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{}, o);
   e->updateEncoders(EncoderReading{0, 0, 0});
   std::uint32_t ticks = 0;
   driveStraight(*e, 2.0, t, ticks, [](double tt) { return reading(tt, 0.0); });
-  // dtheta = (dR - dL) / B: the encoders turn 30 degrees left, the robot does not.
-  const auto half = static_cast<std::uint32_t>(std::lround(0.5 * degToRad(30) * odometry().wheel_base_m / kMetresPerTick));
-  left = ticks - half;
-  right = ticks + half;
-  t += 0.05;
-  e->updateEncoders(EncoderReading{t, left, right});
+  // dtheta = (dR - dL) / B: the encoders turn 30 degrees left over half a second, the robot does not.
+  slipLeft(*e, t, ticks, left, right);
   return e;
 }
 
@@ -133,6 +141,37 @@ TEST(Estimators, AFrozenCompassIsRefusedOnceTheRobotTurns) {
   }
 }
 
+TEST(Estimators, AnEncoderCounterGlitchIsRefusedAndAJumpForGoodIsTakenAsTheNewOrigin) {
+  // 0.2 m/s straight, a reading every 0.1 s. One reading of the left counter is 500 ticks off (a bit
+  // error), the next is right again: taken, it would turn the robot 17 degrees there and back and
+  // move it 4 cm. Later the right counter jumps by 5000 ticks for good (a reset): after three
+  // refused readings the counters restart from there, losing three readings' travel (6 cm).
+  for (const EstimatorKind kind : kEstimatorKinds) {
+    auto e = makeEstimator(kind, odometry(), Pose2{});
+    const auto step = static_cast<std::uint32_t>(std::lround(0.02 / kMetresPerTick));
+    std::uint32_t left = 0, right = 0, offset = 0;
+    e->updateEncoders(EncoderReading{0, 0, 0});
+    for (int k = 1; k <= 100; ++k) {
+      left += step, right += step;
+      if (k == 60) offset = 5000;
+      const std::uint32_t glitch = k == 20 ? 500 : 0;
+      e->updateEncoders(EncoderReading{0.1 * k, left + glitch, right + offset});
+    }
+    EXPECT_NEAR(e->pose().yaw_rad, 0.0, 1e-9) << toString(kind);
+    EXPECT_NEAR(e->pose().x_m, 97 * step * kMetresPerTick, 1e-9) << toString(kind);
+    EXPECT_NEAR(e->pose().y_m, 0.0, 1e-9) << toString(kind);
+    EXPECT_EQ(e->stats().by_status[static_cast<std::size_t>(ReadingStatus::kRejectedImplausible)], 4) << toString(kind);
+  }
+  // Turning on the spot from a stand and stopping again stay plausible: each wheel from 0 to 0.4 m/s
+  // and back within 0.1 s (4 m/s², nearly three times what the robot's motors give).
+  auto e = makeEstimator(EstimatorKind::kComplex, odometry(), Pose2{});
+  const auto fast = static_cast<std::uint32_t>(std::lround(0.04 / kMetresPerTick));
+  e->updateEncoders(EncoderReading{0, 0, 0});
+  e->updateEncoders(EncoderReading{0.1, fast, 0u - fast});
+  e->updateEncoders(EncoderReading{0.2, fast, 0u - fast});
+  EXPECT_EQ(e->stats().encoder_rejected, 0);
+}
+
 TEST(ComplexPositioning, ReacquiresASteadyCompassBeyondTheGate) {
   ComplexOptions never;
   never.reacquire_spread_rad = 0;  // only the gate's opening after averaging_distance_m
@@ -179,10 +218,8 @@ TEST(ComplexPositioningVisual, TheCamerasHeadingChangeUndoesAWheelSlip) {
     if (kind == EstimatorKind::kEkfVisual) {
       EXPECT_EQ(e->updateVisual(VisualHeadingReading{t, t - 0.2, 0.0, 100}), ReadingStatus::kRejectedNoHistory);
     }
-    const auto half = static_cast<std::uint32_t>(std::lround(0.5 * degToRad(30) * odometry().wheel_base_m / kMetresPerTick));
-    std::uint32_t left = ticks - half, right = ticks + half;
-    t += 0.05;
-    e->updateEncoders(EncoderReading{t, left, right});
+    std::uint32_t left = 0, right = 0;
+    slipLeft(*e, t, ticks, left, right);
     const ReadingStatus s = e->updateVisual(VisualHeadingReading{t, frame_before, 0.0, 100});
     if (!usesCamera(kind)) {
       EXPECT_EQ(s, ReadingStatus::kNotUsed) << toString(kind);

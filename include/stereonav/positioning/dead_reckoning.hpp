@@ -2,6 +2,7 @@
 // §II.A, eq. 2-4 (and the 3D form of eq. 5 with the pitch): the pose from encoder ticks.
 // Counter wrap-around (16- or 32-bit) is undone before the ticks are used.
 #include <cstdint>
+#include <utility>
 
 #include "stereonav/core/pose.hpp"
 #include "stereonav/core/sensors.hpp"
@@ -31,9 +32,18 @@ class DeadReckoning {
   /// The last update's travel (eq. 3) [m] and encoder heading change (eq. 4) [rad].
   double lastTravel() const { return last_du_; }
   double lastTurn() const { return last_dtheta_; }
+  /// Whether `reading` is a wheel's possible motion since the last one: neither wheel's speed changed
+  /// by more than `max_accel_mps2` over the interval (plus 0.05 m/s). A counter glitch or a bit error
+  /// is a jump no motor gives. True for the first reading and for one at the same time.
+  bool plausible(const EncoderReading& reading, double max_accel_mps2) const;
+  /// Takes `reading` as the counters' new origin, without moving (after a counter reset).
+  void resync(const EncoderReading& reading);
 
  private:
+  /// The wheels' travel [m] from `before` to `now`.
+  std::pair<double, double> wheelTravel(const EncoderReading& now, const EncoderReading& before) const;
   double last_du_ = 0, last_dtheta_ = 0;
+  double left_mps_ = 0, right_mps_ = 0;  ///< the wheels' speeds over the last interval
   OdometryGeometry geo_;
   Pose3 pose_;
   double distance_m_ = 0;

@@ -26,13 +26,14 @@ enum class ReadingStatus {
   kRejectedNoHistory,     ///< a visual heading change from before the encoder history kept
   kNotUsed,               ///< this estimator does not use such readings
   kRejectedStuck,         ///< a compass reading equal, to the last bit, to the one before: a frozen sensor
+  kRejectedImplausible,   ///< an encoder reading no wheel could give: a speed jump beyond any motor's
 };
 std::string_view toString(ReadingStatus s);
 
 struct EstimatorStats {
   long long compass_used = 0, compass_rejected = 0, encoder_rejected = 0;
   long long compass_reacquired = 0;  ///< complex positioning: restarts of the mean on a steady compass
-  std::array<long long, 9> by_status{};
+  std::array<long long, 10> by_status{};
   long long visual_used = 0, visual_rejected = 0;
 };
 
@@ -62,7 +63,14 @@ class Estimator {
   ReadingStatus count(ReadingStatus s, Sensor sensor);
   /// Checks a compass reading's values and time; kUsed when it may be used.
   ReadingStatus screenCompass(const CompassReading& r);
-  ReadingStatus screenEncoders(const EncoderReading& r);
+  /// Checks an encoder reading's time and that it is a motion the wheels can make since `dr`'s last
+  /// (DeadReckoning::plausible); kUsed when `dr` may take it. After kImplausibleResync implausible
+  /// readings in a row the counters are taken to have jumped for good (a reset): `dr` restarts
+  /// from the latest, which moves nothing.
+  ReadingStatus screenEncoders(const EncoderReading& r, DeadReckoning& dr);
+  static constexpr double kMaxWheelAccelMps2 = 5.0;  ///< over three times what the robot's motors give
+  static constexpr int kImplausibleResync = 3;
+  int implausible_in_a_row_ = 0;
   /// The field gate: magnitude and inclination of the tilt-compensated field.
   static bool fieldLooksClean(const CompassReading& r, const ExpectedField& expected);
 
