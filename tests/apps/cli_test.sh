@@ -237,12 +237,15 @@ if "$bin" bench-nav --worlds "$three" --jobs 1 --shard 2/2 --out "$work/bn2" >"$
 else
   bad "bench-nav shards merged: $(tail -3 "$work/bnm.txt" "$work/bn1.txt" "$work/bnm.diff" 2>&1)"
 fi
-# Faults between the simulator and the stack: the mission still reaches its goal and says what was injected.
-if "$bin" run --world "$work/small_world.yaml" --fault compass_spike:share=0.2 --fault camera_drop:share=0.3 --out "$work/flt" >"$work/flt.txt" 2>&1 &&
-  grep -q '"success": true' "$work/flt/report.json" && grep -q "^faults injected" "$work/flt.txt"; then
+# Faults between the simulator and the stack: the mission still reaches its goal and says what was
+# injected; its log holds what the stack sensed, so that the replay makes the same decisions.
+if "$bin" run --world "$work/small_world.yaml" --fault compass_spike:share=0.2 --fault camera_drop:share=0.3 \
+  --fault command_latency --record "$work/flt.mcap" --out "$work/flt" >"$work/flt.txt" 2>&1 &&
+  grep -q '"success": true' "$work/flt/report.json" && grep -q "^faults injected" "$work/flt.txt" &&
+  "$bin" replay "$work/flt.mcap" --out "$work/fltr" >"$work/fltr.txt" 2>&1 && grep -q "identical to the recording" "$work/fltr.txt"; then
   ok
 else
-  bad "run with faults: $(tail -5 "$work/flt.txt")"
+  bad "run with faults: $(tail -5 "$work/flt.txt" "$work/fltr.txt" 2>&1)"
 fi
 expect_error "fault unknown kind" "unknown fault kind 'compas'; the kinds: compass_spike" "$work/fe1" -- run --fault compas --out "$work/fe1"
 expect_error "fault bad share" "share 2 must be in \\(0, 1\\]" "$work/fe2" -- bench-nav --worlds random:1..2 --fault camera_drop:share=2 --out "$work/fe2"
