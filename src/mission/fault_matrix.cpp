@@ -1,6 +1,7 @@
 #include "stereonav/mission/fault_matrix.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -17,12 +18,8 @@
 namespace stereonav::mission {
 namespace {
 
-/// A case's spec from the flags' words.
-robot::FaultSpec specOf(std::initializer_list<const char*> faults) {
-  robot::FaultSpec spec;
-  for (const char* f : faults) spec.faults.push_back(robot::parseFaultFlag(f));
-  return spec;
-}
+/// A case's spec from a flag's words.
+robot::FaultSpec specOf(const char* fault) { return robot::FaultSpec{.faults = {robot::parseFaultFlag(fault)}, .seed = std::nullopt}; }
 
 /// Watches a mission's estimated poses.
 class PoseCheck final : public behavior::MissionObserver {
@@ -48,25 +45,26 @@ std::string csvText(const std::string& text) {
 std::vector<FaultCase> faultMatrixCases() {
   // Severities: "low" is what a robot meets on a bad day, "high" a sensor failing for good or a
   // fault several times as often. Times are the robot's clock: the calibration turn ends near 12 s.
-  const std::vector<std::tuple<const char*, std::initializer_list<const char*>, std::initializer_list<const char*>>> table = {
-      {"compass_spike", {"compass_spike:share=0.05"}, {"compass_spike:share=0.3"}},
-      {"compass_dropout", {"compass_dropout:share=0.5"}, {"compass_dropout:from_s=10"}},
-      {"compass_stuck", {"compass_stuck:from_s=15,to_s=35"}, {"compass_stuck:from_s=15"}},
-      {"encoder_glitch", {"encoder_glitch:share=0.01"}, {"encoder_glitch:share=0.05"}},
-      {"encoder_dropout", {"encoder_dropout:share=0.1"}, {"encoder_dropout:share=0.3"}},
-      {"encoder_wrap", {"encoder_wrap:magnitude=2000"}, {"encoder_wrap:magnitude=5"}},
-      {"wheel_slip", {"wheel_slip:from_s=15,to_s=25,magnitude=0.2"}, {"wheel_slip:from_s=15,to_s=35,magnitude=0.5"}},
-      {"wheel_stall", {"wheel_stall:from_s=15,to_s=16"}, {"wheel_stall:from_s=15,to_s=18"}},
-      {"camera_drop", {"camera_drop:share=0.2"}, {"camera_drop:share=0.5"}},
-      {"camera_black", {"camera_black:share=0.05"}, {"camera_black:from_s=15,to_s=25"}},
-      {"camera_overexposed", {"camera_overexposed:share=0.1"}, {"camera_overexposed:share=0.5"}},
-      {"camera_blur", {"camera_blur:share=0.5,magnitude=5"}, {"camera_blur:magnitude=15"}},
-      {"camera_lost", {"camera_lost:from_s=15,to_s=20"}, {"camera_lost:from_s=15,to_s=35"}},
-      {"camera_desync", {"camera_desync:share=0.1"}, {"camera_desync:share=0.5"}},
-      {"clock_jitter", {"clock_jitter:magnitude=0.005"}, {"clock_jitter:magnitude=0.02"}},
-      {"clock_backwards", {"clock_backwards:from_s=15,magnitude=0.5"}, {"clock_backwards:from_s=15,magnitude=5"}},
-      {"command_latency", {"command_latency:magnitude=0.1"}, {"command_latency:magnitude=0.3"}},
-      {"bumper_chatter", {"bumper_chatter:share=0.005"}, {"bumper_chatter:share=0.03"}},
+  // (An initializer_list here would dangle: its array lives only as long as the full expression.)
+  const std::vector<std::array<const char*, 3>> table = {
+      {"compass_spike", "compass_spike:share=0.05", "compass_spike:share=0.3"},
+      {"compass_dropout", "compass_dropout:share=0.5", "compass_dropout:from_s=10"},
+      {"compass_stuck", "compass_stuck:from_s=15,to_s=35", "compass_stuck:from_s=15"},
+      {"encoder_glitch", "encoder_glitch:share=0.01", "encoder_glitch:share=0.05"},
+      {"encoder_dropout", "encoder_dropout:share=0.1", "encoder_dropout:share=0.3"},
+      {"encoder_wrap", "encoder_wrap:magnitude=2000", "encoder_wrap:magnitude=5"},
+      {"wheel_slip", "wheel_slip:from_s=15,to_s=25,magnitude=0.2", "wheel_slip:from_s=15,to_s=35,magnitude=0.5"},
+      {"wheel_stall", "wheel_stall:from_s=15,to_s=16", "wheel_stall:from_s=15,to_s=18"},
+      {"camera_drop", "camera_drop:share=0.2", "camera_drop:share=0.5"},
+      {"camera_black", "camera_black:share=0.05", "camera_black:from_s=15,to_s=25"},
+      {"camera_overexposed", "camera_overexposed:share=0.1", "camera_overexposed:share=0.5"},
+      {"camera_blur", "camera_blur:share=0.5,magnitude=5", "camera_blur:magnitude=15"},
+      {"camera_lost", "camera_lost:from_s=15,to_s=20", "camera_lost:from_s=15,to_s=35"},
+      {"camera_desync", "camera_desync:share=0.1", "camera_desync:share=0.5"},
+      {"clock_jitter", "clock_jitter:magnitude=0.005", "clock_jitter:magnitude=0.02"},
+      {"clock_backwards", "clock_backwards:from_s=15,magnitude=0.5", "clock_backwards:from_s=15,magnitude=5"},
+      {"command_latency", "command_latency:magnitude=0.1", "command_latency:magnitude=0.3"},
+      {"bumper_chatter", "bumper_chatter:share=0.005", "bumper_chatter:share=0.03"},
   };
   std::vector<FaultCase> cases{{"none", "-", {}}};
   for (const auto& [name, low, high] : table) {
