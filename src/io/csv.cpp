@@ -7,6 +7,16 @@
 
 namespace stereonav::io {
 
+std::string csvField(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string quoted = "\"";
+  for (const char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + '"';
+}
+
 CsvWriter::CsvWriter(std::vector<std::string> columns) : columns_(columns.size()) {
   text_ = fmt::format("{}\n", fmt::join(columns, ","));
 }

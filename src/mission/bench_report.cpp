@@ -10,6 +10,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/csv.hpp"
 #include "stereonav/io/json.hpp"
 #include "stereonav/mission/bench.hpp"
 
@@ -20,17 +21,6 @@ constexpr std::string_view kResultsHeader =
     "world,seed,status,success,goal_error_m,est_error_m,collision,path_length_m,shortest_path_m,spl,time_s,cycles,frames,"
     "recoveries,mean_cycle_ms,worst_cycle_ms,wall_s";
 constexpr std::size_t kResultsColumns = 17;
-
-/// RFC 4180: a field with a comma, a quote or a line break goes in quotes, its quotes doubled.
-std::string csvField(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + '"';
-}
 
 /// `text` split into records of fields (RFC 4180); a record per line outside quotes.
 std::vector<std::vector<std::string>> parseCsv(const std::string& text, const std::string& file) {
@@ -113,7 +103,7 @@ void writeBenchReport(const std::filesystem::path& dir, const std::vector<BenchR
                       const BenchSetup& setup) {
   std::string csv = std::string(kResultsHeader) + "\n";
   for (const BenchRow& r : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(r.world), r.seed,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", io::csvField(r.world), r.seed,
                        behavior::toString(r.status), r.success ? 1 : 0, number(r.goal_error_m), number(r.est_error_m),
                        r.collision ? 1 : 0, number(r.path_length_m), r.shortest_m ? number(*r.shortest_m) : "",
                        number(r.spl), number(r.time_s), r.cycles, r.frames, r.recoveries, number(r.mean_cycle_ms),

@@ -13,6 +13,7 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/parallel.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/csv.hpp"
 #include "stereonav/io/json.hpp"
 
 namespace stereonav::mission {
@@ -32,13 +33,6 @@ class PoseCheck final : public behavior::MissionObserver {
 
 /// A JSON number, or null where there is none (every mission of a case crashed).
 std::string jsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.4f}", v) : "null"; }
-
-std::string csvText(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string q = "\"";
-  for (const char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + '"';
-}
 
 }  // namespace
 
@@ -219,11 +213,11 @@ void writeFaultMatrix(const std::filesystem::path& dir, const std::vector<FaultM
       "fault,severity,world,seed,status,success,collision,poses_finite,crashed,goal_error_m,est_error_m,time_s,recoveries,"
       "injected,compass_rejected,visual_rejected,reason\n";
   for (const FaultMissionRow& r : rows) {
-    missions += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.fault, r.severity, csvText(r.row.world),
+    missions += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.fault, r.severity, io::csvField(r.row.world),
                             r.row.seed, r.error.empty() ? std::string(behavior::toString(r.row.status)) : "crash",
                             r.row.success ? 1 : 0, r.row.collision ? 1 : 0, r.poses_finite ? 1 : 0, r.error.empty() ? 0 : 1,
                             r.row.goal_error_m, r.row.est_error_m, r.row.time_s, r.row.recoveries, r.injected,
-                            r.compass_rejected, r.visual_rejected, csvText(r.error.empty() ? r.reason : r.error));
+                            r.compass_rejected, r.visual_rejected, io::csvField(r.error.empty() ? r.reason : r.error));
   }
   std::string matrix =
       "fault,severity,spec,missions,success_rate,successes,collisions,nan_poses,crashes,median_est_error_m,"
@@ -231,9 +225,9 @@ void writeFaultMatrix(const std::filesystem::path& dir, const std::vector<FaultM
   std::string json = fmt::format("{{\n  \"worlds\": {},\n  \"cases\": [\n", io::jsonString(worlds_spec));
   for (std::size_t k = 0; k < cells.size(); ++k) {
     const FaultCell& c = cells[k];
-    matrix += fmt::format("{},{},{},{},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.1f},{}\n", c.fault, c.severity, csvText(c.spec),
+    matrix += fmt::format("{},{},{},{},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.1f},{}\n", c.fault, c.severity, io::csvField(c.spec),
                           c.missions, c.success_rate, c.successes, c.collisions, c.nan_poses, c.crashes,
-                          c.median_est_error_m, c.median_goal_error_m, c.mean_injected, csvText(c.statuses));
+                          c.median_est_error_m, c.median_goal_error_m, c.mean_injected, io::csvField(c.statuses));
     json += fmt::format(
         "    {{\"fault\": {}, \"severity\": {}, \"spec\": {}, \"missions\": {}, \"success_rate\": {:.4f}, \"collisions\": {}, "
         "\"nan_poses\": {}, \"crashes\": {}, \"median_est_error_m\": {}, \"median_goal_error_m\": {}, "

@@ -3,9 +3,14 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace stereonav::io {
+
+/// A text cell as RFC 4180 says: in quotes, its quotes doubled, when it holds a comma, a quote or a
+/// line break; as it is otherwise.
+std::string csvField(std::string_view text);
 
 class CsvWriter {
  public:
