@@ -7,20 +7,9 @@
 #include <fstream>
 #include <string>
 
+#include "stereonav/core/process.hpp"
+
 namespace stereonav::bench {
-namespace {
-
-/// A "VmRSS:"-style line of /proc/self/status in kB, or -1.
-long statusKilobytes(const std::string& key) {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(key, 0) == 0) return std::stol(line.substr(key.size()));
-  }
-  return -1;
-}
-
-}  // namespace
 
 double peakMegabytes(const std::function<void()>& work) {
   int fds[2];
@@ -32,9 +21,9 @@ double peakMegabytes(const std::function<void()>& work) {
     malloc_trim(0);
     long kb = -1;
     if (std::ofstream("/proc/self/clear_refs") << "5") {
-      const long before = statusKilobytes("VmRSS:");
+      const long before = processStatusKilobytes("VmRSS:");
       work();
-      const long peak = statusKilobytes("VmHWM:");
+      const long peak = processStatusKilobytes("VmHWM:");
       if (before >= 0 && peak >= 0) kb = peak - before;
     }
     [[maybe_unused]] const auto n = write(fds[1], &kb, sizeof kb);

@@ -4,6 +4,7 @@ stereonav_add_module(core
     core/error.cpp
     core/memory.cpp
     core/parallel.cpp
+    core/process.cpp
     core/stereo_geometry.cpp
   PUBLIC_DEPS Eigen3::Eigen fmt::fmt Threads::Threads)
 
@@ -169,6 +170,7 @@ stereonav_add_module(mission
     mission/bench.cpp
     mission/bench_report.cpp
     mission/fault_matrix.cpp
+    mission/patrol.cpp
     mission/report.cpp
     mission/setup.cpp
     mission/sim_view.cpp

@@ -14,6 +14,7 @@ add_executable(stereonav
   cmd_run.cpp
   cmd_sim.cpp
   cmd_sim_drive.cpp
+  cmd_soak.cpp
   cmd_stereo.cpp
   cmd_stereo_eval.cpp
   cmd_stereo_middlebury.cpp

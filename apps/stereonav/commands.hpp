@@ -19,6 +19,7 @@ void registerMapEval(CLI::App& app);
 void registerRun(CLI::App& app);
 void registerBenchNav(CLI::App& app);
 void registerFaultMatrix(CLI::App& app);
+void registerSoak(CLI::App& app);
 void registerCamera(CLI::App& app);
 void registerReplay(CLI::App& app);
 void registerView(CLI::App& app);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   stereonav::app::registerRun(app);
   stereonav::app::registerBenchNav(app);
   stereonav::app::registerFaultMatrix(app);
+  stereonav::app::registerSoak(app);
   stereonav::app::registerCamera(app);
   stereonav::app::registerReplay(app);
   stereonav::app::registerView(app);

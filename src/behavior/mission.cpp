@@ -157,9 +157,10 @@ void Mission::setGoal(const Eigen::Vector2d& goal_m, double time_s) {
 }
 
 void Mission::notifyCycle(double time_s, const Pose3& pose, const MotorCommand& command, std::string layer,
-                          int goals_reached) {
+                          int goals_reached, double stack_ms) {
   if (observers_.empty()) return;
-  const CycleRecord record{time_s, pose, command, std::move(layer), goal_, has_goal_, goals_reached, estimator_->stats()};
+  const CycleRecord record{time_s, pose, command, std::move(layer), goal_, has_goal_, goals_reached, estimator_->stats(),
+                           stack_ms};
   for (MissionObserver* o : observers_) o->onCycle(record);
 }
 
@@ -342,7 +343,7 @@ MissionResult Mission::run() {
       has_goal_ = false;  // stands and waits for the next goal
       p.ends = MissionStatus::kRunning;
     }
-    notifyCycle(frame.time_s, pose, command_, std::move(layer), result.goals_reached);
+    notifyCycle(frame.time_s, pose, command_, std::move(layer), result.goals_reached, ms);
     if (p.ends != MissionStatus::kRunning) {
       result.status = p.ends;
       result.reason = p.reason;

@@ -118,13 +118,15 @@ ImageRgb8 readColourImage(const std::filesystem::path& path) {
   return fromMatBgr(m);
 }
 
-void writePng(const std::filesystem::path& path, const cv::Mat& image) {
+std::string encodePng(const cv::Mat& image, const std::filesystem::path& path) {
   std::vector<std::uint8_t> bytes;
   if (!cv::imencode(".png", image, bytes)) {
     throw Error(fmt::format("cannot encode '{}' as PNG", path.string()));
   }
-  writeFileAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
+
+void writePng(const std::filesystem::path& path, const cv::Mat& image) { writeFileAtomically(path, encodePng(image, path)); }
 
 void writePng(const std::filesystem::path& path, const ImageU8& image) { writePng(path, toMat(image)); }
 void writePng(const std::filesystem::path& path, const ImageRgb8& image) { writePng(path, toMatBgr(image)); }

@@ -73,7 +73,7 @@ std::string compressedImageJson(double time_s, const std::string& frame_id, cons
                                 std::span<const std::uint8_t> bytes) {
   return nlohmann::json{
       {"timestamp", stamp(time_s)}, {"frame_id", frame_id}, {"data", io::base64Encode(bytes)}, {"format", format}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::pair<std::string, std::vector<std::uint8_t>> parseCompressedImage(std::string_view text,
@@ -92,7 +92,7 @@ std::string poseInFrameJson(double time_s, const std::string& frame_id, const Po
   return nlohmann::json{{"timestamp", stamp(time_s)},
                         {"frame_id", frame_id},
                         {"pose", {{"position", position(pose)}, {"orientation", quaternion(pose)}}}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 Pose3 parsePoseInFrame(std::string_view text, const std::string& where) {
@@ -124,7 +124,7 @@ std::string frameTransformJson(double time_s, const std::string& parent, const s
                         {"child_frame_id", child},
                         {"translation", position(pose)},
                         {"rotation", quaternion(pose)}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string gridJson(const mapping::WorldGrid& g, double time_s) {
@@ -150,7 +150,7 @@ std::string gridJson(const mapping::WorldGrid& g, double time_s) {
                         {"cell_stride", 1},
                         {"fields", {{{"name", "class"}, {"offset", 0}, {"type", 1}}}},  // 1 = UINT8
                         {"data", io::base64Encode(cells)}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace stereonav::log

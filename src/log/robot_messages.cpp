@@ -113,7 +113,7 @@ std::string sensorFrameJson(const SensorFrame& f, double dt_s, bool want_stereo)
                    {"focal_px", g.focal_px},     {"cx_px", g.cx_px},       {"cy_px", g.cy_px},
                    {"baseline_m", g.baseline_m}, {"doffs_px", g.doffs_px}};
   }
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 SensorRecord parseSensorFrame(std::string_view text, const std::string& where) {
@@ -169,7 +169,7 @@ std::string motorCommandJson(double time_s, const MotorCommand& c) {
               {"omega_radps", c.omega_radps},
               {"pan_target_rad", c.pan_target_rad},
               {"tilt_target_rad", c.tilt_target_rad}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::pair<double, MotorCommand> parseMotorCommand(std::string_view text, const std::string& where) {
@@ -180,7 +180,7 @@ std::pair<double, MotorCommand> parseMotorCommand(std::string_view text, const s
 }
 
 std::string goalJson(const behavior::GoalRecord& g) {
-  return json{{"time_s", g.time_s}, {"x_m", g.goal_m.x()}, {"y_m", g.goal_m.y()}}.dump();
+  return json{{"time_s", g.time_s}, {"x_m", g.goal_m.x()}, {"y_m", g.goal_m.y()}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::pair<double, Eigen::Vector2d> parseGoal(std::string_view text, const std::string& where) {
@@ -200,7 +200,7 @@ std::string cycleJson(const behavior::CycleRecord& c) {
               {"compass_rejected", c.positioning.compass_rejected},
               {"visual_used", c.positioning.visual_used},
               {"visual_rejected", c.positioning.visual_rejected}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::pair<double, Pose3> parseCycle(std::string_view text, const std::string& where) {
@@ -225,7 +225,7 @@ std::string planJson(const behavior::PlanRecord& p) {
               {"direct_path_clear", p.direct_path_clear},
               {"goal_level", {p.goal_level.x(), p.goal_level.y()}},
               {"arcs", arcs}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace stereonav::log

@@ -193,7 +193,7 @@ BenchSetup readBenchSetup(const std::filesystem::path& dir) {
     try {
       s.shard = parseShard(text_of("shard", false));
     } catch (const Error&) {
-      throw Error(fmt::format("'{}': \"shard\" '{}' is not K/N", file, j["shard"].dump()));
+      throw Error(fmt::format("'{}': \"shard\" '{}' is not K/N", file, j["shard"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)));
     }
   }
   return s;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/image_io.hpp"
@@ -27,24 +28,43 @@ void removeStaleFrames(const std::filesystem::path& frames_dir) {
   }
 }
 
+/// A run's frames are written here, and moved into frames/ with its report: a run that is killed
+/// leaves the previous run's frames beside the previous report.
+constexpr const char* kPartialFrames = "frames.partial";
+
+/// The finished run's frames replace the previous run's in DIR/frames (the user's own files stay).
+void promotePartialFrames(const std::filesystem::path& dir) {
+  const std::filesystem::path partial = dir / kPartialFrames, frames = dir / "frames";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(partial, ec)) return;
+  io::ensureDirectory(frames);
+  removeStaleFrames(frames);
+  for (const auto& entry : std::filesystem::directory_iterator(partial, ec)) {
+    std::filesystem::rename(entry.path(), frames / entry.path().filename(), ec);
+    if (ec) throw Error(fmt::format("cannot move '{}' into '{}': {}", entry.path().string(), frames.string(), ec.message()));
+  }
+  std::filesystem::remove(partial, ec);
+}
+
 }  // namespace
 
 FrameWriter::FrameWriter(std::filesystem::path dir, int every, int max_frames, int num_disparities)
     : dir_(std::move(dir)), every_(std::max(1, every)), max_frames_(max_frames), num_disparities_(num_disparities) {
-  io::ensureDirectory(dir_ / "frames");
-  removeStaleFrames(dir_ / "frames");
+  io::ensureDirectory(dir_ / kPartialFrames);
+  removeStaleFrames(dir_ / kPartialFrames);  // a killed run's
 }
 
 void FrameWriter::onFrame(const behavior::FrameRecord& f) {
   ++index_;
   if (index_ != 1 && index_ % every_ != 0) return;
   if (static_cast<int>(files_.size()) >= 3 * max_frames_) return;
-  const std::string stem = fmt::format("frames/{:03d}", index_);
-  io::writePng(dir_ / (stem + "_left.png"), *f.left);
-  io::writeColourisedPng(dir_ / (stem + "_disparity.png"), *f.disparity,
+  const std::string name = fmt::format("{:03d}", index_), stem = "frames/" + name;
+  const std::filesystem::path partial = dir_ / kPartialFrames / name;
+  io::writePng(partial.string() + "_left.png", *f.left);
+  io::writeColourisedPng(partial.string() + "_disparity.png", *f.disparity,
                          io::ColourScale{0, static_cast<float>(num_disparities_), "disparity px"});
   viz::LocalMapPicture pic{f.planner, f.plan, f.goal_level, 12};
-  io::writePng(dir_ / (stem + "_local_map.png"), viz::drawLocalMap(*f.window, pic));
+  io::writePng(partial.string() + "_local_map.png", viz::drawLocalMap(*f.window, pic));
   files_.insert(files_.end(), {stem + "_left.png", stem + "_disparity.png", stem + "_local_map.png"});
 }
 
@@ -138,10 +158,14 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
 
 void writeRunReport(const std::filesystem::path& dir, const RunReport& report) {
   io::ensureDirectory(dir);
-  io::writeFileAtomically(dir / "report.json", reportJson(report));
-  io::writeFileAtomically(dir / "trajectory.csv", trajectoryCsv(report.outcome));
-  io::writePng(dir / "map.png", missionMap(report.world, report.outcome));
-  io::writeFileAtomically(dir / "report.md", reportMarkdown(report));
+  // Every part is written complete before any is renamed; report.json, which names the others, last.
+  io::StagedFiles files;
+  files.add(dir / "trajectory.csv", trajectoryCsv(report.outcome));
+  files.add(dir / "map.png", io::encodePng(missionMap(report.world, report.outcome), dir / "map.png"));
+  files.add(dir / "report.md", reportMarkdown(report));
+  files.add(dir / "report.json", reportJson(report));
+  promotePartialFrames(dir);
+  files.commit();
 }
 
 }  // namespace stereonav::mission

@@ -111,7 +111,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void handle(const std::string& text) {
     const nlohmann::json op = nlohmann::json::parse(text, nullptr, false);
     const auto status = [&](const std::string& message) {
-      send(Outgoing{0, false, nlohmann::json{{"op", "status"}, {"level", 2}, {"message", message}}.dump()});
+      send(Outgoing{0, false, nlohmann::json{{"op", "status"}, {"level", 2}, {"message", message}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)});
     };
     if (op.is_discarded() || !op.is_object() || !op.contains("op") || !op["op"].is_string()) {
       status("expected a JSON operation");
@@ -231,8 +231,8 @@ FoxgloveBridge::FoxgloveBridge(const ServeAddress& address) : impl_(std::make_un
   // serverInfo first, then advertise.
   m.hello.push_back(nlohmann::json{{"op", "serverInfo"}, {"name", "stereonav"}, {"capabilities", nlohmann::json::array()},
                                    {"supportedEncodings", {"json"}}}
-                        .dump());
-  m.hello.push_back(nlohmann::json{{"op", "advertise"}, {"channels", channels}}.dump());
+                        .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  m.hello.push_back(nlohmann::json{{"op", "advertise"}, {"channels", channels}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   m.acceptNext();
   m.thread = std::thread([&m] { m.io.run(); });
 }

@@ -162,7 +162,7 @@ nlohmann::json errorJson(const std::string& message) { return {{"error", message
 
 void reply(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
 }
 
 std::string hostForUrl(const std::string& host) {
@@ -456,7 +456,7 @@ struct LiveView::Impl {
     j["plan_status"] = std::string(planning::toString(f.plan.status));
     j["times_ms"] = {{"match", f.times.match_ms}, {"grid", f.times.grid_ms}, {"evaluate", f.times.evaluate_ms},
                      {"plan", f.times.plan_ms}, {"fuse", f.fuse_ms}};
-    publish("frame", f.time_s, j.dump());
+    publish("frame", f.time_s, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
 
   void publishMap(const mapping::WorldGrid& world_grid, double time_s) {
@@ -470,7 +470,7 @@ struct LiveView::Impl {
     j["x0_m"] = pic.x0_m;
     j["y0_m"] = pic.y0_m;
     j["size"] = {pic.base.cols, pic.base.rows};
-    publish("map", time_s, j.dump());
+    publish("map", time_s, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
 
   void publishTracks(double time_s) {
@@ -484,7 +484,7 @@ struct LiveView::Impl {
       j["truth"] = truth;
       if (goal) j["goal"] = {goal->x(), goal->y()};
     }
-    publish("tracks", time_s, j.dump());
+    publish("tracks", time_s, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
 };
 
@@ -518,7 +518,7 @@ LiveView::LiveView(behavior::MissionControl& control, LiveViewOptions options)
                                         {"simulated", m.options.backdrop.has_value()},
                                         {"recorded", m.options.recorded},
                                         {"duration_s", m.options.recorded_duration_s}}
-                             .dump());
+                             .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   m.server_thread = std::thread([&m] { m.server.listen_after_bind(); });
   m.encoder_thread = std::thread([&m] { m.encodeLoop(); });
 }
@@ -648,7 +648,7 @@ void LiveView::openTimeline(const std::string& summary) {
   nlohmann::json j{{"start_s", first_s}, {"end_s", last_s}, {"summary", summary}, {"megabytes", m.timeline.bytes() / 1e6}};
   if (!m.end_json.empty()) j["end"] = nlohmann::json::parse(m.end_json);
   m.timeline_open = true;
-  m.hub.publish("timeline", j.dump());
+  m.hub.publish("timeline", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 }  // namespace stereonav::viewer

@@ -9,3 +9,10 @@ add_test(NAME apps.mission_api_example
          COMMAND bash -c "$<TARGET_FILE:mission_api_example> \"$1\" 2 && grep -q '\"status\": \"stopped\"' \"$1/report.json\" && test -s \"$1/map.png\""
                  _ ${CMAKE_CURRENT_BINARY_DIR}/mission_api_example_out)
 set_tests_properties(apps.mission_api_example PROPERTIES LABELS apps)
+# Runs killed (SIGKILL) at random moments: the previous report intact or a complete new one.
+add_executable(apps_kill_test kill_test.cpp)
+target_link_libraries(apps_kill_test PRIVATE stereonav_test_support stereonav::io stereonav::core nlohmann_json::nlohmann_json opencv_imgcodecs
+                                             GTest::gtest_main stereonav_flags)
+target_compile_definitions(apps_kill_test PRIVATE STEREONAV_CLI="$<TARGET_FILE:stereonav>")
+add_dependencies(apps_kill_test stereonav)
+gtest_discover_tests(apps_kill_test TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS apps)

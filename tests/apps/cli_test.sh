@@ -193,7 +193,7 @@ mkdir -p "$work/run/frames" && touch "$work/run/frames/999_left.png" "$work/run/
 if "$bin" run --world "$work/small_world.yaml" --out "$work/run" >"$work/run.txt" 2>&1 &&
   grep -q '"success": true' "$work/run/report.json" && grep -q '"goal_error_m"' "$work/run/report.json" &&
   [ -s "$work/run/map.png" ] && [ -s "$work/run/report.md" ] && [ -s "$work/run/frames/001_local_map.png" ] &&
-  [ ! -e "$work/run/frames/999_left.png" ] && [ -e "$work/run/frames/notes.txt" ] &&
+  [ ! -e "$work/run/frames/999_left.png" ] && [ -e "$work/run/frames/notes.txt" ] && [ ! -e "$work/run/frames.partial" ] &&
   head -1 "$work/run/trajectory.csv" | grep -q '^t,true_x,true_y,true_yaw,est_x,est_y,est_yaw'; then
   ok
 else
@@ -203,7 +203,7 @@ fi
 printf 'bounds: [0, 0, 40, 4]\nstart: {x: 1, y: 2, yaw_deg: 0}\ngoal: {x: 39, y: 2}\n' >"$work/long_world.yaml"
 "$bin" run --world "$work/long_world.yaml" --out "$work/int" >"$work/int.txt" 2>&1 &
 int_pid=$!
-for _ in $(seq 1 100); do [ -s "$work/int/frames/001_left.png" ] && break; sleep 0.1; done
+for _ in $(seq 1 100); do [ -s "$work/int/frames.partial/001_left.png" ] && break; sleep 0.1; done
 kill -INT "$int_pid"
 wait "$int_pid"
 int_rc=$?
@@ -263,6 +263,18 @@ else
 fi
 expect_error "fault-matrix bad kind" "--kinds: 'compass' is not a fault kind" "$work/fm1" -- fault-matrix --kinds compass --out "$work/fm1"
 expect_error "fault-matrix bad severity" "--severity 'medium': write low, high or both" "$work/fm2" -- fault-matrix --severity medium --out "$work/fm2"
+# A soak: two random legs in the small world, then its files; bad input refused before DIR exists.
+if "$bin" soak --world "$work/small_world.yaml" --goals random:2 --duration 10min --sample-period 10 --out "$work/soak" >"$work/soak.txt" 2>&1 &&
+  grep -q '"verdict": "passed"' "$work/soak/summary.json" && grep -q '"legs": 2' "$work/soak/summary.json" &&
+  [ "$(wc -l <"$work/soak/legs.csv")" -eq 3 ] && [ "$(wc -l <"$work/soak/samples.csv")" -ge 3 ] &&
+  [ -s "$work/soak/soak.png" ] && [ -s "$work/soak/map.png" ] && grep -q '^verdict  *passed' "$work/soak.txt"; then
+  ok
+else
+  bad "soak: $(tail -5 "$work/soak.txt")"
+fi
+expect_error "soak bad goals" "--goals '1,2': a patrol needs two waypoints" "$work/sk1" -- soak --goals 1,2 --out "$work/sk1"
+expect_error "soak bad duration" "--duration '2days': give a simulated duration" "$work/sk2" -- soak --duration 2days --out "$work/sk2"
+expect_error "soak waypoint in a wall" "--goals \\(9, 9\\) lies outside world" "$work/sk3" -- soak --world "$work/small_world.yaml" --goals "2,2;9,9" --out "$work/sk3"
 expect_error "bench-nav bad shard" "--shard '3/2': write K/N" "$work/bs1" -- bench-nav --worlds random:1..2 --shard 3/2 --out "$work/bs1"
 expect_error "merge missing shard" "shard 1/2 is missing" "$work/bs2" -- bench-nav merge "$work/shards/2" --out "$work/bs2"
 expect_error "merge a whole run" "is a whole bench-nav run" "$work/bs3" -- bench-nav merge "$work/bn" "$work/shards/2" --out "$work/bs3"

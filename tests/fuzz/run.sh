@@ -14,7 +14,7 @@ build=$(cd "$1" && pwd)
 seconds=${2:-30}
 shift $(($# < 2 ? $# : 2))
 names=("$@")
-[ ${#names[@]} -gt 0 ] || names=(world robot_config calibration pfm image csv frame board_line mcap kitti faults bench_results)
+[ ${#names[@]} -gt 0 ] || names=(world robot_config calibration pfm image csv frame board_line mcap kitti faults bench_results viewer)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$build/fuzz-findings"

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
 #include "stereonav/io/image_io.hpp"
 #include "stereonav/mission/report.hpp"
 #include "stereonav/mission/setup.hpp"
@@ -29,13 +30,6 @@ behavior::MissionOptions quickOptions() {
   behavior::MissionOptions o = defaultMissionOptions();
   o.calibrate_compass = false;  // the turn is exercised by the behaviour tests; here it only costs time
   return o;
-}
-
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// Counts cycles, frames, plans and ends; lets a test wait for a cycle count from another thread.
@@ -112,12 +106,12 @@ TEST(MissionApi, AStopFromAnotherThreadEndsTheMissionWithinOneCycleAndTheReports
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "stereonav_mission_api_stop";
   std::filesystem::remove_all(dir);
   writeRunReport(dir, RunReport{&world, world.name, 2, options, "", m, {}});
-  const std::string json = readFile(dir / "report.json");
+  const std::string json = test::readTextFile(dir / "report.json");
   EXPECT_NE(json.find("\"status\": \"stopped\""), std::string::npos) << json;
   EXPECT_EQ(json.back(), '\n');
-  const std::string csv = readFile(dir / "trajectory.csv");
+  const std::string csv = test::readTextFile(dir / "trajectory.csv");
   EXPECT_EQ(static_cast<long>(std::count(csv.begin(), csv.end(), '\n')), counter.cycles() + 1);  // header + one per cycle
-  EXPECT_NE(readFile(dir / "report.md").find("stopped"), std::string::npos);
+  EXPECT_NE(test::readTextFile(dir / "report.md").find("stopped"), std::string::npos);
   EXPECT_GT(io::readColourImage(dir / "map.png").width(), 100);
   std::filesystem::remove_all(dir);
 }

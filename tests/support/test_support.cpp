@@ -1,5 +1,8 @@
 #include "test_support.hpp"
 
+#include <fstream>
+#include <sstream>
+
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::test {
@@ -31,6 +34,13 @@ std::filesystem::path freshTempDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+std::string readTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace stereonav::test

@@ -26,6 +26,9 @@ ImageU8 randomImage(int width, int height, std::uint64_t seed);
 /// Expects `f` to throw stereonav::Error with `part` in its message.
 void expectErrorMentioning(const std::function<void()>& f, const std::string& part);
 
+/// A file's whole content ("" when it cannot be read).
+std::string readTextFile(const std::filesystem::path& path);
+
 /// A fresh empty directory under the test's temporary folder.
 std::filesystem::path freshTempDir(const std::string& name);
 

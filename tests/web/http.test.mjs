@@ -46,6 +46,8 @@ test('bad requests get a 4xx answer with a reason, and the mission goes on', asy
       ['/../../etc/passwd', 'GET', undefined, 404, /no such page/],
       ['/%2e%2e/%2e%2e/etc/passwd', 'GET', undefined, 404, /no such page/],
       ['/web/app.js', 'GET', undefined, 404, /no such page/],
+      // A path that is not UTF-8 once decoded (found by fuzz_viewer): it ended the whole program.
+      ['/api/st%8A%9A', 'GET', undefined, 404, /no such page/],
     ];
     for (const [path, method, body, status, pattern] of cases) {
       const r = await raw(s.url, method, path, body);

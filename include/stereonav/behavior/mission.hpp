@@ -106,7 +106,8 @@ class Mission {
   /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
   MissionControl::Pending takeRequests(double time_s);
   void setGoal(const Eigen::Vector2d& goal_m, double time_s);
-  void notifyCycle(double time_s, const Pose3& pose, const MotorCommand& command, std::string layer, int goals_reached);
+  void notifyCycle(double time_s, const Pose3& pose, const MotorCommand& command, std::string layer, int goals_reached,
+                   double stack_ms = 0);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
 

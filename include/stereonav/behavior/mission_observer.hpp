@@ -31,6 +31,7 @@ struct CycleRecord {
   bool has_goal = true;
   int goals_reached = 0;
   positioning::EstimatorStats positioning;  ///< the compass readings and camera headings used so far
+  double stack_ms = 0;  ///< the stack's own time in this cycle (sensing to command; 0 in the calibration turn)
 };
 
 /// One mapped frame, for pictures: the images, the remembered local map and the arcs checked on it.

@@ -2,6 +2,7 @@
 // Image files through OpenCV's imgcodecs: PNG, PPM/PGM, JPEG (8-bit grey or colour) in;
 // PNG out (atomically). Conversion between stereonav::Image and cv::Mat lives here only.
 #include <filesystem>
+#include <string>
 
 #include <opencv2/core/mat.hpp>
 
@@ -18,6 +19,8 @@ void writePng(const std::filesystem::path& path, const ImageU8& image);
 void writePng(const std::filesystem::path& path, const ImageRgb8& image);
 /// Writes any cv::Mat that PNG supports (8-bit 1/3 channel BGR), atomically.
 void writePng(const std::filesystem::path& path, const cv::Mat& image);
+/// The PNG file's bytes of an 8-bit grey or BGR image (for io::StagedFiles); `path` names it in errors.
+std::string encodePng(const cv::Mat& image, const std::filesystem::path& path);
 
 /// cv::imread with its exceptions (OpenCV asserts on an image over its size limits; found by
 /// fuzz_image) as one Error naming the file; an empty Mat when the file is no image it decodes.

@@ -15,9 +15,11 @@
 
 namespace stereonav::mission {
 
-/// Writes every `every`-th mapped frame (and the first), at most `max_frames` of them, into DIR/frames
-/// as NNN_left.png, NNN_disparity.png and NNN_local_map.png. Made before the mission: it creates
-/// DIR/frames and removes the frames (the files so named, nothing else) an earlier run left there.
+/// Writes every `every`-th mapped frame (and the first), at most `max_frames` of them, as
+/// NNN_left.png, NNN_disparity.png and NNN_local_map.png into DIR/frames.partial while the mission
+/// runs; writeRunReport moves them into DIR/frames, in place of the frames (the files so named,
+/// nothing else) an earlier run left there. A run killed before its report leaves the earlier run's
+/// report and frames as they were.
 class FrameWriter final : public behavior::MissionObserver {
  public:
   explicit FrameWriter(std::filesystem::path dir, int every = 12, int max_frames = 6, int num_disparities = 128);
