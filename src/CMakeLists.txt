@@ -25,6 +25,7 @@ stereonav_add_module(io
     io/pfm.cpp
     io/ply.cpp
     io/stereo_products_io.cpp
+    io/text_file.cpp
     io/wheel_commands.cpp
     io/yaml_reader.cpp
   PUBLIC_DEPS stereonav::core opencv_core yaml-cpp

@@ -11,6 +11,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/text_file.hpp"
 #include "stereonav/io/yaml_reader.hpp"
 
 namespace stereonav::config {
@@ -173,11 +174,7 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
 }
 
 std::string readRobotConfigFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("config '{}': no such file or not readable (write one with calibrate-odometry --write-config)", path));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return io::readTextFileBounded(path, 1u << 20, "config", "write one with calibrate-odometry --write-config");
 }
 
 RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults) {

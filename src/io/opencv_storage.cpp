@@ -1,5 +1,7 @@
 #include "opencv_storage.hpp"
 
+#include "stereonav/io/text_file.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <iterator>
@@ -9,15 +11,7 @@ namespace stereonav::io::detail {
 
 cv::FileStorage openTextStorage(const std::filesystem::path& path, const char* what) {
   const std::string file = path.string();
-  if (!std::filesystem::exists(path)) throw Error(fmt::format("cannot read {} '{}': no such file", what, file));
-  std::error_code ec;
-  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
-  constexpr std::uintmax_t kMaxBytes = 1u << 20;  // these files are a few kB
-  if (ec || bytes > kMaxBytes) {
-    throw Error(fmt::format("{} '{}': {} bytes; such a file is at most 1 MB", what, file, ec ? 0 : bytes));
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = readTextFileBounded(path, 1u << 20, fmt::format("cannot read {}", what));  // these files are a few kB
   // Line ends as newlines: OpenCV 4.6's YAML parser never returns from a run of carriage returns
   // inside a flow sequence (found by fuzz_calibration). A CR LF is one newline, a lone CR another.
   std::string lines;

@@ -11,6 +11,7 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/csv.hpp"
+#include "stereonav/io/text_file.hpp"
 #include "stereonav/io/json.hpp"
 #include "stereonav/mission/bench.hpp"
 
@@ -76,19 +77,6 @@ behavior::MissionStatus parseStatus(const std::string& text, const std::string& 
   throw Error(fmt::format("'{}' line {}: status '{}' is not a mission status", file, line, text));
 }
 
-std::string readBounded(const std::filesystem::path& path, std::uintmax_t max_bytes, std::string_view hint) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Error(fmt::format("'{}': no such file; {}", path.string(), hint));
-  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
-  if (ec || bytes > max_bytes)
-    throw Error(fmt::format("'{}': {} bytes, more than bench-nav writes (at most {})", path.string(), ec ? 0 : bytes, max_bytes));
-  std::ifstream in(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in && !in.eof()) throw Error(fmt::format("'{}': cannot be read", path.string()));
-  return text;
-}
-
 std::string shardText(const BenchShard& s) { return fmt::format("{}/{}", s.index, s.count); }
 
 std::string describeRun(const BenchSetup& s) {
@@ -129,7 +117,7 @@ std::vector<BenchRow> readBenchResults(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / "results.csv";
   const std::string file = path.string();
   // 10 000 missions (the most one --worlds names) of a few hundred bytes each.
-  const std::string text = readBounded(path, 64u << 20, "give the --out directory of a bench-nav run");
+  const std::string text = io::readTextFileBounded(path, 64u << 20, "", "give the --out directory of a bench-nav run");
   const std::vector<std::vector<std::string>> records = parseCsv(text, file);
   std::string header;
   for (std::size_t i = 0; !records.empty() && i < records[0].size(); ++i) header += (i ? "," : "") + records[0][i];
@@ -174,7 +162,7 @@ std::vector<BenchRow> readBenchResults(const std::filesystem::path& dir) {
 BenchSetup readBenchSetup(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / "summary.json";
   const std::string file = path.string();
-  const std::string text = readBounded(path, 1u << 20, "give the --out directory of a bench-nav run");
+  const std::string text = io::readTextFileBounded(path, 1u << 20, "give the --out directory of a bench-nav run");
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) throw Error(fmt::format("'{}': not JSON; is this a summary.json that bench-nav wrote?", file));
   const auto text_of = [&](const char* key, bool null_allowed) -> std::string {

@@ -98,6 +98,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   void onCycle(const behavior::CycleRecord& c) override {
     if (c.layer == "calibrate") return;
     out_.last_leg.push_back(TrackRow{c.time_s, truth_, c.estimated, c.command, c.layer});
+    last_cycle_ = c;
     if (!started_) {
       started_ = true;
       next_sample_s_ = c.time_s + o_.sample_period_s;
@@ -124,6 +125,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   }
 
   void finish(const MissionOutcome& m) {
+    if (cycles_ > 0 && last_cycle_) sample(*last_cycle_);  // the mission ended in a period: its last sample
     if (leg_open_) {  // the mission ended on the way (a collision, a layer's stop)
       out_.legs.back().end_s = m.result.time_s;
       out_.legs.back().goal_error_m = m.goal_error_m;
@@ -187,6 +189,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   const PatrolProgress& progress_;
   std::chrono::steady_clock::time_point wall0_;
   Pose3 truth_;
+  std::optional<behavior::CycleRecord> last_cycle_;
   double distance_m_ = 0, leg_distance0_m_ = 0;
   bool started_ = false, leg_open_ = false;
   int reached_ = 0, cycles_ = 0;

@@ -13,6 +13,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/text_file.hpp"
 #include "stereonav/io/yaml_reader.hpp"
 
 namespace stereonav::robot {
@@ -154,13 +155,7 @@ FaultSpec parseFaultSpec(std::string_view yaml, const std::string& source) {
 }
 
 FaultSpec loadFaultSpec(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(fmt::format("--faults '{}': no such file", path));
-  if (std::filesystem::file_size(path, ec) > (1u << 20)) throw Error(fmt::format("--faults '{}': larger than 1 MB; a fault spec is a few lines", path));
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parseFaultSpec(text.str(), path);
+  return parseFaultSpec(io::readTextFileBounded(path, 1u << 20, "--faults"), path);
 }
 
 Fault parseFaultFlag(const std::string& text) {

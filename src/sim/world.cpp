@@ -16,6 +16,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/io/text_file.hpp"
 #include "stereonav/io/yaml_reader.hpp"
 #include "stereonav/sim/random_world.hpp"
 
@@ -350,11 +351,7 @@ World loadWorld(const std::string& name_or_path) {
     throw Error(fmt::format("world '{}': no such file and no built-in world of that name (built in: {})",
                             name_or_path, names));
   }
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in) throw Error(fmt::format("world '{}': cannot read the file", name_or_path));
-  return parseWorld(text.str(), path.string());
+  return parseWorld(io::readTextFileBounded(path, 16u << 20, "world"), path.string());
 }
 
 }  // namespace stereonav::sim

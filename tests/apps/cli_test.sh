@@ -288,6 +288,9 @@ expect_error "run goal in obstacle" "inside an obstacle" "$work/ro2" -- run --go
 expect_error "run pixel outside" "outside the 640x480 left image" "$work/ro3" -- run --goal-pixel 700,10 --out "$work/ro3"
 expect_error "run pixel no disparity" "no valid disparity" "$work/ro4" -- run --goal-pixel 5,5 --out "$work/ro4"
 expect_error "run pixel malformed" "write u,v" "$work/ro5" -- run --goal-pixel 5 --out "$work/ro5"
+truncate -s 10G "$work/huge_world.yaml"  # sparse: a 10 GB world file is refused before it is read
+expect_error "run world too large" "world '$work/huge_world.yaml': 10737418240 bytes; such a file is at most 16 MB" "$work/ro7" -- run --world "$work/huge_world.yaml" --out "$work/ro7"
+rm -f "$work/huge_world.yaml"
 expect_error "run world unreadable" "no such file" "$work/ro6" -- run --world "$work/nope.yaml" --out "$work/ro6"
 expect_error "run bad threshold" "goal.threshold_m" "$work/ro7" -- run --goal-threshold -1 --out "$work/ro7"
 expect_error "bench-nav bad range" "random:FIRST..LAST" "$work/bo1" -- bench-nav --worlds random:5..x --out "$work/bo1"

@@ -164,6 +164,8 @@ TEST(Patrol, AStopFromOutsideIsNotAPass) {
   EXPECT_FALSE(out.completed);
   EXPECT_FALSE(out.passed());
   EXPECT_NE(out.verdict().find("stopped from outside"), std::string::npos) << out.verdict();
+  ASSERT_EQ(out.samples.size(), 1u) << "an end inside the first period still gives its sample";
+  EXPECT_GT(out.samples[0].cycles, 0);
 }
 
 TEST(Patrol, AWaypointInAWallIsRefused) {
