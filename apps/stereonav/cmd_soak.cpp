@@ -11,7 +11,6 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/mission/patrol.hpp"
 #include "stereonav/mission/setup.hpp"
-#include "stereonav/mission/sim_view.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -31,9 +30,8 @@ void runSoak(const SoakArgs& a) {
   patrol.goals = mission::parsePatrolGoals(a.goals, a.seed);
   patrol.duration_s = mission::parseDurationSeconds(a.duration);
   patrol.sample_period_s = a.sample_period_s;
-  patrol.validate();
   const sim::World world = sim::loadWorld(a.world);
-  for (const Eigen::Vector2d& g : patrol.goals.waypoints) mission::requireFreeSpot(world, g, "--goals");
+  mission::checkPatrol(world, patrol);
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
   mission::applyRobotConfig(options, a.config, a.estimator, a.complex);
@@ -58,10 +56,8 @@ void runSoak(const SoakArgs& a) {
   const mission::PatrolOutcome p = mission::runPatrol(world, options, patrol, run, progress);
   mission::writePatrolReport(a.out, p, world, a.seed, a.estimator);
   const mission::PatrolTrend t = mission::patrolTrend(p.samples);
-  int successes = 0;
-  for (const mission::PatrolLeg& l : p.legs) successes += l.success() ? 1 : 0;
   fmt::print("\n{:<24} {}\n", "verdict", p.verdict());
-  fmt::print("{:<24} {} of {} within 0.2 m in truth, {:.0f} m driven in {:.0f} simulated s ({:.0f} s wall)\n", "legs", successes,
+  fmt::print("{:<24} {} of {} within 0.2 m in truth, {:.0f} m driven in {:.0f} simulated s ({:.0f} s wall)\n", "legs", p.legsSucceeded(),
              p.legs.size(), p.mission.path_length_m, p.mission.result.time_s, p.mission.wall_s);
   fmt::print("{:<24} {:.1f} -> {:.1f} MB ({:+.1f} %)\n", "resident memory", t.rss_first_mb, t.rss_last_mb, t.rss_growth_pct);
   fmt::print("{:<24} first 10 min {:.2f} ms, last 10 min {:.2f} ms ({:+.1f} %)\n", "stack time per cycle", t.cycle_first_ms,

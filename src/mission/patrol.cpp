@@ -98,7 +98,6 @@ class PatrolDriver final : public behavior::MissionObserver {
   void onCycle(const behavior::CycleRecord& c) override {
     if (c.layer == "calibrate") return;
     out_.last_leg.push_back(TrackRow{c.time_s, truth_, c.estimated, c.command, c.layer});
-    last_cycle_ = c;
     if (!started_) {
       started_ = true;
       next_sample_s_ = c.time_s + o_.sample_period_s;
@@ -113,10 +112,10 @@ class PatrolDriver final : public behavior::MissionObserver {
       closeLeg(c, true);
     }
     const bool all_legs = o_.goals.count > 0 && static_cast<int>(out_.legs.size()) >= o_.goals.count && !leg_open_;
-    if (c.time_s >= next_sample_s_) sample(c);
-    if (c.time_s >= end_s() || all_legs) {
+    if (c.time_s >= next_sample_s_) sample(c.time_s, c.estimated);
+    if (c.time_s >= o_.duration_s || all_legs) {
       if (leg_open_) closeLeg(c, false);
-      if (cycles_ > 0) sample(c);  // the last, shorter period
+      if (cycles_ > 0) sample(c.time_s, c.estimated);  // the last, shorter period
       out_.completed = true;
       control_.stop();
       return;
@@ -125,7 +124,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   }
 
   void finish(const MissionOutcome& m) {
-    if (cycles_ > 0 && last_cycle_) sample(*last_cycle_);  // the mission ended in a period: its last sample
+    if (cycles_ > 0) sample(out_.last_leg.back().time_s, out_.last_leg.back().estimate);  // ended in a period: its last sample
     if (leg_open_) {  // the mission ended on the way (a collision, a layer's stop)
       out_.legs.back().end_s = m.result.time_s;
       out_.legs.back().goal_error_m = m.goal_error_m;
@@ -136,8 +135,6 @@ class PatrolDriver final : public behavior::MissionObserver {
   }
 
  private:
-  double end_s() const { return o_.duration_s; }
-
   void openLeg(const behavior::CycleRecord& c) {
     const Eigen::Vector2d here(truth_.x_m, truth_.y_m);
     const auto [goal, shortest] = goals_.next(out_.legs.empty() ? here : out_.legs.back().goal_m);
@@ -147,7 +144,7 @@ class PatrolDriver final : public behavior::MissionObserver {
     leg.start_s = c.time_s;
     leg.shortest_m = shortest;
     out_.legs.push_back(leg);
-    out_.last_leg.clear();
+    out_.last_leg.erase(out_.last_leg.begin(), out_.last_leg.end() - 1);  // the new leg starts at this cycle
     leg_open_ = true;
     leg_distance0_m_ = distance_m_;
   }
@@ -163,14 +160,14 @@ class PatrolDriver final : public behavior::MissionObserver {
     leg_open_ = false;
   }
 
-  void sample(const behavior::CycleRecord& c) {
+  void sample(double time_s, const Pose3& estimated) {
     PatrolSample s;
-    s.time_s = c.time_s;
+    s.time_s = time_s;
     s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     s.legs_reached = reached_;
     s.distance_m = distance_m_;
-    s.est_error_m = std::hypot(truth_.x_m - c.estimated.x_m, truth_.y_m - c.estimated.y_m);
-    s.heading_error_deg = std::abs(wrapAngle(c.estimated.yaw_rad - truth_.yaw_rad)) * 180.0 / std::numbers::pi;
+    s.est_error_m = std::hypot(truth_.x_m - estimated.x_m, truth_.y_m - estimated.y_m);
+    s.heading_error_deg = std::abs(wrapAngle(estimated.yaw_rad - truth_.yaw_rad)) * 180.0 / std::numbers::pi;
     s.cycles = cycles_;
     s.mean_cycle_ms = cycles_ > 0 ? cycle_sum_ms_ / cycles_ : 0.0;
     s.worst_cycle_ms = cycle_worst_ms_;
@@ -189,7 +186,6 @@ class PatrolDriver final : public behavior::MissionObserver {
   const PatrolProgress& progress_;
   std::chrono::steady_clock::time_point wall0_;
   Pose3 truth_;
-  std::optional<behavior::CycleRecord> last_cycle_;
   double distance_m_ = 0, leg_distance0_m_ = 0;
   bool started_ = false, leg_open_ = false;
   int reached_ = 0, cycles_ = 0;
@@ -322,7 +318,16 @@ double parseDurationSeconds(const std::string& text, const char* flag) {
   return s;
 }
 
+void checkPatrol(const sim::World& world, const PatrolOptions& patrol) {
+  patrol.validate();
+  for (const Eigen::Vector2d& g : patrol.goals.waypoints) requireFreeSpot(world, g, "--goals");
+}
+
 bool PatrolOutcome::passed(double lost_m) const { return verdict(lost_m) == "passed"; }
+
+int PatrolOutcome::legsSucceeded(double threshold_m) const {
+  return static_cast<int>(std::count_if(legs.begin(), legs.end(), [&](const PatrolLeg& l) { return l.success(threshold_m); }));
+}
 
 std::string PatrolOutcome::verdict(double lost_m) const {
   if (mission.collision) return fmt::format("collision at t {:.1f} s", mission.collision->time_s);
@@ -361,8 +366,7 @@ PatrolTrend patrolTrend(const std::vector<PatrolSample>& samples, double window_
 
 PatrolOutcome runPatrol(const sim::World& world, const behavior::MissionOptions& options, const PatrolOptions& patrol,
                         SimulatedMissionOptions run, const PatrolProgress& progress) {
-  patrol.validate();
-  for (const Eigen::Vector2d& g : patrol.goals.waypoints) requireFreeSpot(world, g, "--goals");
+  checkPatrol(world, patrol);
   behavior::MissionOptions o = options;
   o.wait_for_goals = true;
   o.survive.time_limit_s = patrol.duration_s + 60.0;  // the patrol stops itself
@@ -409,8 +413,6 @@ void writePatrolReport(const std::filesystem::path& dir, const PatrolOutcome& p,
                  l.success() ? 1.0 : 0.0, l.goal_error_m, l.est_error_m, l.path_m, l.shortest_m});
   }
   const PatrolTrend t = patrolTrend(p.samples);
-  int successes = 0;
-  for (const PatrolLeg& l : p.legs) successes += l.success() ? 1 : 0;
   nlohmann::json j;
   j["world"] = world_name;
   j["seed"] = seed;
@@ -423,7 +425,7 @@ void writePatrolReport(const std::filesystem::path& dir, const PatrolOutcome& p,
   j["status"] = std::string(behavior::toString(p.mission.result.status));
   j["reason"] = p.mission.result.reason;
   j["legs"] = p.legs.size();
-  j["legs_succeeded"] = successes;
+  j["legs_succeeded"] = p.legsSucceeded();
   j["distance_m"] = p.mission.path_length_m;
   j["collision"] = p.mission.collision.has_value();
   j["rss_first_mb"] = t.rss_first_mb;

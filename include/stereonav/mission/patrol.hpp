@@ -41,6 +41,9 @@ struct PatrolOptions {
   void validate() const;
 };
 
+/// `patrol` validated, and each of its waypoints a free spot of `world` (Error naming --goals).
+void checkPatrol(const sim::World& world, const PatrolOptions& patrol);
+
 /// The patrol over one sample period (the first starts after the calibration turn).
 struct PatrolSample {
   double time_s = 0;  ///< simulated, at the period's end
@@ -78,6 +81,8 @@ struct PatrolOutcome {
   /// leg stopped within `lost_m` of its goal in truth (the goal threshold is on the estimate, so a
   /// leg may stop a positioning error beyond it; legs.csv counts those within 0.2 m apart).
   bool passed(double lost_m = 0.4) const;
+  /// Legs that stopped within `threshold_m` of their goal in truth.
+  int legsSucceeded(double threshold_m = 0.2) const;
   std::string verdict(double lost_m = 0.4) const;  ///< "passed", or the first reason it did not
 };
 
