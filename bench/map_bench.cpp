@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "stereonav/core/angles.hpp"
+#include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
@@ -57,8 +58,29 @@ void BM_ArcPlanning(benchmark::State& state) {
   }
 }
 
+/// One frame of the default world matched against a world grid that remembers it (fused five times
+/// from the true pose), from an estimate 0.15 m off: the search the mission makes every mapped frame.
+void BM_MapRegistration(benchmark::State& state) {
+  const Scene s = makeScene(640, 480);
+  perception::FramePipeline pipe;
+  pipe.mapAndPlan(s.disparity, s.geometry, s.level, Eigen::Vector2d(3.0, 0.5));
+  const sim::World world = sim::loadWorld("room");
+  const Pose2 truth = world.start;
+  mapping::WorldGrid grid;
+  for (int k = 0; k < 5; ++k) grid.integrate(pipe.terrain(), truth, s.level.camera_level_m);
+  const Pose2 estimate{truth.x_m + 0.1, truth.y_m - 0.11, truth.yaw_rad};
+  mapping::MapRegistration r;
+  for (auto _ : state) {
+    r = mapping::registerToMap(grid, pipe.terrain(), estimate, {});
+    benchmark::DoNotOptimize(r.offset_m);
+  }
+  state.counters["cells"] = r.cells;
+  state.counters["found"] = r.found ? 1 : 0;
+}
+
 }  // namespace
 
 // Arguments: width, height, pixel stride.
 BENCHMARK(BM_MapAndPlan)->Args({640, 480, 1})->Args({640, 480, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcPlanning)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapRegistration)->Unit(benchmark::kMicrosecond);

@@ -22,6 +22,7 @@ struct BenchArgs {
   int jobs = 0;
   std::string estimator = kMissionEstimator, config;
   std::string matcher = "sad";
+  bool no_map_fixes = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -49,6 +50,7 @@ void runBenchNav(const BenchArgs& a) {
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
+  options.map_registration.enabled = !a.no_map_fixes;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -86,6 +88,7 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
+  cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

@@ -20,6 +20,7 @@ struct SoakArgs {
   std::uint64_t seed = 1;
   double sample_period_s = 60;
   std::string estimator = mission::kMissionEstimator, config, matcher = "sad";
+  bool no_map_fixes = false;
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
   FaultFlags faults;
 };
@@ -35,6 +36,7 @@ void runSoak(const SoakArgs& a) {
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
   mission::applyRobotConfig(options, a.config, a.estimator, a.complex);
+  options.map_registration.enabled = !a.no_map_fixes;
   const robot::FaultSpec faults = a.faults.spec();
   io::ensureDirectory(a.out);
 
@@ -48,9 +50,9 @@ void runSoak(const SoakArgs& a) {
                                        .on_truth = {}, .wrap_io = {}, .faults = faults};
   const auto progress = [](const mission::PatrolSample& s, double duration_s) {
     fmt::print("[{:>5.0f}/{:.0f} min] legs {:>4}  {:>7.1f} m  est. error {:.3f} m {:5.2f} deg  cycle {:5.2f} ms (worst {:5.1f})  "
-               "RSS {:6.1f} MB  wall {:6.0f} s\n",
+               "RSS {:6.1f} MB  map fixes {:>5}  wall {:6.0f} s\n",
                s.time_s / 60.0, duration_s / 60.0, s.legs_reached, s.distance_m, s.est_error_m, s.heading_error_deg,
-               s.mean_cycle_ms, s.worst_cycle_ms, s.rss_mb, s.wall_s);
+               s.mean_cycle_ms, s.worst_cycle_ms, s.rss_mb, s.map_fixes, s.wall_s);
     std::fflush(stdout);  // progress shows in a log file as it happens
   };
   const mission::PatrolOutcome p = mission::runPatrol(world, options, patrol, run, progress);
@@ -84,6 +86,7 @@ void registerSoak(CLI::App& app) {
   cmd->add_option("--estimator", a->estimator, mission::kEstimatorHelp)->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   cmd->add_option("--matcher", a->matcher, mission::kMatcherHelp)->capture_default_str();
+  cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();

@@ -185,11 +185,14 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
   // A real robot has no truth: what only the truth can say is said to be unknown.
   const auto truth = [&m](double v) { return m.has_truth ? fmt::format("{:.3f} m", v) : std::string("unknown"); };
   fmt::print("{:<22} {} (true distance from the goal at the stop)\n", "goal error", truth(m.goal_error_m));
-  fmt::print("{:<22} {} (estimated vs true position; {}, compass readings {} used, {} rejected{}{})\n",
+  fmt::print("{:<22} {} (estimated vs true position; {}, compass readings {} used, {} rejected{}{}{})\n",
              "positioning error", truth(m.est_error_m), positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
              r.compass_calibrated ? "" : ", compass NOT calibrated",
              positioning::usesCamera(o.estimator)
                  ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
+                 : std::string(),
+             r.map_fixes_used + r.map_fixes_rejected > 0
+                 ? fmt::format("; map fixes {} used, {} rejected", r.map_fixes_used, r.map_fixes_rejected)
                  : std::string());
   fmt::print("{:<22} {}\n", "collisions",
              !m.has_truth ? std::string("unknown (no truth; the bumper ends a mission it feels)")

@@ -54,6 +54,7 @@ void MissionOptions::validate() const {
   requireThat(look_up_every >= 0, "mission.look_up_every", look_up_every, ">= 0 (0 = never)");
   requireThat(visual_every_cycles >= 1, "mission.visual_every_cycles", visual_every_cycles, ">= 1");
   visual.validate();
+  map_registration.validate();
 }
 
 Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const std::optional<Eigen::Vector2d>& goal)
@@ -103,12 +104,22 @@ void Mission::feedCamera(const SensorFrame& frame) {
 
 void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
   const StereoFrame& stereo = *frame.stereo;
-  const Pose3 pose = estimator_->pose();
+  Pose3 pose = estimator_->pose();
   const mapping::FrameTransform level =
       mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
-  const Eigen::Vector2d goal_level = PlanarFrame(pose.planar()).toLocal(goal_);
-  pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, goal_level);
+  pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
   const auto t0 = WallClock::now();
+  if (o_.map_registration.enabled) {
+    // Where the map, as it was before this frame, puts the robot: a position fix (map_registration.hpp).
+    const mapping::MapRegistration fix =
+        mapping::registerToMap(world_grid_, pipeline_.terrain(), pose.planar(), o_.map_registration);
+    if (fix.found) {
+      estimator_->updatePosition(positioning::PositionReading{
+          frame.time_s, Eigen::Vector2d(pose.x_m, pose.y_m) + fix.offset_m, fix.covariance_m2});
+      pose = estimator_->pose();
+    }
+  }
+  const Eigen::Vector2d goal_level = PlanarFrame(pose.planar()).toLocal(goal_);
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there.
@@ -362,6 +373,8 @@ MissionResult Mission::run() {
   result.compass_rejected = estimator_->stats().compass_rejected;
   result.visual_used = estimator_->stats().visual_used;
   result.visual_rejected = estimator_->stats().visual_rejected;
+  result.map_fixes_used = estimator_->stats().map_used;
+  result.map_fixes_rejected = estimator_->stats().map_rejected;
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
   if (result.frames > 0) {
     const double n = result.frames;

@@ -96,6 +96,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   }
 
   void onCycle(const behavior::CycleRecord& c) override {
+    map_fixes_ = c.positioning.map_used;
     if (c.layer == "calibrate") return;
     out_.last_leg.push_back(TrackRow{c.time_s, truth_, c.estimated, c.command, c.layer});
     if (!started_) {
@@ -169,6 +170,7 @@ class PatrolDriver final : public behavior::MissionObserver {
     s.est_error_m = std::hypot(truth_.x_m - estimated.x_m, truth_.y_m - estimated.y_m);
     s.heading_error_deg = std::abs(wrapAngle(estimated.yaw_rad - truth_.yaw_rad)) * 180.0 / std::numbers::pi;
     s.cycles = cycles_;
+    s.map_fixes = map_fixes_;
     s.mean_cycle_ms = cycles_ > 0 ? cycle_sum_ms_ / cycles_ : 0.0;
     s.worst_cycle_ms = cycle_worst_ms_;
     s.rss_mb = residentMegabytes();
@@ -189,6 +191,7 @@ class PatrolDriver final : public behavior::MissionObserver {
   double distance_m_ = 0, leg_distance0_m_ = 0;
   bool started_ = false, leg_open_ = false;
   int reached_ = 0, cycles_ = 0;
+  long long map_fixes_ = 0;
   double next_sample_s_ = 0, cycle_sum_ms_ = 0, cycle_worst_ms_ = 0;
 };
 
@@ -401,10 +404,11 @@ void writePatrolReport(const std::filesystem::path& dir, const PatrolOutcome& p,
   const std::string& world_name = world.name;
   io::ensureDirectory(dir);
   io::CsvWriter samples({"time_s", "wall_s", "legs_reached", "distance_m", "est_error_m", "heading_error_deg",
-                         "mean_cycle_ms", "worst_cycle_ms", "cycles", "rss_mb"});
+                         "mean_cycle_ms", "worst_cycle_ms", "cycles", "rss_mb", "map_fixes"});
   for (const PatrolSample& s : p.samples)
     samples.addRow({s.time_s, s.wall_s, static_cast<double>(s.legs_reached), s.distance_m, s.est_error_m, s.heading_error_deg,
-                    s.mean_cycle_ms, s.worst_cycle_ms, static_cast<double>(s.cycles), s.rss_mb});
+                    s.mean_cycle_ms, s.worst_cycle_ms, static_cast<double>(s.cycles), s.rss_mb,
+                    static_cast<double>(s.map_fixes)});
   io::CsvWriter legs({"leg", "goal_x_m", "goal_y_m", "start_s", "end_s", "reached", "success", "goal_error_m", "est_error_m",
                       "path_m", "shortest_m"});
   for (std::size_t i = 0; i < p.legs.size(); ++i) {

@@ -83,8 +83,31 @@ ReadingStatus Estimator::count(ReadingStatus s, Sensor sensor) {
     case Sensor::kEncoders: stats_.encoder_rejected += !used; break;
     case Sensor::kCompass: (used ? stats_.compass_used : stats_.compass_rejected)++; break;
     case Sensor::kCamera: (used ? stats_.visual_used : stats_.visual_rejected)++; break;
+    case Sensor::kMap: (used ? stats_.map_used : stats_.map_rejected)++; break;
   }
   return s;
+}
+
+ReadingStatus Estimator::screenPosition(const PositionReading& r) {
+  if (!std::isfinite(r.time_s) || !r.position_m.allFinite() || !r.covariance_m2.allFinite()) {
+    return ReadingStatus::kRejectedNotFinite;
+  }
+  const Eigen::Matrix2d& c = r.covariance_m2;
+  if (!(c(0, 0) > 0 && c(1, 1) > 0 && c.determinant() > 0) || std::abs(c(0, 1) - c(1, 0)) > 1e-12) {
+    return ReadingStatus::kRejectedOutOfRange;
+  }
+  return ReadingStatus::kUsed;
+}
+
+ReadingStatus Estimator::blendPosition(const PositionReading& r, Pose3& pose) {
+  const ReadingStatus s = screenPosition(r);
+  if (s != ReadingStatus::kUsed) return count(s, Sensor::kMap);
+  const Eigen::Matrix2d P = Eigen::Matrix2d::Identity() * (kAssumedPositionSigmaM * kAssumedPositionSigmaM);
+  const Eigen::Vector2d innovation = r.position_m - Eigen::Vector2d(pose.x_m, pose.y_m);
+  const Eigen::Vector2d step = P * (P + r.covariance_m2).inverse() * innovation;
+  pose.x_m += step.x();
+  pose.y_m += step.y();
+  return count(s, Sensor::kMap);
 }
 
 ReadingStatus Estimator::screenCompass(const CompassReading& r) {
@@ -193,6 +216,7 @@ class CompassEstimator final : public Estimator {
     if (s == ReadingStatus::kUsed) pose_.yaw_rad = r.yaw_rad;
     return count(s, Sensor::kCompass);
   }
+  ReadingStatus updatePosition(const PositionReading& r) override { return blendPosition(r, pose_); }
   Pose3 pose() const override { return pose_; }
 
  private:
@@ -375,6 +399,7 @@ class ComplexEstimator final : public Estimator {
     return count(s, Sensor::kCompass);
   }
 
+  ReadingStatus updatePosition(const PositionReading& r) override { return blendPosition(r, pose_); }
   Pose3 pose() const override { return pose_; }
 
  private:
@@ -437,6 +462,7 @@ class EkfEstimator final : public Estimator {
   static_assert(N == 4 || N == 5);
   static constexpr double kMaxEncoderLagS = 0.02;  ///< a camera frame's stamp past the newest encoder reading
   static constexpr bool kVisual = N == 5;
+  static constexpr double kPositionGateChi2 = 13.8;  ///< chi-square 2 dof at 99.9 %
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
   using Row = Eigen::Matrix<double, 1, N>;
@@ -538,6 +564,22 @@ class EkfEstimator final : public Estimator {
       cloneYaw(r.time_s);
       return count(ReadingStatus::kUsed, Sensor::kCamera);
     }
+  }
+
+  ReadingStatus updatePosition(const PositionReading& r) override {
+    const ReadingStatus s = screenPosition(r);
+    if (s != ReadingStatus::kUsed) return count(s, Sensor::kMap);
+    Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();  // the map reads (x, y)
+    H(0, 0) = H(1, 1) = 1.0;
+    const Eigen::Vector2d innovation = r.position_m - x_.template head<2>();
+    const Eigen::Matrix2d S = H * P_ * H.transpose() + r.covariance_m2;
+    if (innovation.dot(S.ldlt().solve(innovation)) > kPositionGateChi2) return count(ReadingStatus::kRejectedGate, Sensor::kMap);
+    const Eigen::Matrix<double, N, 2> K = P_ * H.transpose() * S.inverse();
+    x_ += K * innovation;
+    x_[2] = wrapAngle(x_[2]);
+    P_ = (Matrix::Identity() - K * H) * P_;
+    P_ = 0.5 * (P_ + P_.transpose()).eval();
+    return count(s, Sensor::kMap);
   }
 
   Pose3 pose() const override {

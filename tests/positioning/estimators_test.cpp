@@ -461,6 +461,52 @@ TEST(Estimators, BadReadingsAreReportedNeverPropagated) {
   }
 }
 
+TEST(Estimators, APositionFixMovesTheEstimateTowardsItByItsCovariance) {
+  for (const EstimatorKind kind : kEstimatorKinds) {
+    auto e = makeEstimator(kind, odometry(), Pose2{0, 0, 0});
+    double t = 0;
+    std::uint32_t ticks = 0;
+    e->updateEncoders(EncoderReading{t, 0, 0});
+    driveStraight(*e, 2.0, t, ticks, [](double time) { return reading(time, 0.0); });
+    const Pose3 before = e->pose();
+    const std::optional<Eigen::Matrix3d> cov_before = e->covariance();
+    // The map says the robot is 0.1 m further on and 0.1 m to the left, well known across the way
+    // (y), hardly along it (x).
+    PositionReading fix{t, Eigen::Vector2d(before.x_m + 0.1, before.y_m + 0.1), Eigen::Vector2d(1.0, 0.0004).asDiagonal()};
+    const ReadingStatus s = e->updatePosition(fix);
+    const Pose3 after = e->pose();
+    if (kind == EstimatorKind::kDeadReckoning) {  // the encoders alone, by definition
+      EXPECT_EQ(s, ReadingStatus::kNotUsed);
+      EXPECT_EQ(after.x_m, before.x_m);
+      continue;
+    }
+    EXPECT_EQ(s, ReadingStatus::kUsed) << toString(kind);
+    EXPECT_EQ(e->stats().map_used, 1);
+    EXPECT_GT(after.y_m - before.y_m, 0.05) << toString(kind);  // across: most of the way
+    EXPECT_LE(after.y_m - before.y_m, 0.1 + 1e-9) << toString(kind);
+    EXPECT_LT(std::abs(after.x_m - before.x_m), 0.01) << toString(kind);  // along: hardly at all
+    if (const auto cov = e->covariance()) {
+      // The filter knows that a sideways error grows from a heading error: part of the fix turns it.
+      EXPECT_TRUE(std::isfinite(after.yaw_rad));
+      EXPECT_LT(std::abs(after.yaw_rad), degToRad(10)) << toString(kind);
+    } else {
+      EXPECT_EQ(after.yaw_rad, before.yaw_rad) << toString(kind);  // only the position is fixed
+    }
+    // Bad fixes are refused with a reason, and change nothing.
+    PositionReading nan = fix;
+    nan.position_m.x() = std::nan("");
+    EXPECT_EQ(e->updatePosition(nan), ReadingStatus::kRejectedNotFinite);
+    PositionReading flat = fix;
+    flat.covariance_m2 = Eigen::Matrix2d::Zero();
+    EXPECT_EQ(e->updatePosition(flat), ReadingStatus::kRejectedOutOfRange);
+    EXPECT_EQ(e->pose().y_m, after.y_m);
+    EXPECT_EQ(e->stats().map_rejected, 2);
+    if (cov_before) {
+      EXPECT_LT((*e->covariance())(1, 1), (*cov_before)(1, 1));
+    }
+  }
+}
+
 TEST(CompassCalibration, RecoversHardAndSoftIronFromATurnInPlace) {
   const sim::World w = sim::parseWorld("bounds: [0, 0, 10, 10]\nstart: {x: 5, y: 5}\ngoal: {x: 9, y: 9}\n", "t");
   sim::RobotErrors errors;

@@ -15,6 +15,7 @@
 #include "stereonav/behavior/mission_control.hpp"
 #include "stereonav/behavior/mission_observer.hpp"
 #include "stereonav/core/robot_io.hpp"
+#include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
@@ -60,6 +61,9 @@ struct MissionOptions {
   /// the pace, as for the other estimators).
   int visual_every_cycles = 2;
   vo::VisualOdometryOptions visual;
+  /// Each mapped frame is matched against the world grid before it is fused, and the offset found is
+  /// a position fix for the estimator (beyond the paper; mapping/map_registration.hpp).
+  mapping::MapRegistrationOptions map_registration;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -79,9 +83,10 @@ struct MissionResult {
   bool compass_calibrated = false;
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
   long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
+  long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
-  double mean_fuse_ms = 0;                       ///< world grid fusion and window, per frame
+  double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
 };
 
 class Mission {

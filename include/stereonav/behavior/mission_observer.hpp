@@ -45,7 +45,7 @@ struct FrameRecord {
   Eigen::Vector2d goal_level = Eigen::Vector2d::Zero();
   Pose3 estimated;  ///< the pose the frame was mapped from
   perception::StageTimes times;  ///< this frame's stages
-  double fuse_ms = 0;            ///< world grid fusion and window
+  double fuse_ms = 0;            ///< registration on the world grid, fusion and window
   const mapping::WorldGrid* world_grid = nullptr;  ///< with this frame fused
 };
 

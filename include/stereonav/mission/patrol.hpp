@@ -55,6 +55,7 @@ struct PatrolSample {
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's own time per driving cycle in the period
   int cycles = 0;
   double rss_mb = 0;  ///< the process's resident memory at the period's end (-1 where unknown)
+  long long map_fixes = 0;  ///< positions fixed on the world grid so far (map_registration.hpp)
 };
 
 /// One goal of the patrol.

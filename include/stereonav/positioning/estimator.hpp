@@ -35,6 +35,15 @@ struct EstimatorStats {
   long long compass_reacquired = 0;  ///< complex positioning: restarts of the mean on a steady compass
   std::array<long long, 10> by_status{};
   long long visual_used = 0, visual_rejected = 0;
+  long long map_used = 0, map_rejected = 0;  ///< position fixes from the map (PositionReading)
+};
+
+/// Beyond the paper: where the remembered map puts the robot (mapping::registerToMap), a position in
+/// the world frame with its covariance (wide along a wall, narrow across it).
+struct PositionReading {
+  double time_s = 0;
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance_m2 = Eigen::Matrix2d::Identity();
 };
 
 /// The earth's field as the calibrated compass sees it away from iron (for the field gate).
@@ -53,14 +62,22 @@ class Estimator {
   virtual ReadingStatus updateCompass(const CompassReading& reading) = 0;
   /// Beyond the paper: a heading change the camera measured; only the visual estimator uses it.
   virtual ReadingStatus updateVisual(const VisualHeadingReading&) { return ReadingStatus::kNotUsed; }
+  /// Beyond the paper: a position fix; every estimator but dead reckoning (the encoders alone) takes it.
+  virtual ReadingStatus updatePosition(const PositionReading&) { return ReadingStatus::kNotUsed; }
   virtual Pose3 pose() const = 0;
   /// 3x3 covariance of (x, y, yaw) where the estimator has one.
   virtual std::optional<Eigen::Matrix3d> covariance() const { return std::nullopt; }
   const EstimatorStats& stats() const { return stats_; }
 
  protected:
-  enum class Sensor { kEncoders, kCompass, kCamera };
+  enum class Sensor { kEncoders, kCompass, kCamera, kMap };
   ReadingStatus count(ReadingStatus s, Sensor sensor);
+  /// Checks a position fix's values: finite, a positive definite covariance; kUsed when it may be used.
+  static ReadingStatus screenPosition(const PositionReading& r);
+  /// A fix for the estimators without a covariance: their position is taken as known to
+  /// kAssumedPositionSigmaM in each axis, and moves by the Kalman gain P (P + R)^-1 towards the fix.
+  ReadingStatus blendPosition(const PositionReading& r, Pose3& pose);
+  static constexpr double kAssumedPositionSigmaM = 0.03;
   /// Checks a compass reading's values and time; kUsed when it may be used.
   ReadingStatus screenCompass(const CompassReading& r);
   /// Checks an encoder reading's time and that it is a motion the wheels can make since `dr`'s last
