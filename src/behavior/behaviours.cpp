@@ -34,6 +34,7 @@ void SurviveOptions::validate() const {
   requireThat(sensor_timeout_s > 0, "survive.sensor_timeout_s", sensor_timeout_s, "> 0");
   requireThat(time_limit_s > 0, "survive.time_limit_s", time_limit_s, "> 0");
   requireThat(bumper_confirm_cycles >= 1, "survive.bumper_confirm_cycles", bumper_confirm_cycles, ">= 1");
+  requireThat(camera_timeout_s > 0, "survive.camera_timeout_s", camera_timeout_s, "> 0");
 }
 
 std::optional<Proposal> Survive::propose(const Situation& s) const {
@@ -45,6 +46,12 @@ std::optional<Proposal> Survive::propose(const Situation& s) const {
     return stop("encoders silent for longer than the sensor timeout", MissionStatus::kSensorFault);
   }
   if (s.time_s > o_.time_limit_s) return stop("time limit", MissionStatus::kTimeout);
+  if (s.camera_blind) {
+    if (s.seconds_camera_blind > o_.camera_timeout_s) {
+      return stop("camera blind for longer than the camera timeout", MissionStatus::kSensorFault);
+    }
+    return stop("camera blind: stop until it sees again");
+  }
   return std::nullopt;
 }
 

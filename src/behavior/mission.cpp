@@ -6,6 +6,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/validate.hpp"
+#include "stereonav/perception/camera_health.hpp"
 
 namespace stereonav::behavior {
 namespace {
@@ -53,6 +54,8 @@ void MissionOptions::validate() const {
   requireThat(std::abs(look_up_tilt_rad) < 1.4, "mission.look_up_tilt_rad", look_up_tilt_rad, "within +-80 degrees");
   requireThat(look_up_every >= 0, "mission.look_up_every", look_up_every, ">= 0 (0 = never)");
   requireThat(visual_every_cycles >= 1, "mission.visual_every_cycles", visual_every_cycles, ">= 1");
+  requireThat(camera_min_sigma >= 0 && camera_min_sigma < 128, "mission.camera_min_sigma", camera_min_sigma,
+              "in [0, 128) grey levels");
   visual.validate();
   map_registration.validate();
 }
@@ -294,7 +297,16 @@ MissionResult Mission::run() {
     const Pose3 pose = estimator_->pose();
     if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
     result.time_s = clock_s_ = frame.time_s;
-    const bool mapped = frame.stereo && want_map && finitePose(pose);
+    if (frame.stereo) {
+      const bool blind = o_.camera_min_sigma > 0 && (!perception::imageSeesSomething(frame.stereo->left, o_.camera_min_sigma) ||
+                                                     !perception::imageSeesSomething(frame.stereo->right, o_.camera_min_sigma));
+      if (!blind) camera_blind_since_s_.reset();
+      else if (!camera_blind_since_s_) camera_blind_since_s_ = frame.time_s;
+    }
+    // A blind pair is not mapped (it shows nothing, not free space); the next cycle asks for a pair
+    // again, to see when the camera is back.
+    const bool mapped = frame.stereo && want_map && finitePose(pose) && !camera_blind_since_s_;
+    if (camera_blind_since_s_) replan_now_ = true;
     if (mapped) {
       replan_now_ = false;
       mapFrame(frame, result);
@@ -311,6 +323,8 @@ MissionResult Mission::run() {
     s.bumper_cycles = bumper_cycles_;
     s.seconds_since_encoders = frame.time_s - last_encoder_time_;
     s.pose_valid = finitePose(pose);
+    s.camera_blind = camera_blind_since_s_.has_value();
+    s.seconds_camera_blind = camera_blind_since_s_ ? frame.time_s - *camera_blind_since_s_ : 0.0;
     if (have_plan_) {
       s.plan = &pipeline_.plan();
       s.planner = &pipeline_.planner();

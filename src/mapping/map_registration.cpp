@@ -18,6 +18,7 @@ void MapRegistrationOptions::validate() const {
   requireThat(min_cells >= 3, "map_registration.min_cells", min_cells, ">= 3");
   requireThat(max_cells >= min_cells && max_cells <= 5000, "map_registration.max_cells", max_cells,
               "in [min_cells, 5000]");
+  requireThat(floor_weight >= 0 && floor_weight <= 10, "map_registration.floor_weight", floor_weight, "in [0, 10]");
   requireThat(settled_log_odds > 0, "map_registration.settled_log_odds", settled_log_odds, "> 0");
   for (const auto& [name, v] : {std::pair{"map_registration.min_matched_share", min_matched_share},
                                 {"map_registration.min_gain_share", min_gain_share},
@@ -71,6 +72,15 @@ class EvidencePatch {
   std::vector<float> values_;
 };
 
+/// At most `n` of `all`, evenly spread over it (all when there are fewer).
+std::vector<Eigen::Vector2d> evenlyPicked(const std::vector<Eigen::Vector2d>& all, int n) {
+  if (static_cast<int>(all.size()) <= n) return all;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) out.push_back(all[static_cast<std::size_t>(k) * all.size() / static_cast<std::size_t>(n)]);
+  return out;
+}
+
 /// The vertex of the parabola through (-1, a), (0, b), (1, c), within half a step; 0 when flat.
 double parabolaPeak(double a, double b, double c) {
   const double denominator = a - 2 * b + c;
@@ -90,22 +100,26 @@ MapRegistration registerToMap(const WorldGrid& grid, const TerrainMap& frame, co
   // The frame's own obstacles: cells with points (an inferred one, behind a hole in the disparity, is
   // placed no better than a cell or two).
   const GridGeometry& g = frame.geometry;
-  std::vector<Eigen::Vector2d> seen;
+  std::vector<Eigen::Vector2d> seen, free;
   for (int c = 0; c < g.size(); ++c) {
     if (frame.cls[c] == CellClass::kObstacle && frame.cause[c] != ObstacleCause::kHidden) seen.push_back(g.centre(c));
+    if (frame.cls[c] == CellClass::kPassable) free.push_back(g.centre(c));
   }
   if (static_cast<int>(seen.size()) < o.min_cells) {
     out.why = "too few obstacle cells in view";
     return out;
   }
-  std::vector<Eigen::Vector2d> cells;
-  const int n = std::min(static_cast<int>(seen.size()), o.max_cells);
-  cells.reserve(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) cells.push_back(seen[static_cast<std::size_t>(k) * seen.size() / static_cast<std::size_t>(n)]);
+  const std::vector<Eigen::Vector2d> cells = evenlyPicked(seen, o.max_cells);
+  // The floor seen free counts against an offset that lays it on remembered obstacles: a frame sees an
+  // obstacle's near face, the map holds all of it, and without the floor in front the face would
+  // score as well slid into the obstacle as in its place.
+  const std::vector<Eigen::Vector2d> floor_cells = evenlyPicked(free, o.max_cells);
+  const int n = static_cast<int>(cells.size());
   out.cells = n;
 
   double reach = 0;
   for (const Eigen::Vector2d& c : cells) reach = std::max(reach, c.norm());
+  for (const Eigen::Vector2d& c : floor_cells) reach = std::max(reach, c.norm());
   const Eigen::Vector2d position(robot.x_m, robot.y_m);
   const EvidencePatch patch(grid, position, reach + o.search_m + 2 * grid.options().cell_m, o.settled_log_odds);
 
@@ -117,15 +131,17 @@ MapRegistration registerToMap(const WorldGrid& grid, const TerrainMap& frame, co
   auto at = [&](int t, int ix, int iy) -> double& {
     return score[static_cast<std::size_t>(((t + nth) * side + (iy + nxy)) * side + (ix + nxy))];
   };
-  std::vector<Eigen::Vector2d> placed(cells.size());
+  std::vector<Eigen::Vector2d> placed(cells.size()), placed_floor(floor_cells.size());
   for (int t = -nth; t <= nth; ++t) {
     const PlanarFrame at_heading(Pose2{robot.x_m, robot.y_m, robot.yaw_rad + t * o.step_rad});
     for (std::size_t k = 0; k < cells.size(); ++k) placed[k] = patch.toCells(at_heading.toWorld(cells[k]));
+    for (std::size_t k = 0; k < floor_cells.size(); ++k) placed_floor[k] = patch.toCells(at_heading.toWorld(floor_cells[k]));
     for (int iy = -nxy; iy <= nxy; ++iy)
       for (int ix = -nxy; ix <= nxy; ++ix) {
         double s = 0;
         const double dx = ix * step_cells, dy = iy * step_cells;
         for (const Eigen::Vector2d& p : placed) s += patch.sample(p.x() + dx, p.y() + dy);
+        for (const Eigen::Vector2d& p : placed_floor) s -= o.floor_weight * patch.sample(p.x() + dx, p.y() + dy);
         at(t, ix, iy) = s;
       }
   }

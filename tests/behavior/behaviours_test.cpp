@@ -49,6 +49,9 @@ TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
       {[](Situation& s) { s.seconds_since_encoders = 0.8; }, MissionStatus::kSensorFault},
       {[](Situation& s) { s.pose_valid = false; }, MissionStatus::kSensorFault},
       {[](Situation& s) { s.time_s = 101; }, MissionStatus::kTimeout},
+      // A blind camera stops the robot until it sees again; blind too long, the mission ends.
+      {[](Situation& s) { s.camera_blind = true, s.seconds_camera_blind = 5; }, MissionStatus::kRunning},
+      {[](Situation& s) { s.camera_blind = true, s.seconds_camera_blind = 31; }, MissionStatus::kSensorFault},
   };
   for (const auto& [inject, expected] : faults) {
     Situation s = at(0, 0, 0, {5, 0});

@@ -64,7 +64,8 @@ TEST(MapRegistration, FindsTheOffsetOfAWrongEstimate) {
     EXPECT_NEAR(r.offset_m.x(), -error.x(), 0.04);
     EXPECT_NEAR(r.offset_m.y(), -error.y(), 0.04);
     EXPECT_GT(r.matched_at_best, r.matched_at_estimate);
-    EXPECT_LT(r.covariance_m2.diagonal().maxCoeff(), 0.05 * 0.05);  // a corner pins both axes
+    // A corner pins both axes: the spread adds little to the floor of (6 cm)^2.
+    EXPECT_LT(r.covariance_m2.diagonal().maxCoeff(), 0.07 * 0.07);
   }
 }
 
@@ -84,7 +85,7 @@ TEST(MapRegistration, APlainWallPinsThePositionOnlyAcrossIt) {
   const MapRegistration r = registerToMap(grid, seen(wall, truth), Pose2{0.1, 0.15, 0.0}, {});
   ASSERT_TRUE(r.found) << r.why;
   EXPECT_NEAR(r.offset_m.y(), -0.15, 0.03);
-  EXPECT_GT(r.covariance_m2(0, 0), 10 * r.covariance_m2(1, 1));  // along the wall: unknown
+  EXPECT_GT(r.covariance_m2(0, 0), 5 * r.covariance_m2(1, 1));  // along the wall: hardly known
 }
 
 TEST(MapRegistration, SaysNothingWithoutAMapOrWithoutObstaclesInView) {

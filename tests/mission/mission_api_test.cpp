@@ -296,5 +296,53 @@ TEST(MissionApi, FaultsInjectedBetweenTheSimulatorAndTheStackAreDrawnFromTheSeed
   EXPECT_GT(a.result.compass_rejected, 0);
 }
 
+/// Records how far the robot truly moved while its camera was dark, and how the cycles were led.
+class DarkWatcher final : public behavior::MissionObserver {
+ public:
+  DarkWatcher(double from_s, double to_s) : from_s_(from_s), to_s_(to_s) {}
+  void onCycle(const CycleRecord& c) override {
+    // The first dark pair comes with the next frame the mission asks for: within half a second.
+    if (c.time_s > from_s_ + 0.5 && c.time_s < to_s_) {
+      ++dark_cycles;
+      if (c.command.v_mps != 0.0 || c.command.omega_radps != 0.0) ++moving_in_dark;
+      if (c.layer == "survive") ++survive_in_dark;
+    }
+  }
+  int dark_cycles = 0, moving_in_dark = 0, survive_in_dark = 0;
+
+ private:
+  double from_s_, to_s_;
+};
+
+TEST(MissionApi, ADarkCameraStopsTheRobotUntilItSeesAgainAndTooLongADarknessEndsTheMission) {
+  const sim::World world = sim::parseWorld(kLongRoom, "room");
+  const auto run = [&](const char* fault, DarkWatcher& watcher) {
+    robot::FaultSpec faults;
+    faults.faults.push_back(robot::parseFaultFlag(fault));
+    // With the compass's calibration turn (about 11 s): without it the start heading alone leaves
+    // 0.2-0.6 m here.
+    return simulateMission(world, world.goal, defaultMissionOptions(),
+                           {.seed = 1, .keep_track = false, .observers = {&watcher}, .control = nullptr, .on_truth = {},
+                            .wrap_io = {}, .faults = faults});
+  };
+  // Dark from 15 s to 25 s: the robot stands through it (the survive layer's stop), then drives on.
+  DarkWatcher short_dark(15, 25);
+  const MissionOutcome a = run("camera_black:from_s=15,to_s=25", short_dark);
+  EXPECT_TRUE(a.success()) << behavior::toString(a.result.status) << ": " << a.result.reason << ", " << a.goal_error_m
+                           << " m from the goal, estimate " << a.est_error_m << " m off";
+  EXPECT_GT(short_dark.dark_cycles, 80);
+  EXPECT_EQ(short_dark.moving_in_dark, 0);
+  EXPECT_GE(short_dark.survive_in_dark, short_dark.dark_cycles - 1);  // the window's last cycle may see again
+  // One camera lost for good: the mission ends as a sensor fault after the camera timeout, not at
+  // a wall.
+  DarkWatcher for_good(15, 1e9);
+  const MissionOutcome b = run("camera_lost:from_s=15", for_good);
+  EXPECT_EQ(b.result.status, MissionStatus::kSensorFault);
+  EXPECT_EQ(b.result.reason, "camera blind for longer than the camera timeout");
+  EXPECT_EQ(for_good.moving_in_dark, 0);
+  EXPECT_FALSE(b.collision);
+  EXPECT_NEAR(b.result.time_s, 15 + behavior::SurviveOptions{}.camera_timeout_s, 1.0);
+}
+
 }  // namespace
 }  // namespace stereonav::mission

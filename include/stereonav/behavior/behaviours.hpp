@@ -32,6 +32,8 @@ struct Situation {
   int bumper_cycles = 0;         ///< cycles in a row the bumper has been pressed, this one included
   bool emergency_stop = false;
   double seconds_since_encoders = 0;  ///< age of the last good encoder reading
+  bool camera_blind = false;          ///< the latest stereo pair shows nothing (a flat image)
+  double seconds_camera_blind = 0;    ///< ... since the first such pair in a row
   bool pose_valid = true;        ///< the estimator's pose is finite
   /// The latest plan on the remembered map around the robot (nullopt before the first frame).
   const planning::Plan* plan = nullptr;
@@ -57,6 +59,9 @@ struct SurviveOptions {
   /// the mission. One cycle alone is a bumper's chatter (bumper_chatter, docs/faults.md): the robot,
   /// standing, goes on when it is released.
   int bumper_confirm_cycles = 2;
+  /// A camera that shows nothing (perception/camera_health.hpp) stops the robot until it sees again;
+  /// blind for longer than this, the mission ends as a sensor fault.
+  double camera_timeout_s = 30.0;
   void validate() const;
 };
 class Survive {

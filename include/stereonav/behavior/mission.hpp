@@ -64,6 +64,10 @@ struct MissionOptions {
   /// Each mapped frame is matched against the world grid before it is fused, and the offset found is
   /// a position fix for the estimator (beyond the paper; mapping/map_registration.hpp).
   mapping::MapRegistrationOptions map_registration;
+  /// A stereo pair either of whose images spreads its grey levels less than this is blind: it is not
+  /// mapped, and the survive layer stops the robot until the camera sees again (camera_health.hpp).
+  /// 0 = never blind.
+  double camera_min_sigma = 2.0;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -131,6 +135,7 @@ class Mission {
   bool have_plan_ = false, direct_clear_ = false;
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
   int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed
+  std::optional<double> camera_blind_since_s_;  ///< the first blind stereo pair of a run of them
   double fuse_ms_sum_ = 0;
   perception::StageTimes frame_sum_;
   Survive survive_;

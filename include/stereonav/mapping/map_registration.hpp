@@ -24,16 +24,19 @@ struct MapRegistrationOptions {
   double search_rad = 0.0349065850;  ///< and heading offsets up to 2 degrees ...
   double step_rad = 0.0174532925;    ///< ... in steps of 1 degree (searched, not applied)
   int min_cells = 15;                ///< the frame's obstacle cells, at least
-  int max_cells = 200;               ///< at most this many of them are compared (evenly picked)
+  int max_cells = 200;               ///< at most this many of them, and of its floor cells, are compared (evenly picked)
   /// A world cell counts as a remembered obstacle in proportion to its log-odds up to this value
   /// (the evidence of about three frames); fresh and doubtful cells count less.
   float settled_log_odds = 2.5f;
+  /// The frame's free floor cells count against an offset that lays them on remembered obstacles,
+  /// with this weight per cell (0: obstacle cells alone).
+  double floor_weight = 1.0;
   double min_matched_share = 0.5;    ///< at the best offset this share of the cells lands on the map
   double min_gain_share = 0.08;      ///< ... and this share more than at the estimate itself
   /// The offsets that score within this share of the cells of the best one say how well the match
   /// is pinned down (along a plain wall it is not): their spread is the fix's covariance.
   double near_best_share = 0.04;
-  double min_sigma_m = 0.04;         ///< the fix's standard deviation, at least (the grid's resolution)
+  double min_sigma_m = 0.06;         ///< the fix's standard deviation, at least: what the fixes scatter by (docs/positioning.md)
   void validate() const;
 };
 

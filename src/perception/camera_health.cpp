@@ -1,0 +1,27 @@
+#include "stereonav/perception/camera_health.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace stereonav::perception {
+
+double greySpread(const ImageU8& image) {
+  constexpr int kStep = 4;
+  double sum = 0, sum2 = 0;
+  long long n = 0;
+  for (int v = 0; v < image.height(); v += kStep) {
+    const std::uint8_t* row = image.row(v);
+    for (int u = 0; u < image.width(); u += kStep) {
+      const double g = row[u];
+      sum += g;
+      sum2 += g * g;
+      ++n;
+    }
+  }
+  if (n == 0) return 0.0;
+  const double mean = sum / static_cast<double>(n);
+  return std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+}
+
+}  // namespace stereonav::perception
