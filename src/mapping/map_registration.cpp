@@ -117,6 +117,14 @@ MapRegistration registerToMap(const WorldGrid& grid, const TerrainMap& frame, co
   const int n = static_cast<int>(cells.size());
   out.cells = n;
 
+  // Far outside the grid (a wild estimate) there is nothing to match, and the patch's cell indices
+  // would not fit an int.
+  const WorldGridOptions& bounds = grid.options();
+  if (!(robot.x_m > bounds.x_min_m - 100 && robot.x_m < bounds.x_max_m + 100 && robot.y_m > bounds.y_min_m - 100 &&
+        robot.y_m < bounds.y_max_m + 100)) {
+    out.why = "the map does not know what the frame sees";
+    return out;
+  }
   double reach = 0;
   for (const Eigen::Vector2d& c : cells) reach = std::max(reach, c.norm());
   for (const Eigen::Vector2d& c : floor_cells) reach = std::max(reach, c.norm());

@@ -98,6 +98,9 @@ TEST(MapRegistration, SaysNothingWithoutAMapOrWithoutObstaclesInView) {
   EXPECT_EQ(open.why, "too few obstacle cells in view");
   const MapRegistration nan = registerToMap(mapped(corner, truth), seen(corner, truth), Pose2{std::nan(""), 0, 0}, {});
   EXPECT_FALSE(nan.found);
+  const MapRegistration far = registerToMap(mapped(corner, truth), seen(corner, truth), Pose2{1e15, -1e15, 0}, {});
+  EXPECT_FALSE(far.found);
+  EXPECT_EQ(far.why, "the map does not know what the frame sees");
 }
 
 TEST(MapRegistration, AnOffsetBeyondTheSearchIsNoFix) {
