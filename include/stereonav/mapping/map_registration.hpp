@@ -47,7 +47,9 @@ struct MapRegistration {
   double yaw_offset_rad = 0;                      ///< the heading offset of the best match (not a fix)
   Eigen::Matrix2d covariance_m2 = Eigen::Matrix2d::Identity();
   int cells = 0;                                  ///< the frame's obstacle cells compared
-  double matched_at_estimate = 0, matched_at_best = 0;  ///< how many of them land on the map, in cells
+  /// The score at the estimate and at the best offset, in cells: the frame's obstacle cells on
+  /// remembered obstacles, less floor_weight times its floor cells on them.
+  double matched_at_estimate = 0, matched_at_best = 0;
 };
 
 /// Matches `frame` (one frame's classified cells, in the level frame of `robot`) against `grid` as it
