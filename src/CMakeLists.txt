@@ -18,6 +18,7 @@ stereonav_add_module(io
     io/disparity_io.cpp
     io/frame_io.cpp
     io/image_io.cpp
+    io/image_header.cpp
     io/json.cpp
     io/kitti.cpp
     io/opencv_storage.cpp
@@ -109,6 +110,7 @@ stereonav_add_module(behavior
     behavior/behaviours.cpp
     behavior/mission.cpp
     behavior/mission_control.cpp
+    behavior/sensor_clock.cpp
   PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::vo)
 
 # Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.

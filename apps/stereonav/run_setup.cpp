@@ -202,8 +202,10 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
   fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.has_truth ? "" : " (estimated)",
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());
-  fmt::print("{:<22} {:.1f} s {} in {:.1f} s wall, {} cycles, {} frames, {} recoveries\n", "time", r.time_s,
-             m.has_truth ? "simulated" : "of robot time", m.wall_s, r.cycles, r.frames, r.recoveries);
+  fmt::print("{:<22} {:.1f} s {} in {:.1f} s wall, {} cycles, {} frames, {} recoveries{}\n", "time", r.time_s,
+             m.has_truth ? "simulated" : "of robot time", m.wall_s, r.cycles, r.frames, r.recoveries,
+             r.clock_resets > 0 ? fmt::format("; the robot's clock jumped back {} times (each a new epoch)", r.clock_resets)
+                                : std::string());
   fmt::print(
       "{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
       "plan {:.3f} ms\n",

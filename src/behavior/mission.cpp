@@ -196,7 +196,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
     if (request.hold) {  // the turn waits, standing, and goes on where it was after a resume
       const MotorCommand stand{.tilt_target_rad = o_.tilt_rad};
       io_.command(stand);
-      const SensorFrame f = io_.advance(dt, false);
+      const SensorFrame f = sense(dt, false);
       feedPositioning(f, false);
       result.time_s = clock_s_ = f.time_s;
       ++result.cycles;
@@ -205,7 +205,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
     }
     io_.command(c);
     const bool want_map = i % frame_every == 0;
-    const SensorFrame f = io_.advance(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
+    const SensorFrame f = sense(dt, want_map || (visual_ && i % o_.visual_every_cycles == 0));
     feedPositioning(f, false);
     // Encoders silent (a board gone quiet; the survive layer's measure): the turn ends uncalibrated
     // and the survive layer ends the mission in its first cycle.
@@ -225,7 +225,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
   std::vector<CompassReading> still;
   for (int i = 0; i < 10; ++i) {
     io_.command(c);
-    const SensorFrame f = io_.advance(dt, false);
+    const SensorFrame f = sense(dt, false);
     feedPositioning(f, false);
     if (f.compass && i >= 5) still.push_back(*f.compass);
     ++result.cycles;
@@ -250,7 +250,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
     here.yaw_rad = std::atan2(sy, sx);
   }
   io_.command(c);
-  const EncoderReading last = io_.advance(dt, false).encoders;
+  const EncoderReading last = sense(dt, false).encoders;
   // A start heading taken from the compass weighs as one reading, not as a known one.
   positioning::ComplexOptions complex = o_.complex;
   if (!camera_followed) complex.visual_prior_distance_m = complex.prior_distance_m;
@@ -275,7 +275,7 @@ MissionResult Mission::run() {
   // One still cycle first: the encoders' first reading is their counters' zero (dead reckoning counts
   // from it), so the robot must not move before it; a turn started at once would go uncounted.
   io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
-  feedPositioning(io_.advance(o_.control_dt_s, false), false);
+  feedPositioning(sense(o_.control_dt_s, false), false);
   ++result.cycles;
   const bool turned = !o_.calibrate_compass || calibrationTurn(result);
   double cycle_ms_sum = 0;
@@ -290,7 +290,7 @@ MissionResult Mission::run() {
     const bool want_map = !have_plan_ || replan_now_ || travelled - last_plan_distance_ >= o_.pace_m ||
                           result.time_s - last_plan_time_ >= o_.replan_period_s;
     const bool want_visual = visual_ && result.cycles % o_.visual_every_cycles == 0;
-    const SensorFrame frame = io_.advance(o_.control_dt_s, want_map || want_visual);
+    const SensorFrame frame = sense(o_.control_dt_s, want_map || want_visual);
     const auto t0 = WallClock::now();
     feedPositioning(frame, true);
     feedCamera(frame);
@@ -389,6 +389,7 @@ MissionResult Mission::run() {
   result.visual_rejected = estimator_->stats().visual_rejected;
   result.map_fixes_used = estimator_->stats().map_used;
   result.map_fixes_rejected = estimator_->stats().map_rejected;
+  result.clock_resets = clock_.resets();
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
   if (result.frames > 0) {
     const double n = result.frames;

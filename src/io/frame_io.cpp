@@ -5,7 +5,6 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 
 #include "stereonav/core/error.hpp"
 #include "opencv_storage.hpp"
@@ -16,19 +15,19 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-double readNumber(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || (!node.isReal() && !node.isInt())) {
-    throw Error(fmt::format("frame file '{}': field '{}' is missing or not a number (see docs/formats.md)", file, key));
-  }
-  const double v = static_cast<double>(node);
-  if (!std::isfinite(v)) throw Error(fmt::format("frame file '{}': field '{}' is not finite", file, key));
-  return v;
+double readNumber(const YAML::Node& doc, const std::string& file, const char* key) {
+  const YAML::Node node = doc[key];
+  if (!node) throw Error(fmt::format("frame file '{}': field '{}' is missing (see docs/formats.md)", file, key));
+  return detail::storageNumber(node, fmt::format("frame file '{}': field '{}'", file, key));
+}
+
+double readOptional(const YAML::Node& doc, const std::string& file, const char* key) {
+  return doc[key] ? readNumber(doc, file, key) : 0.0;
 }
 
 /// An image side: a whole number in [1, 100000] (checked before the conversion to int).
-int readSide(const cv::FileStorage& fs, const std::string& file, const char* key) {
-  const double v = readNumber(fs, file, key);
+int readSide(const YAML::Node& doc, const std::string& file, const char* key) {
+  const double v = readNumber(doc, file, key);
   if (!(v >= 1 && v <= 100000) || v != std::floor(v)) {
     throw Error(fmt::format("frame file '{}': field '{}' = {} must be a whole number of pixels in [1, 100000]", file,
                             key, v));
@@ -53,27 +52,27 @@ void writeFrameInfo(const std::filesystem::path& path, const FrameInfo& f) {
 FrameInfo readFrameInfo(const std::filesystem::path& path) {
   return detail::guardStorage(path, "frame file", [&] {
     const std::string file = path.string();
-    const cv::FileStorage fs = detail::openTextStorage(path, "frame file");
+    const YAML::Node doc = detail::loadOpenCvStorage(path, "frame file");
     FrameInfo f;
     RectifiedGeometry& g = f.geometry;
-    g.width_px = readSide(fs, file, "image_width");
-    g.height_px = readSide(fs, file, "image_height");
-    g.focal_px = readNumber(fs, file, "focal_px");
-    g.cx_px = readNumber(fs, file, "cx_px");
-    g.cy_px = readNumber(fs, file, "cy_px");
-    g.baseline_m = readNumber(fs, file, "baseline_m");
-    g.doffs_px = fs["doffs_px"].empty() ? 0.0 : readNumber(fs, file, "doffs_px");
+    g.width_px = readSide(doc, file, "image_width");
+    g.height_px = readSide(doc, file, "image_height");
+    g.focal_px = readNumber(doc, file, "focal_px");
+    g.cx_px = readNumber(doc, file, "cx_px");
+    g.cy_px = readNumber(doc, file, "cy_px");
+    g.baseline_m = readNumber(doc, file, "baseline_m");
+    g.doffs_px = readOptional(doc, file, "doffs_px");
     if (g.width_px <= 0 || g.height_px <= 0 || g.focal_px <= 0 || g.baseline_m <= 0) {
       throw Error(fmt::format("frame file '{}': image size, focal_px and baseline_m must be positive", file));
     }
-    f.pan_rad = readNumber(fs, file, "pan_deg") * kDeg;
-    f.tilt_rad = readNumber(fs, file, "tilt_deg") * kDeg;
-    f.pose.x_m = readNumber(fs, file, "x_m");
-    f.pose.y_m = readNumber(fs, file, "y_m");
-    f.pose.z_m = fs["z_m"].empty() ? 0.0 : readNumber(fs, file, "z_m");
-    f.pose.yaw_rad = readNumber(fs, file, "yaw_deg") * kDeg;
-    f.pose.pitch_rad = fs["pitch_deg"].empty() ? 0.0 : readNumber(fs, file, "pitch_deg") * kDeg;
-    f.pose.roll_rad = fs["roll_deg"].empty() ? 0.0 : readNumber(fs, file, "roll_deg") * kDeg;
+    f.pan_rad = readNumber(doc, file, "pan_deg") * kDeg;
+    f.tilt_rad = readNumber(doc, file, "tilt_deg") * kDeg;
+    f.pose.x_m = readNumber(doc, file, "x_m");
+    f.pose.y_m = readNumber(doc, file, "y_m");
+    f.pose.z_m = readOptional(doc, file, "z_m");
+    f.pose.yaw_rad = readNumber(doc, file, "yaw_deg") * kDeg;
+    f.pose.pitch_rad = readOptional(doc, file, "pitch_deg") * kDeg;
+    f.pose.roll_rad = readOptional(doc, file, "roll_deg") * kDeg;
     return f;
   });
 }

@@ -1,5 +1,6 @@
 #include "stereonav/io/image_io.hpp"
 
+#include <optional>
 #include <vector>
 
 #include <fcntl.h>
@@ -11,6 +12,8 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/io/atomic_file.hpp"
+#include "stereonav/io/text_file.hpp"
+#include "image_header.hpp"
 
 namespace stereonav::io {
 namespace {
@@ -40,10 +43,26 @@ class SilencedStderr {
 }  // namespace
 
 cv::Mat imreadChecked(const std::filesystem::path& path, int flags) {
+  const std::string file = path.string();
+  const std::string bytes = readTextFileBounded(path, kMaxImageFileBytes, "cannot read image");
+  // The declared size is checked before a decoder allocates for it; formats other than these three
+  // never reach OpenCV's decoders.
+  const std::optional<detail::ImageHeader> header = detail::readImageHeader(bytes);
+  if (!header) throw Error(fmt::format("cannot read image '{}': not a PNG, PPM/PGM or JPEG image", file));
+  if (header->width_px * header->height_px > kMaxImagePixels) {
+    throw Error(fmt::format("cannot read image '{}': its {} header says {}x{} pixels; stereonav reads images of at most {} "
+                            "megapixels",
+                            file, header->format, header->width_px, header->height_px, kMaxImagePixels / 1'000'000));
+  }
+  if (bytes.size() < header->min_file_bytes) {
+    throw Error(fmt::format("cannot read image '{}': truncated: its {} header says {}x{} pixels, more than its {} bytes hold",
+                            file, header->format, header->width_px, header->height_px, bytes.size()));
+  }
   try {
-    return cv::imread(path.string(), flags);
+    const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+    return cv::imdecode(encoded, flags);
   } catch (const std::exception& e) {
-    throw Error(fmt::format("cannot read image '{}': {}", path.string(), e.what()));
+    throw Error(fmt::format("cannot read image '{}': {}", file, e.what()));
   }
 }
 

@@ -1,5 +1,6 @@
-// Stereo calibration files (OpenCV YAML or XML, what `stereonav calibrate` writes): the first byte
-// picks the extension, so both of cv::FileStorage's parsers are reached.
+// Stereo calibration files (OpenCV YAML or XML, what `stereonav calibrate` writes). The content picks
+// the parser (a first '<' is XML, through cv::FileStorage; else YAML, through yaml-cpp), and the
+// first byte picks the file's extension, which must not matter.
 #include "fuzz_support.hpp"
 #include "stereonav/io/calibration_io.hpp"
 

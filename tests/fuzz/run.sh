@@ -6,8 +6,6 @@
 # BUILD_DIR/fuzz-findings/.
 # usage: tests/fuzz/run.sh BUILD_DIR [SECONDS [NAME...]]   (docs/fuzzing.md)
 # FUZZ_SEED (default 1) seeds libFuzzer's mutations, so that CI's runs repeat; vary it by hand.
-# FUZZ_SEEDS_ONLY="NAME ...": those harnesses only replay their seed corpus (no mutation): CI's choice
-# for the two readers behind cv::FileStorage, whose parser still has hangs (docs/fuzzing.md).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build=$(cd "$1" && pwd)
@@ -27,13 +25,10 @@ for name in "${names[@]}"; do
     [ -n "$(ls -A "$dir" 2>/dev/null)" ] || { echo "fuzz: the seed corpus $dir is missing or empty: add a seed file there"; exit 2; }
   done
   mkdir -p "$work/$name"
-  limit=(-max_total_time="$seconds")
-  case " ${FUZZ_SEEDS_ONLY:-} " in *" $name "*) limit=(-runs=0) ;; esac
-  if "$harness" -seed="${FUZZ_SEED:-1}" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if "$harness" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$build/fuzz-findings/$name-" "$work/$name" "${seeds[@]}" >"$work/$name.log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/$name.log" | grep -o '[0-9]*$' || echo '?')
-    [ "${limit[0]}" = -runs=0 ] && echo "fuzz_$name: its seed corpus replayed ($runs inputs), no finding" ||
-      echo "fuzz_$name: $seconds s, $runs inputs, no finding"
+    echo "fuzz_$name: $seconds s, $runs inputs, no finding"
   else
     echo "fuzz_$name: FINDING (inputs in $build/fuzz-findings/)"
     tail -n 40 "$work/$name.log"

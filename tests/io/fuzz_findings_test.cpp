@@ -63,14 +63,41 @@ TEST(FuzzFindings, AnImageOverOpenCvsSizeLimitIsAnError) {
   test::expectErrorMentioning([&] { readGreyImage(file("tall.pgm", "P5\n1 2000000000\n255\n\x01")); }, "tall.pgm");
 }
 
+TEST(FuzzFindings, AnImageHeaderIsCheckedBeforeADecoderAllocatesForIt) {
+  // fuzz_image, the 10-minute run: a 60-byte PGM whose header says 4033 x 233333 pixels made OpenCV
+  // allocate 941 MB (and time out under the sanitizers).
+  const std::string pgm = "P5\n4033\n233333d333<Paaaaaaaaaaaaaaax3\x8c\xa0\xb4\xc8\xdc";
+  test::expectErrorMentioning([&] { readGreyImage(file("bomb.pgm", pgm)); },
+                              "its PNM header says 4033x233333 pixels; stereonav reads images of at most 64 megapixels");
+  // Under that bound, a PNM's uncompressed samples must fit in the file.
+  test::expectErrorMentioning([&] { readColourImage(file("short.ppm", "P6\n4000 2000\n255\n\x01\x02")); },
+                              "truncated: its PNM header says 4000x2000 pixels, more than its 19 bytes hold");
+  // A PNG whose IHDR says 100000 x 100000 pixels: refused on its header, whatever its data.
+  std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\0\0\0\0", 29);
+  test::expectErrorMentioning([&] { readGreyImage(file("huge.png", png)); },
+                              "its PNG header says 100000x100000 pixels; stereonav reads images of at most 64 megapixels");
+  // A JPEG's frame header the same way, after an application segment.
+  std::string jpeg("\xff\xd8\xff\xe0\0\x04" "ab\xff\xc0\0\x11\x08\xea\x60\xea\x60\x01", 18);
+  test::expectErrorMentioning([&] { readColourImage(file("huge.jpg", jpeg)); }, "its JPEG header says 60000x60000 pixels");
+  // Formats stereonav does not read never reach OpenCV's decoders (a BMP here).
+  test::expectErrorMentioning([&] { readGreyImage(file("a.bmp", "BM\x3e\0\0\0\0\0")); },
+                              "not a PNG, PPM/PGM or JPEG image");
+  // A 10 GB file is refused on its size before a byte is read (a sparse file: it takes no disk).
+  const fs::path big = file("big.png", "");
+  fs::resize_file(big, std::uintmax_t{10} << 30);
+  test::expectErrorMentioning([&] { readGreyImage(big); }, "such a file is at most 512 MB");
+}
+
 TEST(FuzzFindings, AFrameFileThatIsNotAMapIsAnError) {
   // fuzz_frame: a top level that is a sequence escaped as OpenCV's "isMap()" assertion (cv::Exception).
   test::expectErrorMentioning([&] { readFrameInfo(file("seq.yaml", "%YAML:1.0\n---\n- 1\n- 2\n")); }, "frame file");
-  // fuzz_frame, later: a second %YAML directive (and bytes over 0x7f) made OpenCV's YAML parser loop for ever.
-  test::expectErrorMentioning([&] { readFrameInfo(file("two.yaml", "%YAML:1.0\n---\n%YAML:1.0\n- 1\n")); },
-                              "more than one %YAML directive");
-  test::expectErrorMentioning([&] { readFrameInfo(file("ff.yaml", "%YAML:1.0\n---\xff\xff st\n")); },
-                              "is 0xff, not printable ASCII");
+  // fuzz_frame, later: a second %YAML directive, bytes over 0x7f, and runs of '-' and ')' between
+  // blank lines made OpenCV 4.6's YAML parser loop for ever. YAML is now read by yaml-cpp: each is a
+  // refusal, in time. (The third input was not kept; these are of its shape.)
+  for (const std::string& hang : {std::string("%YAML:1.0\n---\n%YAML:1.0\n- 1\n"), std::string("%YAML:1.0\n---\xff\xff st\n"),
+                                  std::string("-\n\n))--)\n\n---)\n\n-)-)-\n\n)\n"), std::string("---\n\n- )\n\n--\n\n- - )))\n")}) {
+    test::expectErrorMentioning([&] { readFrameInfo(file("hang.yaml", hang)); }, "cannot parse frame file");
+  }
   test::expectErrorMentioning(
       [&] { readFrameInfo(file("wide.yaml", "%YAML:1.0\nimage_width: 1e300\nimage_height: 480\n")); },
       "field 'image_width' = 1e+300 must be a whole number of pixels");

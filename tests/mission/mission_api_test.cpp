@@ -344,5 +344,30 @@ TEST(MissionApi, ADarkCameraStopsTheRobotUntilItSeesAgainAndTooLongADarknessEnds
   EXPECT_NEAR(b.result.time_s, 15 + behavior::SurviveOptions{}.camera_timeout_s, 1.0);
 }
 
+TEST(MissionApi, ARobotClockThatJumpsBackMakesTheSameMissionAsOneThatDoesNot) {
+  // The board's clock set back 5 s at 15 s (a reboot's new epoch): every reading would be older than
+  // the last good one for 5 s. The stack's clock takes it as a reset and the decisions are the same.
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  const auto run = [&](std::optional<const char*> fault) {
+    robot::FaultSpec faults;
+    if (fault) faults.faults.push_back(robot::parseFaultFlag(*fault));
+    behavior::MissionOptions options = defaultMissionOptions();
+    options.calibrate_compass = false;
+    return simulateMission(world, world.goal, options,
+                           {.seed = 3, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
+                            .wrap_io = {}, .faults = faults});
+  };
+  const MissionOutcome plain = run(std::nullopt);
+  const MissionOutcome jumped = run("clock_backwards:from_s=15,magnitude=5");
+  EXPECT_EQ(plain.result.clock_resets, 0);
+  EXPECT_EQ(jumped.result.clock_resets, 1);
+  EXPECT_EQ(jumped.result.status, plain.result.status);
+  EXPECT_EQ(jumped.result.cycles, plain.result.cycles);
+  EXPECT_NEAR(jumped.result.time_s, plain.result.time_s, 1e-6);
+  EXPECT_NEAR(jumped.result.final_estimate.x_m, plain.result.final_estimate.x_m, 1e-9);
+  EXPECT_NEAR(jumped.result.final_estimate.y_m, plain.result.final_estimate.y_m, 1e-9);
+  EXPECT_GT(plain.result.time_s, 20.0);  // the jump came while the robot drove
+}
+
 }  // namespace
 }  // namespace stereonav::mission

@@ -14,6 +14,7 @@
 #include "stereonav/behavior/behaviours.hpp"
 #include "stereonav/behavior/mission_control.hpp"
 #include "stereonav/behavior/mission_observer.hpp"
+#include "stereonav/behavior/sensor_clock.hpp"
 #include "stereonav/core/robot_io.hpp"
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/mapping/world_grid.hpp"
@@ -88,6 +89,7 @@ struct MissionResult {
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
   long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
+  int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
@@ -119,8 +121,11 @@ class Mission {
                    double stack_ms = 0);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
+  /// io_.advance, its stamps in the stack's monotonic time.
+  SensorFrame sense(double dt_s, bool want_stereo) { return clock_.repair(io_.advance(dt_s, want_stereo), dt_s); }
 
   RobotIO& io_;
+  SensorClock clock_;
   MissionOptions o_;
   Pose2 start_;
   Eigen::Vector2d goal_;

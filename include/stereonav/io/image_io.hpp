@@ -1,6 +1,7 @@
 #pragma once
 // Image files through OpenCV's imgcodecs: PNG, PPM/PGM, JPEG (8-bit grey or colour) in;
 // PNG out (atomically). Conversion between stereonav::Image and cv::Mat lives here only.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -22,8 +23,14 @@ void writePng(const std::filesystem::path& path, const cv::Mat& image);
 /// The PNG file's bytes of an 8-bit grey or BGR image (for io::StagedFiles); `path` names it in errors.
 std::string encodePng(const cv::Mat& image, const std::filesystem::path& path);
 
-/// cv::imread with its exceptions (OpenCV asserts on an image over its size limits; found by
-/// fuzz_image) as one Error naming the file; an empty Mat when the file is no image it decodes.
+/// The largest image stereonav reads (a 4K camera's frame is 8.3 megapixels) and the largest file.
+inline constexpr std::uint64_t kMaxImagePixels = 64'000'000;
+inline constexpr std::uintmax_t kMaxImageFileBytes = std::uintmax_t{512} << 20;
+
+/// cv::imdecode of a PNG, PNM or JPEG file, its declared size checked before a decoder allocates
+/// (at most kMaxImagePixels; a PNM's samples must fit in the file: found by fuzz_image), other
+/// formats refused, and OpenCV's exceptions as one Error naming the file; an empty Mat when the
+/// decoder cannot decode it.
 cv::Mat imreadChecked(const std::filesystem::path& path, int flags);
 
 /// Views and copies between stereonav images and cv::Mat (no ownership tricks: copies).
