@@ -111,6 +111,7 @@ stereonav_add_module(behavior
     behavior/mission.cpp
     behavior/mission_control.cpp
     behavior/sensor_clock.cpp
+    behavior/wheel_watch.cpp
   PUBLIC_DEPS stereonav::perception stereonav::positioning stereonav::vo)
 
 # Pictures for people (OpenCV drawing): maps in the paper's colours, tracks.

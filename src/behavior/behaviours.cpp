@@ -46,6 +46,10 @@ std::optional<Proposal> Survive::propose(const Situation& s) const {
     return stop("encoders silent for longer than the sensor timeout", MissionStatus::kSensorFault);
   }
   if (s.time_s > o_.time_limit_s) return stop("time limit", MissionStatus::kTimeout);
+  if (s.wheel_given_up) {
+    return stop("a wheel stalled again and again: the motors do not turn as commanded", MissionStatus::kSensorFault);
+  }
+  if (s.wheel_stalled) return stop("wheel stalled: stand, then try again with a new plan");
   if (s.camera_blind) {
     if (s.seconds_camera_blind > o_.camera_timeout_s) {
       return stop("camera blind for longer than the camera timeout", MissionStatus::kSensorFault);

@@ -37,6 +37,7 @@ constexpr double kCameraFollowedShare = 0.9;
 void MissionOptions::validate() const {
   perception.validate();
   survive.validate();
+  wheel_watch.validate();
   goal.validate();
   avoid.validate();
   arbiter.validate();
@@ -62,6 +63,7 @@ void MissionOptions::validate() const {
 
 Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const std::optional<Eigen::Vector2d>& goal)
     : io_(io),
+      wheel_watch_(options.wheel_watch, options.odometry),
       o_((options.validate(), options)),
       start_(start),
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
@@ -293,6 +295,8 @@ MissionResult Mission::run() {
     const SensorFrame frame = sense(o_.control_dt_s, want_map || want_visual);
     const auto t0 = WallClock::now();
     feedPositioning(frame, true);
+    wheel_watch_.update(frame.encoders, command_);  // command_: the one applied over this interval
+    const bool stalled = wheel_watch_.holding(frame.time_s);
     feedCamera(frame);
     const Pose3 pose = estimator_->pose();
     if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
@@ -306,7 +310,7 @@ MissionResult Mission::run() {
     // A blind pair is not mapped (it shows nothing, not free space); the next cycle asks for a pair
     // again, to see when the camera is back.
     const bool mapped = frame.stereo && want_map && finitePose(pose) && !camera_blind_since_s_;
-    if (camera_blind_since_s_) replan_now_ = true;
+    if (camera_blind_since_s_ || stalled) replan_now_ = true;
     if (mapped) {
       replan_now_ = false;
       mapFrame(frame, result);
@@ -325,6 +329,8 @@ MissionResult Mission::run() {
     s.pose_valid = finitePose(pose);
     s.camera_blind = camera_blind_since_s_.has_value();
     s.seconds_camera_blind = camera_blind_since_s_ ? frame.time_s - *camera_blind_since_s_ : 0.0;
+    s.wheel_stalled = stalled;
+    s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);
     if (have_plan_) {
       s.plan = &pipeline_.plan();
       s.planner = &pipeline_.planner();
@@ -390,6 +396,7 @@ MissionResult Mission::run() {
   result.map_fixes_used = estimator_->stats().map_used;
   result.map_fixes_rejected = estimator_->stats().map_rejected;
   result.clock_resets = clock_.resets();
+  result.wheel_stalls = wheel_watch_.stalls();
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
   if (result.frames > 0) {
     const double n = result.frames;

@@ -25,6 +25,7 @@ namespace {
 
 constexpr double kMaxWorldSideM = 200.0;          ///< a world's largest side
 constexpr double kMaxWorldCoordinateM = 10000.0;  ///< and how far from the origin it may lie
+constexpr std::size_t kMaxWorldObjects = 10000;
 constexpr std::pair<Material, std::string_view> kMaterials[] = {
     {Material::kConcrete, "concrete"}, {Material::kWood, "wood"},   {Material::kPaint, "paint"},
     {Material::kFabric, "fabric"},     {Material::kMetal, "metal"}, {Material::kTile, "tile"}};
@@ -321,6 +322,11 @@ World parseWorld(std::string_view text, const std::string& source) {
                                    Material::kPaint, SolidRole::kObstacle, -1));  // the ceiling
     if (const YAML::Node objects = root["objects"]) {
       if (!objects.IsSequence()) rd.fail(objects, "objects", "expected a list of objects");
+      if (objects.size() > kMaxWorldObjects) {
+        rd.fail(objects, "objects",
+                fmt::format("{} objects; a world holds at most {} (the renderer tests every ray against each)",
+                            objects.size(), kMaxWorldObjects));
+      }
       for (std::size_t i = 0; i < objects.size(); ++i) parseObject(rd, objects[i], w, static_cast<int>(i));
     }
     const auto placed = [&](const YAML::Node& node, const char* what, Eigen::Vector2d p) {

@@ -52,6 +52,9 @@ TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
       // A blind camera stops the robot until it sees again; blind too long, the mission ends.
       {[](Situation& s) { s.camera_blind = true, s.seconds_camera_blind = 5; }, MissionStatus::kRunning},
       {[](Situation& s) { s.camera_blind = true, s.seconds_camera_blind = 31; }, MissionStatus::kSensorFault},
+      // A stalled wheel stops the robot for a new try; stalled again and again, the mission ends.
+      {[](Situation& s) { s.wheel_stalled = true; }, MissionStatus::kRunning},
+      {[](Situation& s) { s.wheel_given_up = true; }, MissionStatus::kSensorFault},
   };
   for (const auto& [inject, expected] : faults) {
     Situation s = at(0, 0, 0, {5, 0});

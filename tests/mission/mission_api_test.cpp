@@ -369,5 +369,30 @@ TEST(MissionApi, ARobotClockThatJumpsBackMakesTheSameMissionAsOneThatDoesNot) {
   EXPECT_GT(plain.result.time_s, 20.0);  // the jump came while the robot drove
 }
 
+TEST(MissionApi, AStalledWheelStopsTheRobotAndAWheelStalledForGoodEndsTheMission) {
+  const sim::World world = sim::parseWorld(kLongRoom, "long room");
+  const auto run = [&](std::optional<const char*> fault) {
+    robot::FaultSpec faults;
+    if (fault) faults.faults.push_back(robot::parseFaultFlag(*fault));
+    // With the compass's calibration turn (about 11 s), as in the dark-camera test.
+    return simulateMission(world, world.goal, defaultMissionOptions(),
+                           {.seed = 3, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
+                            .wrap_io = {}, .faults = faults});
+  };
+  EXPECT_EQ(run(std::nullopt).result.wheel_stalls, 0);
+  // The left wheel stands from 15 s to 16 s: the robot stops, stands, tries again, and arrives.
+  const MissionOutcome once = run("wheel_stall:from_s=15,to_s=16");
+  EXPECT_TRUE(once.success()) << behavior::toString(once.result.status) << ": " << once.result.reason << ", "
+                              << once.goal_error_m << " m from the goal, estimate " << once.est_error_m << " m off";
+  EXPECT_GE(once.result.wheel_stalls, 1);
+  // Stalled from 15 s for good: five tries, then the mission ends, not at the time limit.
+  const MissionOutcome for_good = run("wheel_stall:from_s=15");
+  EXPECT_EQ(for_good.result.status, MissionStatus::kSensorFault);
+  EXPECT_EQ(for_good.result.reason, "a wheel stalled again and again: the motors do not turn as commanded");
+  EXPECT_EQ(for_good.result.wheel_stalls, 5);
+  EXPECT_LT(for_good.result.time_s, 15 + 30);
+  EXPECT_FALSE(for_good.collision);
+}
+
 }  // namespace
 }  // namespace stereonav::mission

@@ -60,6 +60,13 @@ TEST(World, AWorldTooLargeToAllocateIsAnErrorNamingTheBounds) {
   EXPECT_NE(far.find("within +-10000 m of the origin"), std::string::npos) << far;
 }
 
+TEST(World, AWorldOfTooManyObjectsIsRefusedBeforeTheyAreBuilt) {
+  std::string many = kHeader + "objects:\n";
+  for (int i = 0; i < 10001; ++i) many += "  - box: {x: 3, y: 2, w: 0.1, h: 0.1}\n";
+  const std::string e = errorOf(many);
+  EXPECT_NE(e.find("objects: 10001 objects; a world holds at most 10000"), std::string::npos) << e;
+}
+
 TEST(World, AValueOfTheWrongShapeIsAnErrorNamingItsKey) {
   // Found by fuzz_world: a map where a word was expected escaped as yaml-cpp's "bad conversion"
   // (an internal error, exit 3).

@@ -34,6 +34,8 @@ struct Situation {
   double seconds_since_encoders = 0;  ///< age of the last good encoder reading
   bool camera_blind = false;          ///< the latest stereo pair shows nothing (a flat image)
   double seconds_camera_blind = 0;    ///< ... since the first such pair in a row
+  bool wheel_stalled = false;         ///< a wheel did not turn as commanded: stand, then try again
+  bool wheel_given_up = false;        ///< ... again and again: the mission ends
   bool pose_valid = true;        ///< the estimator's pose is finite
   /// The latest plan on the remembered map around the robot (nullopt before the first frame).
   const planning::Plan* plan = nullptr;

@@ -15,6 +15,7 @@
 #include "stereonav/behavior/mission_control.hpp"
 #include "stereonav/behavior/mission_observer.hpp"
 #include "stereonav/behavior/sensor_clock.hpp"
+#include "stereonav/behavior/wheel_watch.hpp"
 #include "stereonav/core/robot_io.hpp"
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/mapping/world_grid.hpp"
@@ -37,6 +38,7 @@ struct MissionOptions {
   perception::FramePipelineOptions perception;
   double world_grid_half_size_m = 15.0;  ///< the world grid spans this far around the start
   SurviveOptions survive;
+  WheelWatchOptions wheel_watch;  ///< a stalled wheel stops the robot (wheel_watch.hpp)
   GoalOptions goal;
   AvoidOptions avoid;
   ArbiterOptions arbiter;
@@ -89,7 +91,8 @@ struct MissionResult {
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
   long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
-  int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
+  int clock_resets = 0;
+  int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
@@ -126,6 +129,7 @@ class Mission {
 
   RobotIO& io_;
   SensorClock clock_;
+  WheelWatch wheel_watch_;
   MissionOptions o_;
   Pose2 start_;
   Eigen::Vector2d goal_;
