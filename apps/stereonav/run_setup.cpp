@@ -204,8 +204,9 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());
   fmt::print("{:<22} {:.1f} s {} in {:.1f} s wall, {} cycles, {} frames, {} recoveries{}\n", "time", r.time_s,
              m.has_truth ? "simulated" : "of robot time", m.wall_s, r.cycles, r.frames, r.recoveries,
-             r.clock_resets > 0 ? fmt::format("; the robot's clock jumped back {} times (each a new epoch)", r.clock_resets)
-                                : std::string());
+             r.clock_resets == 0   ? std::string()
+             : r.clock_resets == 1 ? std::string("; the robot's clock jumped back once (a new epoch)")
+                                   : fmt::format("; the robot's clock jumped back {} times (each a new epoch)", r.clock_resets));
   fmt::print(
       "{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
       "plan {:.3f} ms\n",
