@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "stereonav/core/validate.hpp"
 
@@ -27,12 +26,8 @@ void WheelWatch::update(const EncoderReading& reading, const MotorCommand& appli
     return;
   }
   const double dt_s = reading.time_s - last_.time_s;
-  const auto speed = [&](std::uint32_t now, std::uint32_t before, double radius_m) {
-    return static_cast<double>(positioning::tickDelta(now, before, geometry_.counter_bits)) /
-           geometry_.ticks_per_rev * 2.0 * std::numbers::pi * radius_m / dt_s;
-  };
-  const double left_mps = speed(reading.left_ticks, last_.left_ticks, geometry_.left_wheel_radius_m);
-  const double right_mps = speed(reading.right_ticks, last_.right_ticks, geometry_.right_wheel_radius_m);
+  const auto [left_m, right_m] = positioning::wheelTravel(geometry_, reading, last_);
+  const double left_mps = left_m / dt_s, right_mps = right_m / dt_s;
   last_ = reading;
   // eq. 1: the wheels' commanded speeds, as far as each can reach from its last measured one.
   const double half_turn_mps = applied.omega_radps * geometry_.wheel_base_m / 2, dv = o_.wheel_accel_mps2 * dt_s;

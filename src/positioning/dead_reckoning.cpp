@@ -30,16 +30,16 @@ DeadReckoning::DeadReckoning(const OdometryGeometry& geometry, const Pose2& star
   pose_.yaw_rad = start.yaw_rad;
 }
 
-std::pair<double, double> DeadReckoning::wheelTravel(const EncoderReading& now, const EncoderReading& before) const {
-  const double per_tick = 2.0 * std::numbers::pi / geo_.ticks_per_rev;
-  return {static_cast<double>(tickDelta(now.left_ticks, before.left_ticks, geo_.counter_bits)) * per_tick * geo_.left_wheel_radius_m,
-          static_cast<double>(tickDelta(now.right_ticks, before.right_ticks, geo_.counter_bits)) * per_tick * geo_.right_wheel_radius_m};
+std::pair<double, double> wheelTravel(const OdometryGeometry& g, const EncoderReading& now, const EncoderReading& before) {
+  const double per_tick = 2.0 * std::numbers::pi / g.ticks_per_rev;
+  return {static_cast<double>(tickDelta(now.left_ticks, before.left_ticks, g.counter_bits)) * per_tick * g.left_wheel_radius_m,
+          static_cast<double>(tickDelta(now.right_ticks, before.right_ticks, g.counter_bits)) * per_tick * g.right_wheel_radius_m};
 }
 
 bool DeadReckoning::plausible(const EncoderReading& r, double max_accel_mps2) const {
   const double dt = r.time_s - last_.time_s;
   if (!has_last_ || !(dt > 1e-6)) return true;
-  const auto [dL, dR] = wheelTravel(r, last_);
+  const auto [dL, dR] = wheelTravel(geo_, r, last_);
   const double allowed = max_accel_mps2 * dt + 0.05;
   return std::abs(dL / dt - left_mps_) <= allowed && std::abs(dR / dt - right_mps_) <= allowed;
 }
@@ -56,7 +56,7 @@ void DeadReckoning::update(const EncoderReading& r, double climb_rad) {
     resync(r);
     return;
   }
-  const auto [dL, dR] = wheelTravel(r, last_);
+  const auto [dL, dR] = wheelTravel(geo_, r, last_);
   const double dt = r.time_s - last_.time_s;
   if (dt > 1e-6) left_mps_ = dL / dt, right_mps_ = dR / dt;
   last_ = r;

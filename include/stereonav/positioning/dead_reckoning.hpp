@@ -22,6 +22,10 @@ struct OdometryGeometry {
 /// Signed tick difference between two readings of a counter that wraps at 2^bits (the shortest way round).
 std::int64_t tickDelta(std::uint32_t now, std::uint32_t before, int bits);
 
+/// The left and right wheels' travel between two readings [m] (eq. 2).
+std::pair<double, double> wheelTravel(const OdometryGeometry& geometry, const EncoderReading& now,
+                                      const EncoderReading& before);
+
 class DeadReckoning {
  public:
   DeadReckoning(const OdometryGeometry& geometry, const Pose2& start);
@@ -41,7 +45,6 @@ class DeadReckoning {
 
  private:
   /// The wheels' travel [m] from `before` to `now`.
-  std::pair<double, double> wheelTravel(const EncoderReading& now, const EncoderReading& before) const;
   double last_du_ = 0, last_dtheta_ = 0;
   double left_mps_ = 0, right_mps_ = 0;  ///< the wheels' speeds over the last interval
   OdometryGeometry geo_;
