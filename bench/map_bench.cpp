@@ -1,11 +1,14 @@
 // Mapping and planning speed: from a 640x480 disparity image of the default world (the robot's own
 // matcher on a rendered pair, so with its real holes) to the chosen arc: reprojection and transform
 // (eq. 10-12), the local grid, obstacle evaluation and mask, 23 arcs. DESIGN.md budget: 2 ms.
+#include <algorithm>
+
 #include <benchmark/benchmark.h>
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/planning/global_planner.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
 
@@ -78,9 +81,51 @@ void BM_MapRegistration(benchmark::State& state) {
   state.counters["found"] = r.found ? 1 : 0;
 }
 
+/// The global planner on a world grid of 20 x 20 m (200 x 200 cells), all of it seen: floor with
+/// walls of rooms every 4 m (a doorway in each) and pillars 1 m apart, start and goal near opposite
+/// corners; one cell changes between plans (a from-scratch search does not care which, the counter
+/// says how many it expanded). The search every pace (issue 19: map + plan within 2 ms).
+void BM_GlobalPlan(benchmark::State& state) {
+  mapping::WorldGridOptions o;
+  o.clear_along_rays = false;
+  mapping::WorldGrid grid(o);
+  const int n = grid.cols();
+  mapping::TerrainMap local;
+  local.reset(mapping::GridGeometry{o.cell_m, o.x_min_m, o.y_min_m, n, grid.rows()});
+  for (int j = 0; j < grid.rows(); ++j)
+    for (int i = 0; i < n; ++i) {
+      const int k = local.geometry.index(i, j);
+      const bool wall = (i % 40 == 20 && j % 40 > 8) || (j % 40 == 20 && i % 40 > 8);
+      const auto near_wall = [](int c) { return c % 40 >= 15 && c % 40 <= 25; };
+      const bool box = i % 10 == 5 && j % 10 == 5 && !near_wall(i) && !near_wall(j) && std::min(i, j) > 5 &&
+                       std::max(i, j) < n - 6;  // pillars 1 m apart, none at the walls, the start or the goal
+      local.cls[k] = wall || box ? mapping::CellClass::kObstacle : mapping::CellClass::kPassable;
+      local.cause[k] = wall || box ? mapping::ObstacleCause::kObstacle : mapping::ObstacleCause::kNone;
+      local.ground_m[k] = 0.0f;
+      local.top_m[k] = wall || box ? 0.8f : 0.0f;
+    }
+  grid.integrate(local, Pose2{}, Eigen::Vector3d(0, 0, 0.5));
+  planning::GlobalPlanner planner;
+  if (planner.plan(grid, {7.55, 7.55}, {-9.45, -9.45}), !planner.routeFrom({-9.45, -9.45}).reachable) {
+    state.SkipWithError("the benchmark's grid has no route from start to goal");
+    return;
+  }
+  const Eigen::Vector2d start(-9.45, -9.45), goal(7.55, 7.55);  // the corner room beyond is closed by the grid edge
+  double cost = 0;
+  for (auto _ : state) {
+    planner.plan(grid, goal, start);
+    cost = planner.routeFrom(start).cost_m;
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["cells"] = planner.cellsSearched();
+  state.counters["expanded"] = planner.cellsExpanded();
+  state.counters["route_m"] = cost;
+}
+
 }  // namespace
 
 // Arguments: width, height, pixel stride.
 BENCHMARK(BM_MapAndPlan)->Args({640, 480, 1})->Args({640, 480, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcPlanning)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapRegistration)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMillisecond);

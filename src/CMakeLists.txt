@@ -95,6 +95,7 @@ set_source_files_properties(mapping/local_grid.cpp PROPERTIES COMPILE_OPTIONS "-
 stereonav_add_module(planning
   SOURCES
     planning/arc_planner.cpp
+    planning/global_planner.cpp
   PUBLIC_DEPS stereonav::core stereonav::mapping)
 
 # One perception cycle: stereo -> grid -> evaluation -> arcs (DESIGN.md data flow).

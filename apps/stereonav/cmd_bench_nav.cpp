@@ -22,6 +22,7 @@ struct BenchArgs {
   int jobs = 0;
   std::string estimator = kMissionEstimator, config;
   std::string matcher = "sad";
+  std::string planner = "global";
   bool no_map_fixes = false;
   std::string shard;
   FaultFlags faults;
@@ -49,6 +50,7 @@ void runBenchNav(const BenchArgs& a) {
   const int jobs = resolveJobs(a.jobs);
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
+  mission::applyPlannerName(options, a.planner);
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
   options.map_registration.enabled = !a.no_map_fixes;
   const std::filesystem::path dir(a.out);
@@ -82,12 +84,13 @@ void runMerge(const MergeArgs& a) {
 void registerBenchNav(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench-nav", "many missions in random worlds: success, collisions, goal error, SPL (§V)");
-  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard], or worlds separated by commas")
+  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard|trap], or worlds separated by commas")
       ->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)
       ->capture_default_str();
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
+  cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);

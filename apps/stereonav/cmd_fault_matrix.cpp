@@ -17,7 +17,7 @@ struct FaultMatrixArgs {
   std::string worlds = "random:1..20", out = "stereonav-fault-matrix";
   std::string kinds, severity = "both";
   int jobs = 0;
-  std::string estimator = mission::kMissionEstimator, config, matcher = "sad";
+  std::string estimator = mission::kMissionEstimator, config, matcher = "sad", planner = "global";
 };
 
 void runFaultMatrixCommand(const FaultMatrixArgs& a) {
@@ -26,6 +26,7 @@ void runFaultMatrixCommand(const FaultMatrixArgs& a) {
   const int jobs = resolveJobs(a.jobs);
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
+  mission::applyPlannerName(options, a.planner);
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
   io::ensureDirectory(a.out);
   fmt::print("{} cases x {} worlds = {} missions on {} thread{}\n", cases.size(), worlds.size(), cases.size() * worlds.size(),
@@ -53,12 +54,13 @@ void runFaultMatrixCommand(const FaultMatrixArgs& a) {
 void registerFaultMatrix(CLI::App& app) {
   auto a = std::make_shared<FaultMatrixArgs>();
   CLI::App* cmd = app.add_subcommand("fault-matrix", "every fault kind at two severities in the same worlds: what each does to a mission");
-  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard], or worlds separated by commas")->capture_default_str();
+  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard|trap], or worlds separated by commas")->capture_default_str();
   cmd->add_option("--kinds", a->kinds, "only these fault kinds, comma-separated (default: all): " + robot::faultKindNames());
   cmd->add_option("--severity", a->severity, "low, high or both")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
   cmd->add_option("--estimator", a->estimator, mission::kEstimatorHelp)->capture_default_str();
   cmd->add_option("--matcher", a->matcher, mission::kMatcherHelp)->capture_default_str();
+  cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();
   cmd->callback([a] { runFaultMatrixCommand(*a); });

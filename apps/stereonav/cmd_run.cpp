@@ -167,7 +167,7 @@ void runRun(const RunArgs& a) {
 void registerRun(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "the whole system, start to goal, with a report (§V): in the simulator, or on a robot (--robot serial)");
-  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard]")->capture_default_str();
+  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard|trap]")->capture_default_str();
   cmd->add_option("--goal", a->goal, "goal x,y in world metres (default: the world's goal)");
   cmd->add_option("--goal-pixel", a->goal_pixel, "or the goal as pixel u,v of the start view's left image");
   cmd->add_option("--seed", a->seed, "simulation seed (sensor noise, slip)")->capture_default_str();
@@ -179,6 +179,7 @@ void registerRun(CLI::App& app) {
       ->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
+  cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();

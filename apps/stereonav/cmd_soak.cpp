@@ -19,7 +19,7 @@ struct SoakArgs {
   std::string world = "room", goals = "random", duration = "2h", out = "stereonav-soak";
   std::uint64_t seed = 1;
   double sample_period_s = 60;
-  std::string estimator = mission::kMissionEstimator, config, matcher = "sad";
+  std::string estimator = mission::kMissionEstimator, config, matcher = "sad", planner = "global";
   bool no_map_fixes = false;
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
   FaultFlags faults;
@@ -35,6 +35,7 @@ void runSoak(const SoakArgs& a) {
   mission::checkPatrol(world, patrol);
   behavior::MissionOptions options = mission::defaultMissionOptions();
   options.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
+  mission::applyPlannerName(options, a.planner);
   mission::applyRobotConfig(options, a.config, a.estimator, a.complex);
   options.map_registration.enabled = !a.no_map_fixes;
   const robot::FaultSpec faults = a.faults.spec();
@@ -76,7 +77,7 @@ void registerSoak(CLI::App& app) {
   auto a = std::make_shared<SoakArgs>();
   CLI::App* cmd = app.add_subcommand(
       "soak", "a long patrol in the simulator, goal after goal: memory, cycle time and positioning error over time");
-  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard]")->capture_default_str();
+  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard|trap]")->capture_default_str();
   cmd->add_option("--goals", a->goals,
                   "random (a new random goal after each), random:N (N legs, then stop) or X,Y;X,Y;... (a loop of waypoints)")
       ->capture_default_str();
@@ -86,6 +87,7 @@ void registerSoak(CLI::App& app) {
   cmd->add_option("--estimator", a->estimator, mission::kEstimatorHelp)->capture_default_str();
   addComplexPositioningFlags(*cmd, a->complex, /*trend_by_default=*/true);
   cmd->add_option("--matcher", a->matcher, mission::kMatcherHelp)->capture_default_str();
+  cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);

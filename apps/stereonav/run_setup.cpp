@@ -63,6 +63,7 @@ RunSetup prepareRun(const RunArgs& a) {
   o.survive.time_limit_s = a.time_limit_s;
   o.declination_rad = s.world.magnetic_declination_rad;
   o.perception.matcher.kind = mission::parseMatcherKind(a.matcher);
+  mission::applyPlannerName(o, a.planner);
   const config::RobotConfig config =
       a.config_yaml.empty()
           ? mission::applyRobotConfig(o, a.config, a.estimator, a.complex)
@@ -111,6 +112,7 @@ io::mcap::KeyValues runInfo(const RunArgs& a, const RunSetup& s) {
       {"time_limit_s", fmt::format("{}", s.options.survive.time_limit_s)},
       {"estimator", a.estimator},
       {"matcher", a.matcher},
+      {"planner", a.planner},
       {"averaging_distance_m", fmt::format("{}", a.complex.averaging_distance_m)},
       {"gate_rad", fmt::format("{}", a.complex.gate_rad)},
       {"follow_trend", a.complex.follow_trend ? "true" : "false"},
@@ -152,6 +154,8 @@ RunArgs runArgsFromInfo(const io::mcap::KeyValues& info, const std::string& log_
   a.time_limit_given = true;
   a.estimator = get("estimator");
   if (const auto it = info.find("matcher"); it != info.end()) a.matcher = it->second;  // older logs: sad
+  a.planner = "paper";  // older logs: the paper's rule
+  if (const auto it = info.find("planner"); it != info.end()) a.planner = it->second;
   a.complex.averaging_distance_m = number("averaging_distance_m");
   a.complex.gate_rad = number("gate_rad");
   a.complex.follow_trend = get("follow_trend") == "true";
@@ -209,9 +213,9 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
                                    : fmt::format("; the robot's clock jumped back {} times (each a new epoch)", r.clock_resets));
   fmt::print(
       "{:<22} {:.2f} ms mean, {:.2f} ms worst; per frame: match {:.2f}, grid {:.2f}, evaluate {:.2f}, fuse {:.2f}, "
-      "plan {:.3f} ms\n",
+      "route {:.2f}, plan {:.3f} ms\n",
       "cycle", r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms, r.mean_frame.grid_ms, r.mean_frame.evaluate_ms,
-      r.mean_fuse_ms, r.mean_frame.plan_ms);
+      r.mean_fuse_ms, r.mean_route_ms, r.mean_frame.plan_ms);
 }
 
 }  // namespace stereonav::app

@@ -20,6 +20,7 @@ struct RunArgs {
   double goal_threshold_m = 0.2, time_limit_s = 600;
   std::string estimator = mission::kMissionEstimator, config;
   std::string matcher = "sad";  ///< the stereo matcher, unless the config says
+  std::string planner = "global";  ///< mission::kPlannerHelp
   std::string serve, token;  ///< the live view
   std::string foxglove;      ///< the Foxglove WebSocket bridge
   std::string record;        ///< an MCAP log of the run

@@ -96,6 +96,8 @@ void AvoidOptions::validate() const {
   requireThat(backup_m >= 0 && backup_speed_mps > 0, "avoid.backup", backup_m, "backup_m >= 0, backup_speed_mps > 0");
   requireThat(max_recoveries >= 1, "avoid.max_recoveries", max_recoveries, ">= 1");
   requireThat(no_progress_s > 0, "avoid.no_progress_s", no_progress_s, "> 0");
+  requireThat(route_change_m > 0, "avoid.route_change_m", route_change_m, "> 0");
+  requireThat(blocked_route_s > 0, "avoid.blocked_route_s", blocked_route_s, "> 0");
   requireThat(turn_sweep_radius_m >= 0, "avoid.turn_sweep_radius_m", turn_sweep_radius_m, ">= 0");
 }
 
@@ -151,7 +153,7 @@ void Avoid::onNewPlan(const Situation& s) {
   if (p.status == planning::PlanStatus::kOk) {
     // Oscillation damping: keep the arc being driven while it is feasible and nearly as good.
     const bool keep = chosen_ >= 0 && chosen_ < static_cast<int>(p.verdicts.size()) && p.verdicts[chosen_].feasible &&
-                      p.verdicts[chosen_].end_goal_distance_m <= p.verdicts[p.chosen].end_goal_distance_m + o_.keep_margin_m;
+                      p.verdicts[chosen_].end_cost_m <= p.verdicts[p.chosen].end_cost_m + o_.keep_margin_m;
     chosen_ = keep ? chosen_ : p.chosen;
     recovery_step_ = 0;
     backing_up_ = false;
@@ -160,7 +162,10 @@ void Avoid::onNewPlan(const Situation& s) {
   chosen_ = -1;
   // One recovery episode turns one way, first towards the goal's side, in steps, looking for a
   // feasible arc; every third step it backs up a little where the map behind is seen free.
-  if (recovery_step_ == 0) recovery_side_ = s.goalLevel().y() >= 0 ? 1.0 : -1.0;
+  if (recovery_step_ == 0) {
+    const Eigen::Vector2d toward = s.route_ahead_m ? PlanarFrame(s.pose.planar()).toLocal(*s.route_ahead_m) : s.goalLevel();
+    recovery_side_ = toward.y() >= 0 ? 1.0 : -1.0;
+  }
   ++recovery_step_;
   ++recoveries_total_;
   recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
@@ -176,8 +181,15 @@ void Avoid::onNewPlan(const Situation& s) {
 }
 
 std::optional<Proposal> Avoid::propose(const Situation& s) {
-  const double d = s.goalDistance();
-  if (d < best_goal_distance_ - 0.2) {
+  if (s.seconds_route_blocked > o_.blocked_route_s) {
+    return stop("every route to the goal is blocked by seen obstacles", MissionStatus::kUnreachable);
+  }
+  const bool routed = std::isfinite(s.route_cost_m);
+  const double d = routed ? s.route_cost_m : s.goalDistance();
+  if (routed && d > best_goal_distance_ + o_.route_change_m) {  // the map changed the route: a fresh start
+    best_goal_distance_ = d;
+    best_time_s_ = s.time_s;
+  } else if (d < best_goal_distance_ - 0.2) {
     best_goal_distance_ = d;
     best_time_s_ = s.time_s;
   } else if (s.time_s - best_time_s_ > o_.no_progress_s) {

@@ -28,6 +28,13 @@ mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, doubl
   return o;
 }
 
+/// A point about a metre along the route, which way a recovery turns (nullopt without a route).
+std::optional<Eigen::Vector2d> routeAhead(const planning::Route& r) {
+  constexpr std::size_t kAheadCells = 10;
+  if (!r.reachable || r.points_m.empty()) return std::nullopt;
+  return r.points_m[std::min(kAheadCells, r.points_m.size() - 1)];
+}
+
 /// complex_vo keeps its heading through the calibration turn when the camera placed this share of
 /// the turn's frames (the rest are carried by the encoders).
 constexpr double kCameraFollowedShare = 0.9;
@@ -45,6 +52,7 @@ void MissionOptions::validate() const {
   complex.validate();
   ekf.validate();
   mount.validate();
+  global_planner.validate();
   requireThat(world_grid_half_size_m > 1 && world_grid_half_size_m <= 500, "mission.world_grid_half_size_m",
               world_grid_half_size_m, "in (1, 500] m");
   requireThat(control_dt_s > 0 && control_dt_s <= 1, "mission.control_dt_s", control_dt_s, "in (0, 1] s");
@@ -69,6 +77,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
       world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception.window.cell_m)),
+      global_(options.global_planner),
       survive_(options.survive),
       goal_seek_(options.goal),
       avoid_(options.avoid),
@@ -131,12 +140,26 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
   mapping::plannableWindow(world_grid_, pose.planar(), pipeline_.terrain().geometry, level, o_.perception.obstacles,
                            o_.body_radius_m, window_);
   const double fuse_ms = msSince(t0);
-  pipeline_.planOn(window_, goal_level);
+  const PlanarFrame robot_frame(pose.planar());
+  planning::EndCost end_cost;
+  double route_ms = 0;
+  if (o_.global_planner.enabled) {
+    const auto t1 = WallClock::now();
+    const Eigen::Vector2d here(pose.x_m, pose.y_m);
+    global_.plan(world_grid_, goal_, here);
+    route_ = global_.routeFrom(here);
+    route_ms = msSince(t1);
+    end_cost = [&](const Eigen::Vector2d& end_level) { return global_.costAt(robot_frame.toWorld(end_level)); };
+    if (route_.reachable) route_blocked_since_s_.reset();
+    else if (!route_blocked_since_s_) route_blocked_since_s_ = frame.time_s;
+  }
+  pipeline_.planOn(window_, goal_level, end_cost);
   direct_clear_ = directPathClear(window_, goal_level, o_.perception.planner.blind_zone_m);
   have_plan_ = true;
   ++result.frames;
   ++frames_taken_;
   fuse_ms_sum_ += fuse_ms;
+  route_ms_sum_ += route_ms;
   const perception::StageTimes& t = pipeline_.times();
   frame_sum_ += t;
   if (control_ && control_->pixelGoals()) {
@@ -150,7 +173,8 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
     control_->publish(std::move(view));
   }
   const FrameRecord record{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
-                           &pipeline_.planner(), goal_level, pose, t, fuse_ms, &world_grid_};
+                           &pipeline_.planner(), goal_level, pose, t, fuse_ms, &world_grid_, route_ms,
+                           o_.global_planner.enabled ? &route_ : nullptr};
   const PlanRecord plan{frame.time_s, pose, goal_level, &pipeline_.plan(), &pipeline_.planner(), direct_clear_};
   for (MissionObserver* o : observers_) o->onFrame(record);
   for (MissionObserver* o : observers_) o->onPlan(plan);
@@ -168,6 +192,7 @@ void Mission::setGoal(const Eigen::Vector2d& goal_m, double time_s) {
   has_goal_ = true;
   goal_seek_.reset();
   avoid_.resetForNewGoal();
+  route_blocked_since_s_.reset();
   replan_now_ = true;
   for (MissionObserver* o : observers_) o->onGoal(GoalRecord{time_s, goal_});
 }
@@ -336,6 +361,11 @@ MissionResult Mission::run() {
       s.planner = &pipeline_.planner();
       s.map = &window_;
       s.direct_path_clear = direct_clear_;
+      if (o_.global_planner.enabled) {
+        s.route_cost_m = route_.cost_m;
+        s.route_ahead_m = routeAhead(route_);
+        s.seconds_route_blocked = route_blocked_since_s_ ? frame.time_s - *route_blocked_since_s_ : 0.0;
+      }
       if (mapped && !request.hold && has_goal_) avoid_.onNewPlan(s);  // held or waiting, the avoid layer does not drive
     }
     std::string layer;
@@ -395,6 +425,7 @@ MissionResult Mission::run() {
   result.visual_rejected = estimator_->stats().visual_rejected;
   result.map_fixes_used = estimator_->stats().map_used;
   result.map_fixes_rejected = estimator_->stats().map_rejected;
+  result.last_route = route_;
   result.clock_resets = clock_.resets();
   result.wheel_stalls = wheel_watch_.stalls();
   result.mean_cycle_ms = cycle_ms_sum / std::max(1, driving_cycles);
@@ -402,6 +433,7 @@ MissionResult Mission::run() {
     const double n = result.frames;
     result.mean_frame = frame_sum_.per(n);
     result.mean_fuse_ms = fuse_ms_sum_ / n;
+    result.mean_route_ms = route_ms_sum_ / n;
   }
   for (MissionObserver* o : observers_) o->onEnd(result, world_grid_);
   return result;

@@ -1,4 +1,5 @@
 #include "stereonav/mission/bench.hpp"
+#include "stereonav/mission/setup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +27,7 @@ std::vector<std::string> expandWorlds(const std::string& spec) {
       b = std::stol(bs, &used);
       if (used != bs.size()) throw std::invalid_argument("b");
     } catch (const std::exception&) {
-      throw Error(fmt::format("--worlds '{}': write random:FIRST..LAST[:easy|default|hard], e.g. random:1..50", spec));
+      throw Error(fmt::format("--worlds '{}': write random:FIRST..LAST[:easy|default|hard|trap], e.g. random:1..50", spec));
     }
     if (a < 0 || b < a || b - a >= 10000) throw Error(fmt::format("--worlds '{}': need 0 <= FIRST <= LAST, at most 10000 worlds", spec));
     const std::string difficulty = colon == std::string::npos ? "" : rest.substr(colon);
@@ -113,7 +114,8 @@ BenchSetup BenchSetup::of(std::string worlds_spec, const behavior::MissionOption
                     .matcher = std::string(stereo::toString(options.perception.matcher.kind)),
                     .config_path = std::move(config_path),
                     .faults = robot::describeFaults(faults),
-                    .shard = shard};
+                    .shard = shard,
+                    .planner = std::string(plannerName(options))};
 }
 
 std::vector<BenchRow> runBench(const std::vector<BenchMission>& missions, const behavior::MissionOptions& options,

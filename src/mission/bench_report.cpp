@@ -80,8 +80,8 @@ behavior::MissionStatus parseStatus(const std::string& text, const std::string& 
 std::string shardText(const BenchShard& s) { return fmt::format("{}/{}", s.index, s.count); }
 
 std::string describeRun(const BenchSetup& s) {
-  return fmt::format("--worlds {} --estimator {} --matcher {} --config {} --faults {}, in {} shards", s.worlds_spec,
-                     s.estimator, s.matcher, s.config_path.empty() ? "(none)" : s.config_path,
+  return fmt::format("--worlds {} --estimator {} --matcher {} --planner {} --config {} --faults {}, in {} shards", s.worlds_spec,
+                     s.estimator, s.matcher, s.planner, s.config_path.empty() ? "(none)" : s.config_path,
                      s.faults.empty() ? "(none)" : s.faults, s.shard.count);
 }
 
@@ -102,13 +102,13 @@ void writeBenchReport(const std::filesystem::path& dir, const std::vector<BenchR
   io::writeFileAtomically(dir / "results.csv", csv);
   io::writeFileAtomically(
       dir / "summary.json",
-      fmt::format("{{\n  \"worlds\": {},\n{}  \"estimator\": {},\n  \"matcher\": {},\n  \"config\": {},\n  \"faults\": {},\n"
+      fmt::format("{{\n  \"worlds\": {},\n{}  \"estimator\": {},\n  \"matcher\": {},\n  \"planner\": {},\n  \"config\": {},\n  \"faults\": {},\n"
                   "  \"missions\": {},\n"
                   "  \"success_rate\": {:.4f},\n  \"success_rate_ci95\": [{:.4f}, {:.4f}],\n  \"collisions\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
                   io::jsonString(setup.worlds_spec), shard, io::jsonString(setup.estimator), io::jsonString(setup.matcher),
-                  io::jsonStringOrNull(setup.config_path), io::jsonStringOrNull(setup.faults), s.missions, s.success_rate, s.success_ci95.lo,
+                  io::jsonString(setup.planner), io::jsonStringOrNull(setup.config_path), io::jsonStringOrNull(setup.faults), s.missions, s.success_rate, s.success_ci95.lo,
                   s.success_ci95.hi, s.collisions, s.timeouts, s.unreachable, s.median_goal_error_m, s.p95_goal_error_m,
                   s.spl, s.mean_cycle_ms, s.worst_cycle_ms));
 }
@@ -176,7 +176,8 @@ BenchSetup readBenchSetup(const std::filesystem::path& dir) {
                .matcher = j.contains("matcher") ? text_of("matcher", false) : "sad",  // before the key: SAD only
                .config_path = text_of("config", true),
                .faults = j.contains("faults") ? text_of("faults", true) : "",
-               .shard = {}};
+               .shard = {},
+               .planner = j.contains("planner") ? text_of("planner", false) : "paper"};  // before the key: the paper's rule
   if (j.contains("shard")) {
     try {
       s.shard = parseShard(text_of("shard", false));
@@ -202,7 +203,7 @@ MergedBench mergeBenchShards(const std::vector<std::filesystem::path>& dirs) {
   std::map<int, std::size_t> by_index;  // shard index -> position in dirs
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     const BenchSetup& s = setups[k];
-    if (s.worlds_spec != first.worlds_spec || s.estimator != first.estimator || s.matcher != first.matcher ||
+    if (s.worlds_spec != first.worlds_spec || s.estimator != first.estimator || s.matcher != first.matcher || s.planner != first.planner ||
         s.config_path != first.config_path || s.faults != first.faults || s.shard.count != first.shard.count) {
       throw Error(fmt::format("'{}' is a shard of another run ({}) than '{}' ({}); merge takes the shards of one run",
                               dirs[k].string(), describeRun(s), dirs[0].string(), describeRun(first)));

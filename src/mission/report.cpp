@@ -96,13 +96,13 @@ std::string reportJson(const RunReport& rep) {
       "  \"compass_rejected\": {},\n  \"visual_used\": {},\n  \"visual_rejected\": {},\n  \"map_fixes_used\": {},\n"
       "  \"map_fixes_rejected\": {},\n  \"clock_resets\": {},\n  \"wheel_stalls\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
-      "\"fuse\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
+      "\"fuse\": {:.4f}, \"route\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
       io::jsonString(rep.title), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason),
       truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m,
       num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames, r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
       r.visual_rejected, r.map_fixes_used, r.map_fixes_rejected, r.clock_resets, r.wheel_stalls, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
-      r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms, m.wall_s);
+      r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_route_ms, r.mean_frame.plan_ms, m.wall_s);
 }
 
 std::string reportMarkdown(const RunReport& rep) {
@@ -118,14 +118,14 @@ std::string reportMarkdown(const RunReport& rep) {
       "| goal error (true, at the stop) | {} |\n| positioning error at the stop | {} |\n| collisions | {} |\n"
       "| path driven / shortest | {:.2f} m / {} |\n| SPL | {:.3f} |\n| simulated time | {:.1f} s ({:.1f} s wall) |\n"
       "| cycles / frames / recoveries | {} / {} / {} |\n| cycle time, mean / worst | {:.2f} / {:.2f} ms |\n"
-      "| per frame: match, grid, evaluate, fuse, plan | {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.3f} ms |\n\n"
+      "| per frame: match, grid, evaluate, fuse, route, plan | {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.3f} ms |\n\n"
       "![map: the world grid, true (blue) and estimated (orange) tracks](map.png)\n\n"
       "Frames (left image, disparity, the remembered local map with the arcs):\n\n",
       rep.title, seed, behavior::toString(r.status), m.success() && m.has_truth ? " (success)" : "", r.reason, goal.x(), goal.y(),
       metres(m.goal_error_m), metres(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "unknown (no truth)",
       m.path_length_m, m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : "none",
       m.spl(), r.time_s, m.wall_s, r.cycles, r.frames, r.recoveries, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
-      r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_frame.plan_ms);
+      r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_route_ms, r.mean_frame.plan_ms);
   for (std::size_t i = 0; i + 2 < frames.size(); i += 3) {
     md += fmt::format("<img src=\"{}\" width=\"30%\"> <img src=\"{}\" width=\"30%\"> <img src=\"{}\" width=\"25%\">\n\n",
                       frames[i], frames[i + 1], frames[i + 2]);
@@ -148,10 +148,12 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
   }
   if (m.has_truth) viz::drawTrack(pic, truth, {200, 60, 0}, 2);
   viz::drawTrack(pic, estimate, {0, 140, 255}, 1);
+  // Where the global planner last meant to go (only the way on when the mission did not arrive).
+  if (m.result.last_route.reachable) viz::drawTrack(pic, m.result.last_route.points_m, {180, 0, 180}, 1);
   viz::drawMarker(pic, goal, {255, 0, 255}, 16);
   if (m.collision) viz::drawMarker(pic, m.collision->where, {0, 0, 0}, 20);
-  const char* legend = m.has_truth ? "blue: true track, orange: estimated; cells: the robot's world grid"
-                                   : "orange: estimated track; cells: the robot's world grid";
+  const char* legend = m.has_truth ? "blue: true track, orange: estimated, violet: last route; cells: world grid"
+                                   : "orange: estimated track, violet: last route; cells: world grid";
   cv::putText(pic.base, legend, {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;

@@ -33,6 +33,15 @@ stereo::MatcherKind parseMatcherKind(const std::string& name) {
   return *kind;
 }
 
+void applyPlannerName(behavior::MissionOptions& options, const std::string& name) {
+  if (name != "global" && name != "paper") throw Error(fmt::format("--planner '{}': use global or paper", name));
+  options.global_planner.enabled = name == "global";
+}
+
+std::string_view plannerName(const behavior::MissionOptions& options) {
+  return options.global_planner.enabled ? "global" : "paper";
+}
+
 behavior::MissionOptions defaultMissionOptions() {
   behavior::MissionOptions o;
   const sim::RobotGeometry robot;

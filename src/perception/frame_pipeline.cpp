@@ -71,9 +71,9 @@ void FramePipeline::mapAndPlan(const DisparityImage& disparity, const RectifiedG
   planOn(terrain_, goal);
 }
 
-void FramePipeline::planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal) {
+void FramePipeline::planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal, const planning::EndCost& end_cost) {
   const auto t = Clock::now();
-  planner_.plan(map, goal, plan_);
+  planner_.plan(map, goal, plan_, end_cost);
   times_.plan_ms = msSince(t);
 }
 

@@ -126,9 +126,12 @@ std::vector<float> clearanceField(const mapping::TerrainMap& map, double limit_m
   return field;
 }
 
+/// An end without a route to the goal ranks after every end with one.
+constexpr double kNoRouteM = 1e6;
+
 }  // namespace
 
-void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goal, Plan& out) const {
+void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goal, Plan& out, const EndCost& end_cost) const {
   STEREONAV_CHECK(map.geometry.cols == grid_.cols && map.geometry.rows == grid_.rows &&
                       map.geometry.cell_m == grid_.cell_m && map.geometry.x_min_m == grid_.x_min_m &&
                       map.geometry.y_min_m == grid_.y_min_m,
@@ -176,10 +179,16 @@ void ArcPlanner::plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goa
     }
     if (v.feasible && arc.leaves_map) v = ArcVerdict{false, Rejection::kOffMap, -1, arc.length_m, v.end_goal_distance_m, 0, 0};
     if (!v.feasible) continue;
-    v.score = scored ? options_.weight_goal * v.end_goal_distance_m +
+    if (end_cost) {
+      const double c = end_cost(Eigen::Vector2d(arc.end.x_m, arc.end.y_m));
+      v.end_cost_m = std::isfinite(c) ? c : kNoRouteM + v.end_goal_distance_m;
+    } else {
+      v.end_cost_m = v.end_goal_distance_m;
+    }
+    v.score = scored ? options_.weight_goal * v.end_cost_m +
                            options_.weight_clearance * (options_.clearance_wanted_m - v.clearance_m) +
                            options_.weight_heading * std::abs(arc.end.yaw_rad)
-                     : v.end_goal_distance_m;
+                     : v.end_cost_m;
     // Ties go to the straighter arc.
     if (v.score < best - 1e-9 ||
         (std::abs(v.score - best) <= 1e-9 && std::abs(arc.curvature_per_m) < std::abs(arcs_[out.chosen].curvature_per_m))) {

@@ -1,5 +1,6 @@
 #include "stereonav/sim/random_world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -23,7 +24,7 @@ std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text) {
     spec.seed = std::stoull(seed, &used);
     if (used != seed.size()) throw std::invalid_argument(seed);
   } catch (const std::exception&) {
-    throw Error(fmt::format("world '{}': the seed '{}' is not a non-negative integer (random:SEED[:easy|default|hard])",
+    throw Error(fmt::format("world '{}': the seed '{}' is not a non-negative integer (random:SEED[:easy|default|hard|trap])",
                             text, seed));
   }
   if (colon != std::string_view::npos) {
@@ -31,7 +32,8 @@ std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text) {
     if (d == "easy") spec.difficulty = Difficulty::kEasy;
     else if (d == "default") spec.difficulty = Difficulty::kDefault;
     else if (d == "hard") spec.difficulty = Difficulty::kHard;
-    else throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default or hard", text, d));
+    else if (d == "trap") spec.difficulty = Difficulty::kTrap;
+    else throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default, hard or trap", text, d));
   }
   return spec;
 }
@@ -46,8 +48,71 @@ Counts countsFor(Difficulty d) {
   switch (d) {
     case Difficulty::kEasy: return {3, 1, 0, 0, 1};
     case Difficulty::kHard: return {10, 4, 2, 1, 4};
+    case Difficulty::kTrap: return {3, 1, 0, 0, 1};  // around the trap (trapWalls)
     default: return {6, 2, 1, 1, 2};
   }
+}
+
+std::string_view nameOf(Difficulty d) {
+  switch (d) {
+    case Difficulty::kEasy: return "easy";
+    case Difficulty::kHard: return "hard";
+    case Difficulty::kTrap: return "trap";
+    default: return "default";
+  }
+}
+
+/// One wall from a to b (world frame), `height_m` tall, of textured wood (the trap is a test of the
+/// planner, not of the matcher on plain paint).
+std::string wall(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double height_m, std::string_view name) {
+  return fmt::format("  - wall: {{name: {}, from: [{:.2f}, {:.2f}], to: [{:.2f}, {:.2f}], height: {:.2f}, material: wood}}\n",
+                     name, a.x(), a.y(), b.x(), b.y(), height_m);
+}
+
+/// The traps of Difficulty::kTrap, across the straight line from start to goal (a reactive planner
+/// drives into them): a U-shaped pen or a dead-end corridor whose mouth faces the start, and, for
+/// half the seeds, a wall across the room with a single doorway off that line, between the trap and
+/// the goal. Every wall is kept in `placed` (discs along it), so the clutter stays clear of it.
+std::string trapWalls(Rng& rng, const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double sy,
+                      std::vector<Eigen::Vector3d>& placed) {
+  std::string y;
+  const auto keep = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const int n = static_cast<int>(std::ceil((b - a).norm() / 0.3));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / std::max(1, n));
+      placed.emplace_back(p.x(), p.y(), 0.1);
+    }
+  };
+  const auto add = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double h, std::string_view name) {
+    y += wall(a, b, h, name);
+    keep(a, b);
+  };
+  const bool corridor = rng.uniform() < 0.4;
+  const double width = corridor ? rng.uniform(0.9, 1.1) : rng.uniform(1.6, 2.4);   // inside
+  const double depth = corridor ? rng.uniform(2.2, 3.0) : rng.uniform(1.3, 2.0);
+  const double back_x = rng.uniform(4.6, 5.6);  // the closed end, towards the goal
+  const double height = rng.uniform(0.5, 1.0);
+  // Centred on the start-goal line where it crosses the back wall, within the room.
+  const double t = (back_x - start.x()) / (goal.x() - start.x());
+  const double cy = std::clamp(start.y() + t * (goal.y() - start.y()), 0.5 * width + 0.9, sy - 0.5 * width - 0.9);
+  const Eigen::Vector2d back_lo(back_x, cy - 0.5 * width), back_hi(back_x, cy + 0.5 * width);
+  const Eigen::Vector2d mouth_lo(back_x - depth, cy - 0.5 * width), mouth_hi(back_x - depth, cy + 0.5 * width);
+  const char* what = corridor ? "dead-end corridor" : "pen";
+  add(back_lo, back_hi, height, fmt::format("{} back", what));
+  add(mouth_lo, back_lo, height, fmt::format("{} side", what));
+  add(mouth_hi, back_hi, height, fmt::format("{} side", what));
+  if (rng.uniform() < 0.5) {  // a wall across the room with one doorway, away from the line
+    const double x = rng.uniform(back_x + 1.0, std::min(back_x + 1.8, goal.x() - 1.0));
+    const double door = rng.uniform(0.8, 1.0);
+    const double line_y = start.y() + (x - start.x()) / (goal.x() - start.x()) * (goal.y() - start.y());
+    // The doorway lies at least 1.2 m off the line, on the side with room for it.
+    const bool up = line_y < 0.5 * sy;
+    const double lo = up ? std::min(line_y + 1.2, sy - door - 0.3) : 0.3, hi = up ? sy - door - 0.3 : std::max(0.3, line_y - 1.2 - door);
+    const double d0 = rng.uniform(lo, std::max(lo, hi));
+    add({x, 0.05}, {x, d0}, height, "wall");
+    add({x, d0 + door}, {x, sy - 0.05}, height, "wall");
+  }
+  return y;
 }
 
 std::string layout(const RandomWorldSpec& spec, std::uint64_t attempt) {
@@ -57,11 +122,11 @@ std::string layout(const RandomWorldSpec& spec, std::uint64_t attempt) {
   std::string y = fmt::format(
       "# generated: random:{}:{} (attempt {})\nname: random_{}\nbounds: [0, 0, {}, {}]\ntexture: {{seed: {}}}\n"
       "start: {{x: 0.8, y: {:.2f}, yaw_deg: 0}}\ngoal: {{x: {:.2f}, y: {:.2f}}}\nobjects:\n",
-      spec.seed, spec.difficulty == Difficulty::kEasy ? "easy" : spec.difficulty == Difficulty::kHard ? "hard" : "default",
-      attempt, spec.seed, sx, sy, spec.seed % 1000 + 1, start_y, sx - 0.8, goal_y);
+      spec.seed, nameOf(spec.difficulty), attempt, spec.seed, sx, sy, spec.seed % 1000 + 1, start_y, sx - 0.8, goal_y);
   std::vector<Eigen::Vector3d> placed;  // x, y, radius: keep objects apart and off start and goal
   placed.emplace_back(0.8, start_y, 0.6);
   placed.emplace_back(sx - 0.8, goal_y, 0.6);
+  if (spec.difficulty == Difficulty::kTrap) y += trapWalls(rng, {0.8, start_y}, {sx - 0.8, goal_y}, sy, placed);
   const auto place = [&](double radius, double margin) -> Eigen::Vector2d {
     for (int tries = 0; tries < 200; ++tries) {
       const Eigen::Vector2d p(rng.uniform(1.8, sx - 1.8), rng.uniform(margin, sy - margin));

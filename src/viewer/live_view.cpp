@@ -142,7 +142,7 @@ struct FrameCopy {
   planning::Plan plan;
   Eigen::Vector2d goal_level = Eigen::Vector2d::Zero();
   perception::StageTimes times;
-  double fuse_ms = 0;
+  double fuse_ms = 0, route_ms = 0;
   std::shared_ptr<const mapping::WorldGrid> world_grid;  ///< copied at most once a second
 };
 
@@ -455,7 +455,7 @@ struct LiveView::Impl {
     j["arcs"] = arcs;
     j["plan_status"] = std::string(planning::toString(f.plan.status));
     j["times_ms"] = {{"match", f.times.match_ms}, {"grid", f.times.grid_ms}, {"evaluate", f.times.evaluate_ms},
-                     {"plan", f.times.plan_ms}, {"fuse", f.fuse_ms}};
+                     {"plan", f.times.plan_ms}, {"fuse", f.fuse_ms}, {"route", f.route_ms}};
     publish("frame", f.time_s, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
 
@@ -607,6 +607,7 @@ void LiveView::onFrame(const behavior::FrameRecord& f) {
   copy.goal_level = f.goal_level;
   copy.times = f.times;
   copy.fuse_ms = f.fuse_ms;
+  copy.route_ms = f.route_ms;
   if (f.world_grid && (f.time_s - m.last_grid_copy_s >= 1.0 || !m.grid)) {
     m.last_grid_copy_s = f.time_s;
     m.grid = std::make_shared<const mapping::WorldGrid>(*f.world_grid);

@@ -86,7 +86,7 @@ expect_error "pose format" "--pose '1;2'" "$work/sw" -- sim render --world room 
 printf '2,0.2\n' >"$work/bad_cmds.csv"
 expect_error "commands row" "bad_cmds.csv' line 1" "$work/sw" -- sim drive --world room --commands "$work/bad_cmds.csv" --out "$work/sw"
 expect_error "drive bad Ed" "errors.ed = 1.3" "$work/sw" -- sim drive --world hall --square 2 --ed 1.3 --out "$work/sw"
-expect_error "random difficulty" "must be easy, default or hard" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
+expect_error "random difficulty" "must be easy, default, hard or trap" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
 
 # Positioning evaluation: a short run, its files and its bad input.
 if "$bin" positioning-eval --world ferrous --seeds 2 --min-distance 8 --out "$work/pe" >"$work/pe.txt" 2>&1 &&
@@ -121,6 +121,8 @@ expect_error "eval frame interval" "--frame-interval" "$work/pe2" -- positioning
 expect_error "run averaging" "averaging_distance" "$work/rg" -- run --averaging-distance -1 --out "$work/rg"
 expect_error "run estimator" "--estimator 'kalman': use one of .*complex_vo" "$work/rg" -- run --estimator kalman --out "$work/rg"
 expect_error "run matcher" "--matcher 'bm': use sad or sgm" "$work/rg" -- run --matcher bm --out "$work/rg"
+expect_error "run planner" "--planner 'fancy': use global or paper" "$work/rp" -- run --planner fancy --out "$work/rp"
+expect_error "bench-nav planner" "--planner 'fancy': use global or paper" "$work/bp" -- bench-nav --worlds random:1..2 --planner fancy --out "$work/bp"
 
 # Odometry calibration recovers the simulator's Ed and Eb (their deviations from 1) within 10 %.
 if "$bin" calibrate-odometry --ed 1.004 --eb 1.01 --slip 0.0005 --runs 5 >"$work/co.txt" 2>&1 &&

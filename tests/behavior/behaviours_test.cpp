@@ -1,5 +1,6 @@
 // §V: each behaviour layer alone, and the arbitration between them.
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -201,6 +202,60 @@ TEST(Avoid, NoProgressForTooLongIsUnreachable) {
   const auto p = avoid.propose(s);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->ends, MissionStatus::kUnreachable);
+}
+
+TEST(Avoid, WithARouteProgressIsAlongItAndARouteBlockedForTooLongIsUnreachable) {
+  AvoidOptions o;
+  o.no_progress_s = 10;
+  Avoid avoid(o);
+  Situation s = at(0, 0, 0, {5, 0});
+  s.direct_path_clear = true;
+  s.route_cost_m = 5.0;
+  EXPECT_FALSE(avoid.propose(s));
+  // Driving away from the goal along the route (out of a pen) is progress: the route shortens.
+  for (int k = 1; k <= 4; ++k) {
+    s.time_s = 8.0 * k;
+    s.pose.x_m = -0.5 * k;
+    s.route_cost_m = 5.0 - 0.5 * k;
+    EXPECT_FALSE(avoid.propose(s)) << k;
+  }
+  // The map shows the way blocked and the route grows by 4 m: the clock starts afresh ...
+  s.time_s = 40, s.route_cost_m = 7.0;
+  EXPECT_FALSE(avoid.propose(s));
+  s.time_s = 49;
+  EXPECT_FALSE(avoid.propose(s));
+  // ... and without progress along the new route it runs out.
+  s.time_s = 51;
+  auto p = avoid.propose(s);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->ends, MissionStatus::kUnreachable);
+  // Every route blocked by seen obstacles: unreachable once it has lasted blocked_route_s.
+  Avoid fresh(o);
+  Situation b = at(0, 0, 0, {5, 0});
+  b.direct_path_clear = true;
+  b.route_cost_m = std::numeric_limits<double>::infinity();
+  b.seconds_route_blocked = 0.5 * o.blocked_route_s;
+  EXPECT_FALSE(fresh.propose(b));
+  b.seconds_route_blocked = 1.5 * o.blocked_route_s;
+  p = fresh.propose(b);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->ends, MissionStatus::kUnreachable);
+  EXPECT_NE(p->reason.find("blocked"), std::string::npos);
+}
+
+TEST(Avoid, ARecoveryTurnsTowardsTheRouteRatherThanTheGoal) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map;
+  map.reset(kGrid);
+  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  Avoid avoid;
+  Situation s = planned(plan, planner, map, {2.0, 0.5});  // the goal to the left
+  s.route_ahead_m = Eigen::Vector2d(-0.5, -1.0);          // the route out to the right
+  avoid.onNewPlan(s);
+  const auto turn = avoid.propose(s);
+  ASSERT_TRUE(turn);
+  EXPECT_LT(turn->command.omega_radps, 0);
 }
 
 TEST(Arbiter, SurviveOverridesEverythingAndAvoidOverridesGoalSeeking) {

@@ -40,7 +40,7 @@ TEST(GroundTruth, ShortestPathGoesRoundAWall) {
 }
 
 TEST(RandomWorld, EverySeedIsReachableAndDeterministic) {
-  for (const char* difficulty : {"easy", "default", "hard"}) {
+  for (const char* difficulty : {"easy", "default", "hard", "trap"}) {
     for (int seed = 1; seed <= 5; ++seed) {
       const std::string name = "random:" + std::to_string(seed) + ":" + difficulty;
       const World w = loadWorld(name);
@@ -51,6 +51,32 @@ TEST(RandomWorld, EverySeedIsReachableAndDeterministic) {
   EXPECT_GT(loadWorld("random:3:hard").objects.size(), loadWorld("random:3:easy").objects.size());
   EXPECT_THROW(loadWorld("random:x"), Error);
   EXPECT_THROW(loadWorld("random:3:brutal"), Error);
+}
+
+TEST(RandomWorld, ATrapWorldPutsAPenOrADeadEndAcrossTheWayFromStartToGoal) {
+  for (int seed = 1; seed <= 8; ++seed) {
+    const std::string name = "random:" + std::to_string(seed) + ":trap";
+    const World w = loadWorld(name);
+    int back_walls = 0;
+    for (const auto& o : w.objects) {
+      if (o.label.find(" back") == std::string::npos) continue;
+      ++back_walls;
+      // The back wall stands across the straight line from start to goal: the line crosses its x
+      // within the wall's y extent.
+      const Eigen::Vector2d s(w.start.x_m, w.start.y_m), g = w.goal;
+      const double t = (o.centre.x() - s.x()) / (g.x() - s.x());
+      const double line_y = s.y() + t * (g.y() - s.y());
+      double lo = 1e9, hi = -1e9;
+      for (const Eigen::Vector2d& p : o.footprint) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
+      EXPECT_GT(line_y, lo) << name;
+      EXPECT_LT(line_y, hi) << name;
+    }
+    EXPECT_EQ(back_walls, 1) << name;
+    // The shortest way round is longer than the straight line.
+    const auto shortest = shortestPathLength(w, RobotGeometry{});
+    ASSERT_TRUE(shortest) << name;
+    EXPECT_GT(*shortest, 1.05 * (w.goal - Eigen::Vector2d(w.start.x_m, w.start.y_m)).norm()) << name;
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // Positioning (complex positioning) feeds every layer the estimated pose; goal picking sets the goal.
 // Each layer is a plain class with its own tests.
 #include <initializer_list>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -42,6 +43,13 @@ struct Situation {
   const planning::ArcPlanner* planner = nullptr;
   const mapping::TerrainMap* map = nullptr;  ///< level frame of the pose the plan was made from
   bool direct_path_clear = false;  ///< the straight line to the goal crosses only Passable cells of the map
+  /// The global planner's route from the robot (planning::GlobalPlanner): its cost in metres,
+  /// infinity when every route is blocked by seen obstacles, NaN without a global planner ...
+  double route_cost_m = std::numeric_limits<double>::quiet_NaN();
+  /// ... and a point about a metre along it (world frame), which way a recovery turns.
+  std::optional<Eigen::Vector2d> route_ahead_m;
+  /// Seconds the route has been blocked in a row (0 while one leads to the goal).
+  double seconds_route_blocked = 0;
   double goalDistance() const { return (goal_m - Eigen::Vector2d(pose.x_m, pose.y_m)).norm(); }
   /// The goal in the robot's level frame.
   Eigen::Vector2d goalLevel() const;
@@ -101,7 +109,8 @@ class GoalSeek {
 };
 
 /// Avoid + path planning: drives the planner's chosen arc; when no arc is feasible, recovers (turns in
-/// place towards the goal's side, then the other way, then backs up where the map behind is free), and
+/// place towards the side of the goal, or of the global route where there is one, then backs up
+/// where the map behind is free), and
 /// gives up (unreachable) after `max_recoveries` without progress. Damps oscillation by keeping the
 /// previous arc while it stays feasible and within `keep_margin_m` of the best end distance.
 struct AvoidOptions {
@@ -111,7 +120,13 @@ struct AvoidOptions {
   double backup_speed_mps = 0.1;
   int max_recoveries = 24;          ///< consecutive steps without a feasible arc before 'unreachable'
   double keep_margin_m = 0.05;
-  double no_progress_s = 90.0;      ///< 'unreachable' when the goal distance has not improved by 0.2 m for this long
+  /// 'unreachable' when the goal distance (the route's cost, with a global planner) has not improved
+  /// by 0.2 m for this long; a route that grows by more than `route_change_m` (the map showed the
+  /// way blocked) starts the clock afresh.
+  double no_progress_s = 90.0;
+  double route_change_m = 1.0;
+  /// 'unreachable' when every route to the goal has been blocked by seen obstacles this long.
+  double blocked_route_s = 3.0;
   /// An obstacle cell this near makes a recovery back up before it turns: half the 30 cm body's
   /// diagonal (what its corners sweep turning in place), and half a 10 cm cell.
   double turn_sweep_radius_m = 0.26;

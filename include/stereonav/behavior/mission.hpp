@@ -20,6 +20,7 @@
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/planning/global_planner.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
 #include "stereonav/vo/visual_odometry.hpp"
@@ -41,6 +42,8 @@ struct MissionOptions {
   WheelWatchOptions wheel_watch;  ///< a stalled wheel stops the robot (wheel_watch.hpp)
   GoalOptions goal;
   AvoidOptions avoid;
+  /// The route over the world grid whose cost-to-go ranks the arcs (off: the paper's nearest end).
+  planning::GlobalPlannerOptions global_planner;
   ArbiterOptions arbiter;
   positioning::EstimatorKind estimator = positioning::EstimatorKind::kComplex;
   /// Complex positioning follows the corrections' trend: on a mission's mostly straight drive the
@@ -91,11 +94,13 @@ struct MissionResult {
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
   long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
-  int clock_resets = 0;
-  int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
+  int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
+  int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
+  double mean_route_ms = 0;                      ///< the global planner's search, per frame
+  planning::Route last_route;                    ///< the global planner's route from the last mapped frame
 };
 
 class Mission {
@@ -145,7 +150,10 @@ class Mission {
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
   int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed
   std::optional<double> camera_blind_since_s_;  ///< the first blind stereo pair of a run of them
-  double fuse_ms_sum_ = 0;
+  double fuse_ms_sum_ = 0, route_ms_sum_ = 0;
+  planning::GlobalPlanner global_;
+  planning::Route route_;                          ///< from the last mapped frame's pose
+  std::optional<double> route_blocked_since_s_;    ///< the first mapped frame of a run without a route
   perception::StageTimes frame_sum_;
   Survive survive_;
   GoalSeek goal_seek_;

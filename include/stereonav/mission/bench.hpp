@@ -72,6 +72,7 @@ struct BenchSetup {
   std::string worlds_spec, estimator, matcher, config_path;  ///< config_path "" = none
   std::string faults;  ///< robot::describeFaults; "" = none
   BenchShard shard;
+  std::string planner = "global";  ///< mission::plannerName
   static BenchSetup of(std::string worlds_spec, const behavior::MissionOptions& options, std::string config_path,
                        const BenchShard& shard = {}, const robot::FaultSpec& faults = {});
 };

@@ -21,6 +21,10 @@ inline constexpr const char* kMatcherHelp =
     "stereo matcher: sad (block matching, eq. 9) or sgm (semi-global matching, dense on weak texture); the robot "
     "config's matcher key overrides";
 
+inline constexpr const char* kPlannerHelp =
+    "arc choice: global (the arc whose end has the lowest cost-to-go over the world grid, docs/planning.md) or "
+    "paper (the arc whose end is nearest the goal in a straight line, §IV.B)";
+
 /// The stack's options for the simulator's nominal robot.
 behavior::MissionOptions defaultMissionOptions();
 
@@ -45,5 +49,9 @@ config::RobotConfig applyRobotConfigText(behavior::MissionOptions& options, std:
 positioning::EstimatorKind parseEstimatorKind(const std::string& name);
 /// The --matcher name (sad or sgm); Error naming the flag otherwise.
 stereo::MatcherKind parseMatcherKind(const std::string& name);
+/// The --planner name (global or paper) into `options`; Error naming the flag otherwise.
+void applyPlannerName(behavior::MissionOptions& options, const std::string& name);
+/// The name of the planner `options` use (the --planner that gives them).
+std::string_view plannerName(const behavior::MissionOptions& options);
 
 }  // namespace stereonav::mission

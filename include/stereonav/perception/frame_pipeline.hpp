@@ -62,7 +62,7 @@ class FramePipeline {
   void mapAndPlan(const DisparityImage& disparity, const RectifiedGeometry& geometry,
                   const mapping::FrameTransform& frame, const Eigen::Vector2d& goal_level_m);
   /// Plans again on another map of the same window (e.g. the world grid's window, mask applied).
-  void planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m);
+  void planOn(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m, const planning::EndCost& end_cost = {});
 
   const DisparityImage& disparity() const { return disparity_; }
   const mapping::LocalGrid& grid() const { return grid_; }

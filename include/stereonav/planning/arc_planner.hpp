@@ -8,6 +8,7 @@
 // whose end is nearest the goal; beyond the paper, a scored rule weighs goal distance, clearance and
 // heading change, and every rejected arc carries a typed reason and the first cell that failed it.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -70,6 +71,9 @@ struct ArcVerdict {
   int failed_cell = -1;         ///< the first cell that failed it
   double failed_at_m = 0;       ///< its distance along the arc
   double end_goal_distance_m = 0;
+  /// What the rule weighs of the end: its cost-to-go with an EndCost (infinite ends after every
+  /// finite one, in straight-line order), the straight-line distance to the goal without.
+  double end_cost_m = 0;
   double clearance_m = 0;       ///< the nearest impassable cell to the arc (scored rule)
   double score = 0;             ///< lower is better
 };
@@ -84,6 +88,10 @@ struct Plan {
   std::vector<ArcVerdict> verdicts;  ///< one per arc
 };
 
+/// The cost-to-go from an arc's end (level robot frame) to the goal, e.g. GlobalPlanner::costAt;
+/// infinity where no route leads on. Given, it replaces the straight-line distance in both rules.
+using EndCost = std::function<double(const Eigen::Vector2d& end_level_m)>;
+
 class ArcPlanner {
  public:
   ArcPlanner(const mapping::GridGeometry& grid, const ArcPlannerOptions& options = {});
@@ -92,7 +100,8 @@ class ArcPlanner {
   /// Checks every arc on `map` (which must have the planner's grid geometry) and picks one for a goal
   /// in the level robot frame. No feasible arc is a status, not an error.
   Plan plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m) const;
-  void plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m, Plan& out) const;
+  void plan(const mapping::TerrainMap& map, const Eigen::Vector2d& goal_level_m, Plan& out,
+            const EndCost& end_cost = {}) const;
 
  private:
   ArcPlannerOptions options_;

@@ -1,5 +1,5 @@
 #pragma once
-// Procedural worlds for benchmarks: "random:SEED[:easy|default|hard]". Obstacle density, ramps,
+// Procedural worlds for benchmarks: "random:SEED[:easy|default|hard|trap]". Obstacle density, ramps,
 // overhangs (tables) and ferrous objects grow with the difficulty; the goal is always reachable for
 // the default robot's footprint (checked on the true traversability grid; layouts that fail are
 // redrawn, deterministically).
@@ -10,7 +10,9 @@
 
 namespace stereonav::sim {
 
-enum class Difficulty { kEasy, kDefault, kHard };
+/// kTrap: a U-shaped pen or a dead-end corridor across the line from start to goal, its mouth to the
+/// start, and for half the seeds a wall with one doorway off that line (issue 19's trap worlds).
+enum class Difficulty { kEasy, kDefault, kHard, kTrap };
 
 struct RandomWorldSpec {
   std::uint64_t seed = 1;

@@ -1,0 +1,78 @@
+#pragma once
+// Beyond the paper (issue 19): a global planner over the remembered world grid, whose cost-to-go
+// replaces the straight-line distance in the arc choice, as GESTALT's arcs are scored against a
+// Field D* cost-to-go on the Mars Exploration Rovers. A Dijkstra search from the goal over the
+// 8-connected cells of the world grid gives every cell the cost of the cheapest route from it to
+// the goal, in metres:
+//  - Obstacle cells, and cells whose centre is nearer than `inflation_m` to one, are impassable;
+//  - a cell costs 1 per metre crossed, plus `near_weight` falling linearly to 0 over `near_band_m`
+//    beyond the inflation (routes keep off walls), plus `unknown_cost` where the grid is Unknown
+//    (optimistic exploration: the robot goes to look, and prefers what it has seen free);
+//  - the goal's own neighbourhood (`goal_radius_m`) is never inflated, so a goal near a wall stays
+//    reachable.
+// The search runs, from scratch every pace, over the box of the cells the grid has seen plus the
+// robot and the goal, `margin_m` around (unknown space beyond that box costs the same everywhere, so
+// a route never needs to go farther out). docs/planning.md gives its time on a 20 x 20 m grid.
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "stereonav/mapping/world_grid.hpp"
+
+namespace stereonav::planning {
+
+struct GlobalPlannerOptions {
+  bool enabled = true;          ///< off: the paper's rule, the arc end nearest the goal in a straight line
+  double inflation_m = 0.2;     ///< the body's half width (0.15 m) and half a cell
+  double near_band_m = 0.4;     ///< extra cost beyond the inflation falls to 0 over this distance ...
+  double near_weight = 1.5;     ///< ... from this much per metre
+  double unknown_cost = 0.25;   ///< extra per metre of Unknown cells
+  double margin_m = 1.5;        ///< the search box around what was seen, the robot and the goal
+  double goal_radius_m = 0.3;   ///< never inflated around the goal
+  void validate() const;
+};
+
+/// The cheapest route from a world point to the goal, as the planner last found it.
+struct Route {
+  bool reachable = false;              ///< on what the grid knows (unknown cells traversable)
+  double cost_m = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Vector2d> points_m;  ///< world frame, from the point to the goal, cell centres
+};
+
+class GlobalPlanner {
+ public:
+  explicit GlobalPlanner(const GlobalPlannerOptions& options = {});
+  const GlobalPlannerOptions& options() const { return options_; }
+
+  /// The cost-to-go of every cell of `grid` to `goal_m` (world frame), searched within the box of
+  /// the seen cells, `robot_m` and the goal. Keeps the grid's geometry for the queries below.
+  void plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& goal_m, const Eigen::Vector2d& robot_m);
+
+  /// The cost-to-go at a world point (bilinear between the cell centres around it where all four are
+  /// reachable, the cell's own otherwise); infinity where no route leads to the goal, outside the
+  /// searched box, or before the first plan.
+  double costAt(const Eigen::Vector2d& p_m) const;
+  /// The route from a world point: from the cheapest reachable cell within `reach_m` of it (the
+  /// robot's own cell may be inflated when it stands near a wall), down the cost-to-go to the goal.
+  Route routeFrom(const Eigen::Vector2d& p_m, double reach_m = 0.35) const;
+
+  int cellsExpanded() const { return expanded_; }  ///< by the last plan
+  int cellsSearched() const { return box_cols_ * box_rows_; }
+
+ private:
+  int boxIndex(int i, int j) const { return (j - j0_) * box_cols_ + (i - i0_); }
+  bool inBox(int i, int j) const { return i >= i0_ && j >= j0_ && i < i0_ + box_cols_ && j < j0_ + box_rows_; }
+  double cellCost(int i, int j) const;  ///< infinity outside the box
+
+  GlobalPlannerOptions options_;
+  // The grid's geometry at the last plan.
+  double x_min_m_ = 0, y_min_m_ = 0, cell_m_ = 0.1;
+  int i0_ = 0, j0_ = 0, box_cols_ = 0, box_rows_ = 0;
+  std::vector<float> step_cost_;   ///< per box cell: cost per metre crossed; infinity = impassable
+  std::vector<float> clearance_;   ///< per box cell: chamfer distance to the nearest Obstacle cell [m]
+  std::vector<float> cost_to_go_;  ///< per box cell [m]
+  int expanded_ = 0;
+};
+
+}  // namespace stereonav::planning

@@ -1,0 +1,203 @@
+#include "stereonav/planning/global_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <utility>
+
+#include "stereonav/core/validate.hpp"
+
+namespace stereonav::planning {
+
+using mapping::CellClass;
+
+void GlobalPlannerOptions::validate() const {
+  requireThat(inflation_m >= 0 && inflation_m < 2, "global_planner.inflation_m", inflation_m, "in [0, 2) m");
+  requireThat(near_band_m >= 0 && near_band_m < 5, "global_planner.near_band_m", near_band_m, "in [0, 5) m");
+  requireThat(near_weight >= 0 && near_weight <= 100, "global_planner.near_weight", near_weight, "in [0, 100]");
+  requireThat(unknown_cost >= 0 && unknown_cost <= 100, "global_planner.unknown_cost", unknown_cost, "in [0, 100]");
+  requireThat(margin_m >= 0 && margin_m <= 50, "global_planner.margin_m", margin_m, "in [0, 50] m");
+  requireThat(goal_radius_m >= 0 && goal_radius_m < 5, "global_planner.goal_radius_m", goal_radius_m, "in [0, 5) m");
+}
+
+GlobalPlanner::GlobalPlanner(const GlobalPlannerOptions& options) : options_(options) { options_.validate(); }
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kDiagonal = 1.41421356f;
+constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+/// The index of the cell holding a world coordinate, clamped to [lo, hi] (in double first).
+int clampedCell(double v_m, double min_m, double cell_m, int lo, int hi) {
+  return static_cast<int>(std::clamp(std::floor((v_m - min_m) / cell_m), static_cast<double>(lo), static_cast<double>(hi)));
+}
+
+/// Two-pass chamfer distance (1, sqrt 2 cells) to the nearest seed cell; `d` holds 0 at the seeds
+/// and infinity elsewhere on entry.
+void chamfer(std::vector<float>& d, int cols, int rows, float cell_m) {
+  const float a = cell_m, b = kDiagonal * cell_m;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) {
+      float& v = d[j * cols + i];
+      if (i > 0) v = std::min(v, d[j * cols + i - 1] + a);
+      if (j > 0) {
+        v = std::min(v, d[(j - 1) * cols + i] + a);
+        if (i > 0) v = std::min(v, d[(j - 1) * cols + i - 1] + b);
+        if (i + 1 < cols) v = std::min(v, d[(j - 1) * cols + i + 1] + b);
+      }
+    }
+  for (int j = rows - 1; j >= 0; --j)
+    for (int i = cols - 1; i >= 0; --i) {
+      float& v = d[j * cols + i];
+      if (i + 1 < cols) v = std::min(v, d[j * cols + i + 1] + a);
+      if (j + 1 < rows) {
+        v = std::min(v, d[(j + 1) * cols + i] + a);
+        if (i + 1 < cols) v = std::min(v, d[(j + 1) * cols + i + 1] + b);
+        if (i > 0) v = std::min(v, d[(j + 1) * cols + i - 1] + b);
+      }
+    }
+}
+
+}  // namespace
+
+void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& goal_m, const Eigen::Vector2d& robot_m) {
+  if (!goal_m.allFinite()) requireThat(false, "global planner goal", fmt::format("({}, {})", goal_m.x(), goal_m.y()), "finite");
+  if (!robot_m.allFinite()) requireThat(false, "global planner robot", fmt::format("({}, {})", robot_m.x(), robot_m.y()), "finite");
+  const mapping::WorldGridOptions& g = grid.options();
+  x_min_m_ = g.x_min_m, y_min_m_ = g.y_min_m, cell_m_ = g.cell_m;
+  const int cols = grid.cols(), rows = grid.rows();
+  // The box: every cell with evidence, the robot and the goal, and the margin around them.
+  int lo_i = cols, lo_j = rows, hi_i = -1, hi_j = -1;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) {
+      if (grid.logOdds(i, j) == 0.0f) continue;
+      lo_i = std::min(lo_i, i), hi_i = std::max(hi_i, i);
+      lo_j = std::min(lo_j, j), hi_j = std::max(hi_j, j);
+    }
+  for (const Eigen::Vector2d& p : {goal_m, robot_m}) {
+    const int i = clampedCell(p.x(), x_min_m_, cell_m_, 0, cols - 1), j = clampedCell(p.y(), y_min_m_, cell_m_, 0, rows - 1);
+    lo_i = std::min(lo_i, i), hi_i = std::max(hi_i, i);
+    lo_j = std::min(lo_j, j), hi_j = std::max(hi_j, j);
+  }
+  const int margin = static_cast<int>(std::ceil(options_.margin_m / cell_m_));
+  i0_ = std::max(0, lo_i - margin), j0_ = std::max(0, lo_j - margin);
+  box_cols_ = std::min(cols - 1, hi_i + margin) - i0_ + 1;
+  box_rows_ = std::min(rows - 1, hi_j + margin) - j0_ + 1;
+  const auto n = static_cast<std::size_t>(box_cols_) * static_cast<std::size_t>(box_rows_);
+
+  // The cost of crossing each cell, per metre.
+  clearance_.assign(n, kInf);
+  for (int j = 0; j < box_rows_; ++j)
+    for (int i = 0; i < box_cols_; ++i)
+      if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kObstacle) clearance_[j * box_cols_ + i] = 0.0f;
+  chamfer(clearance_, box_cols_, box_rows_, static_cast<float>(cell_m_));
+  step_cost_.assign(n, 1.0f);
+  const auto centre = [&](int i, int j) { return Eigen::Vector2d(x_min_m_ + (i + 0.5) * cell_m_, y_min_m_ + (j + 0.5) * cell_m_); };
+  for (int j = 0; j < box_rows_; ++j)
+    for (int i = 0; i < box_cols_; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * box_cols_ + i;
+      const double d = clearance_[k];
+      const bool near_goal = (centre(i0_ + i, j0_ + j) - goal_m).norm() <= options_.goal_radius_m;
+      if (d == 0.0 || (d < options_.inflation_m && !near_goal)) {
+        step_cost_[k] = kInf;
+        continue;
+      }
+      double c = 1.0;
+      if (options_.near_band_m > 0 && d < options_.inflation_m + options_.near_band_m) {
+        c += options_.near_weight * std::clamp(1.0 - (d - options_.inflation_m) / options_.near_band_m, 0.0, 1.0);
+      }
+      if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kUnknown) c += options_.unknown_cost;
+      step_cost_[k] = static_cast<float>(c);
+    }
+
+  // Dijkstra from the goal; an edge costs its length times the mean of its two cells' costs, and a
+  // diagonal step may not cut the corner of an impassable cell.
+  cost_to_go_.assign(n, kInf);
+  expanded_ = 0;
+  const int gi = clampedCell(goal_m.x(), x_min_m_, cell_m_, 0, cols - 1), gj = clampedCell(goal_m.y(), y_min_m_, cell_m_, 0, rows - 1);
+  using Entry = std::pair<float, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const int goal = boxIndex(gi, gj);
+  if (std::isinf(step_cost_[goal])) return;  // the goal is in an obstacle: nothing reaches it
+  cost_to_go_[goal] = 0.0f;
+  open.emplace(0.0f, goal);
+  const float cell = static_cast<float>(cell_m_);
+  while (!open.empty()) {
+    const auto [c, k] = open.top();
+    open.pop();
+    if (c > cost_to_go_[k]) continue;
+    ++expanded_;
+    const int i = k % box_cols_, j = k / box_cols_;
+    for (int n8 = 0; n8 < 8; ++n8) {
+      const int ni = i + kDi[n8], nj = j + kDj[n8];
+      if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) continue;
+      const int nk = nj * box_cols_ + ni;
+      if (std::isinf(step_cost_[nk])) continue;
+      const bool diagonal = n8 >= 4;
+      if (diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) continue;
+      const float step = (diagonal ? kDiagonal : 1.0f) * cell * 0.5f * (step_cost_[k] + step_cost_[nk]);
+      if (c + step < cost_to_go_[nk]) {
+        cost_to_go_[nk] = c + step;
+        open.emplace(c + step, nk);
+      }
+    }
+  }
+}
+
+double GlobalPlanner::cellCost(int i, int j) const {
+  return inBox(i, j) ? static_cast<double>(cost_to_go_[boxIndex(i, j)]) : std::numeric_limits<double>::infinity();
+}
+
+double GlobalPlanner::costAt(const Eigen::Vector2d& p) const {
+  if (cost_to_go_.empty() || !p.allFinite()) return std::numeric_limits<double>::infinity();
+  const double fx = (p.x() - x_min_m_) / cell_m_ - 0.5, fy = (p.y() - y_min_m_) / cell_m_ - 0.5;
+  if (!(std::abs(fx) < 1e8 && std::abs(fy) < 1e8)) return std::numeric_limits<double>::infinity();
+  const int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
+  const double c00 = cellCost(i, j), c10 = cellCost(i + 1, j), c01 = cellCost(i, j + 1), c11 = cellCost(i + 1, j + 1);
+  if (std::isfinite(c00) && std::isfinite(c10) && std::isfinite(c01) && std::isfinite(c11)) {
+    const double tx = fx - i, ty = fy - j;
+    return (1 - ty) * ((1 - tx) * c00 + tx * c10) + ty * ((1 - tx) * c01 + tx * c11);
+  }
+  return cellCost(static_cast<int>(std::floor(fx + 0.5)), static_cast<int>(std::floor(fy + 0.5)));
+}
+
+Route GlobalPlanner::routeFrom(const Eigen::Vector2d& p, double reach_m) const {
+  Route r;
+  if (cost_to_go_.empty() || !p.allFinite()) return r;
+  const double fx = (p.x() - x_min_m_) / cell_m_, fy = (p.y() - y_min_m_) / cell_m_;
+  if (!(std::abs(fx) < 1e8 && std::abs(fy) < 1e8)) return r;
+  const int ci = static_cast<int>(std::floor(fx)), cj = static_cast<int>(std::floor(fy));
+  const int reach = static_cast<int>(std::ceil(reach_m / cell_m_));
+  // The cheapest cell within reach, counting the way there in a straight line.
+  int bi = 0, bj = 0;
+  for (int dj = -reach; dj <= reach; ++dj)
+    for (int di = -reach; di <= reach; ++di) {
+      const double along = std::hypot(di, dj) * cell_m_;
+      if (along > reach_m + 1e-9) continue;
+      const double c = cellCost(ci + di, cj + dj) + along;
+      if (c < r.cost_m) r.cost_m = c, bi = ci + di, bj = cj + dj;
+    }
+  if (!std::isfinite(r.cost_m)) return r;
+  r.reachable = true;
+  // Down the cost-to-go: every step to the cheapest neighbour, until the goal (cost 0).
+  int i = bi, j = bj;
+  for (int steps = 0; steps < box_cols_ * box_rows_; ++steps) {
+    r.points_m.emplace_back(x_min_m_ + (i + 0.5) * cell_m_, y_min_m_ + (j + 0.5) * cell_m_);
+    const double here = cellCost(i, j);
+    if (here <= 0.0) break;
+    int ni = i, nj = j;
+    double best = here;
+    for (int n8 = 0; n8 < 8; ++n8) {
+      const double c = cellCost(i + kDi[n8], j + kDj[n8]);
+      if (c < best) best = c, ni = i + kDi[n8], nj = j + kDj[n8];
+    }
+    if (ni == i && nj == j) break;
+    i = ni, j = nj;
+  }
+  return r;
+}
+
+}  // namespace stereonav::planning
