@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <queue>
-#include <utility>
+#include <cstdint>
 
 #include "stereonav/core/validate.hpp"
 
@@ -14,6 +12,9 @@ using mapping::CellClass;
 
 void GlobalPlannerOptions::validate() const {
   requireThat(inflation_m >= 0 && inflation_m < 2, "global_planner.inflation_m", inflation_m, "in [0, 2) m");
+  requireThat(mask_reach_m >= inflation_m && mask_reach_m < 2, "global_planner.mask_reach_m", mask_reach_m,
+              "in [global_planner.inflation_m, 2) m");
+  requireThat(mask_cost >= 0 && mask_cost <= 100, "global_planner.mask_cost", mask_cost, "in [0, 100]");
   requireThat(near_band_m >= 0 && near_band_m < 5, "global_planner.near_band_m", near_band_m, "in [0, 5) m");
   requireThat(near_weight >= 0 && near_weight <= 100, "global_planner.near_weight", near_weight, "in [0, 100]");
   requireThat(unknown_cost >= 0 && unknown_cost <= 100, "global_planner.unknown_cost", unknown_cost, "in [0, 100]");
@@ -106,45 +107,64 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
         continue;
       }
       double c = 1.0;
-      if (options_.near_band_m > 0 && d < options_.inflation_m + options_.near_band_m) {
-        c += options_.near_weight * std::clamp(1.0 - (d - options_.inflation_m) / options_.near_band_m, 0.0, 1.0);
+      if (d < options_.mask_reach_m && !near_goal) c += options_.mask_cost;
+      else if (options_.near_band_m > 0 && d < options_.mask_reach_m + options_.near_band_m) {
+        c += options_.near_weight * std::clamp(1.0 - (d - options_.mask_reach_m) / options_.near_band_m, 0.0, 1.0);
       }
       if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kUnknown) c += options_.unknown_cost;
       step_cost_[k] = static_cast<float>(c);
     }
 
   // Dijkstra from the goal; an edge costs its length times the mean of its two cells' costs, and a
-  // diagonal step may not cut the corner of an impassable cell.
+  // diagonal step may not cut the corner of an impassable cell. The costs are counted in whole
+  // units of 1/200 cell (rounded up, so a route never costs less than its length), which lets a
+  // bucket queue (Dial's algorithm: a ring of buckets as long as the dearest edge) take the place of
+  // a binary heap: every cell is filed and taken in constant time.
   cost_to_go_.assign(n, kInf);
   expanded_ = 0;
   const int gi = clampedCell(goal_m.x(), x_min_m_, cell_m_, 0, cols - 1), gj = clampedCell(goal_m.y(), y_min_m_, cell_m_, 0, rows - 1);
-  using Entry = std::pair<float, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   const int goal = boxIndex(gi, gj);
   if (std::isinf(step_cost_[goal])) return;  // the goal is in an obstacle: nothing reaches it
-  cost_to_go_[goal] = 0.0f;
-  open.emplace(0.0f, goal);
-  const float cell = static_cast<float>(cell_m_);
-  while (!open.empty()) {
-    const auto [c, k] = open.top();
-    open.pop();
-    if (c > cost_to_go_[k]) continue;
-    ++expanded_;
-    const int i = k % box_cols_, j = k / box_cols_;
-    for (int n8 = 0; n8 < 8; ++n8) {
-      const int ni = i + kDi[n8], nj = j + kDj[n8];
-      if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) continue;
-      const int nk = nj * box_cols_ + ni;
-      if (std::isinf(step_cost_[nk])) continue;
-      const bool diagonal = n8 >= 4;
-      if (diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) continue;
-      const float step = (diagonal ? kDiagonal : 1.0f) * cell * 0.5f * (step_cost_[k] + step_cost_[nk]);
-      if (c + step < cost_to_go_[nk]) {
-        cost_to_go_[nk] = c + step;
-        open.emplace(c + step, nk);
+  float dearest = 1.0f;
+  for (const float c : step_cost_)
+    if (std::isfinite(c)) dearest = std::max(dearest, c);
+  constexpr float kUnitsPerCell = 200.0f;
+  const float straight = kUnitsPerCell, diagonal = kDiagonal * kUnitsPerCell;
+  const auto ring = static_cast<std::size_t>(std::ceil(diagonal * dearest)) + 1;
+  if (buckets_.size() < ring) buckets_.resize(ring);
+  for (auto& b : buckets_) b.clear();
+  units_.assign(n, std::numeric_limits<std::uint32_t>::max());
+  units_[goal] = 0;
+  buckets_[0].push_back(goal);
+  std::size_t pending = 1;
+  for (std::uint32_t d = 0; pending > 0; ++d) {
+    std::vector<int>& bucket = buckets_[d % ring];
+    for (std::size_t q = 0; q < bucket.size(); ++q) {  // edges cost >= 1 unit: nothing is filed here meanwhile
+      const int k = bucket[q];
+      --pending;
+      if (units_[k] != d) continue;  // filed again since, nearer
+      ++expanded_;
+      const int i = k % box_cols_, j = k / box_cols_;
+      for (int n8 = 0; n8 < 8; ++n8) {
+        const int ni = i + kDi[n8], nj = j + kDj[n8];
+        if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) continue;
+        const int nk = nj * box_cols_ + ni;
+        if (std::isinf(step_cost_[nk])) continue;
+        const bool is_diagonal = n8 >= 4;
+        if (is_diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) continue;
+        const auto step = static_cast<std::uint32_t>(std::ceil((is_diagonal ? diagonal : straight) * 0.5f * (step_cost_[k] + step_cost_[nk])));
+        if (d + step < units_[nk]) {
+          units_[nk] = d + step;
+          buckets_[(d + step) % ring].push_back(nk);
+          ++pending;
+        }
       }
     }
+    bucket.clear();
   }
+  const float metres_per_unit = static_cast<float>(cell_m_) / kUnitsPerCell;
+  for (std::size_t k = 0; k < n; ++k)
+    if (units_[k] != std::numeric_limits<std::uint32_t>::max()) cost_to_go_[k] = static_cast<float>(units_[k]) * metres_per_unit;
 }
 
 double GlobalPlanner::cellCost(int i, int j) const {

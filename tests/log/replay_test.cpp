@@ -77,7 +77,9 @@ TEST_F(Replay, ARecordedMissionReplaysWithBitIdenticalCommandsAndPoses) {
 
 TEST_F(Replay, AnotherEstimatorPartsFromTheRecordingAndSaysWhere) {
   behavior::MissionOptions other = options_;
-  other.estimator = positioning::EstimatorKind::kDeadReckoning;
+  // The compass alone (its heading jumps near the room's iron): dead reckoning stays within what the
+  // global route's choices absorb over these 20 s, and its commands match the recording's.
+  other.estimator = positioning::EstimatorKind::kCompass;
   Estimates estimates;
   const ReplayComparison c = replay(other, estimates);
   EXPECT_GT(c.commands_differing, 0);

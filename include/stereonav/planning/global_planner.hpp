@@ -5,14 +5,17 @@
 // 8-connected cells of the world grid gives every cell the cost of the cheapest route from it to
 // the goal, in metres:
 //  - Obstacle cells, and cells whose centre is nearer than `inflation_m` to one, are impassable;
-//  - a cell costs 1 per metre crossed, plus `near_weight` falling linearly to 0 over `near_band_m`
-//    beyond the inflation (routes keep off walls), plus `unknown_cost` where the grid is Unknown
+//  - a cell costs 1 per metre crossed, plus `mask_cost` within `mask_reach_m` of an obstacle (where
+//    the local map's robot mask blocks the arcs: a route there is one the arcs may not follow), plus
+//    `near_weight` falling linearly to 0 over `near_band_m` beyond that (routes keep off walls),
+//    plus `unknown_cost` where the grid is Unknown
 //    (optimistic exploration: the robot goes to look, and prefers what it has seen free);
 //  - the goal's own neighbourhood (`goal_radius_m`) is never inflated, so a goal near a wall stays
 //    reachable.
-// The search runs, from scratch every pace, over the box of the cells the grid has seen plus the
+// The search (Dijkstra with a bucket queue) runs, from scratch every pace, over the box of the cells the grid has seen plus the
 // robot and the goal, `margin_m` around (unknown space beyond that box costs the same everywhere, so
 // a route never needs to go farther out). docs/planning.md gives its time on a 20 x 20 m grid.
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -24,8 +27,10 @@ namespace stereonav::planning {
 
 struct GlobalPlannerOptions {
   bool enabled = true;          ///< off: the paper's rule, the arc end nearest the goal in a straight line
-  double inflation_m = 0.2;     ///< the body's half width (0.15 m) and half a cell
-  double near_band_m = 0.4;     ///< extra cost beyond the inflation falls to 0 over this distance ...
+  double inflation_m = 0.2;     ///< the body's half width (0.15 m) and half a cell: impassable
+  double mask_reach_m = 0.29;   ///< as far as the 5 x 5 robot mask reaches (2 cells diagonally) ...
+  double mask_cost = 10.0;      ///< ... costs this much more per metre
+  double near_band_m = 0.4;     ///< extra cost beyond the mask's reach falls to 0 over this distance ...
   double near_weight = 1.5;     ///< ... from this much per metre
   double unknown_cost = 0.25;   ///< extra per metre of Unknown cells
   double margin_m = 1.5;        ///< the search box around what was seen, the robot and the goal
@@ -72,6 +77,8 @@ class GlobalPlanner {
   std::vector<float> step_cost_;   ///< per box cell: cost per metre crossed; infinity = impassable
   std::vector<float> clearance_;   ///< per box cell: chamfer distance to the nearest Obstacle cell [m]
   std::vector<float> cost_to_go_;  ///< per box cell [m]
+  std::vector<std::uint32_t> units_;       ///< the search's integer costs (1/200 cell)
+  std::vector<std::vector<int>> buckets_;  ///< its ring of buckets, kept between plans
   int expanded_ = 0;
 };
 
