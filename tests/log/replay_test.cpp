@@ -77,8 +77,8 @@ TEST_F(Replay, ARecordedMissionReplaysWithBitIdenticalCommandsAndPoses) {
 
 TEST_F(Replay, AnotherEstimatorPartsFromTheRecordingAndSaysWhere) {
   behavior::MissionOptions other = options_;
-  // The compass alone (its heading jumps near the room's iron): dead reckoning stays within what the
-  // global route's choices absorb over these 20 s, and its commands match the recording's.
+  // The compass alone. Dead reckoning drifts too little over these 20 s to change the global
+  // route's choices: its commands match the recording's.
   other.estimator = positioning::EstimatorKind::kCompass;
   Estimates estimates;
   const ReplayComparison c = replay(other, estimates);
