@@ -106,11 +106,12 @@ void BM_GlobalPlan(benchmark::State& state) {
     }
   grid.integrate(local, Pose2{}, Eigen::Vector3d(0, 0, 0.5));
   planning::GlobalPlanner planner;
-  if (planner.plan(grid, {7.55, 7.55}, {-9.45, -9.45}), !planner.routeFrom({-9.45, -9.45}).reachable) {
+  const Eigen::Vector2d start(-9.45, -9.45), goal(7.55, 7.55);  // the corner room beyond is closed by the grid edge
+  planner.plan(grid, goal, start);
+  if (!planner.routeFrom(start).reachable) {
     state.SkipWithError("the benchmark's grid has no route from start to goal");
     return;
   }
-  const Eigen::Vector2d start(-9.45, -9.45), goal(7.55, 7.55);  // the corner room beyond is closed by the grid edge
   double cost = 0;
   for (auto _ : state) {
     planner.plan(grid, goal, start);

@@ -9,6 +9,7 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/mission/bench.hpp"
 #include "stereonav/mission/setup.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -84,7 +85,7 @@ void runMerge(const MergeArgs& a) {
 void registerBenchNav(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench-nav", "many missions in random worlds: success, collisions, goal error, SPL (§V)");
-  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard|trap], or worlds separated by commas")
+  cmd->add_option("--worlds", a->worlds, std::string(sim::kRandomWorldsSyntax) + ", or worlds separated by commas")
       ->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();
   cmd->add_option("--estimator", a->estimator, kEstimatorHelp)

@@ -9,6 +9,7 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/mission/fault_matrix.hpp"
 #include "stereonav/mission/setup.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -54,7 +55,7 @@ void runFaultMatrixCommand(const FaultMatrixArgs& a) {
 void registerFaultMatrix(CLI::App& app) {
   auto a = std::make_shared<FaultMatrixArgs>();
   CLI::App* cmd = app.add_subcommand("fault-matrix", "every fault kind at two severities in the same worlds: what each does to a mission");
-  cmd->add_option("--worlds", a->worlds, "random:FIRST..LAST[:easy|default|hard|trap], or worlds separated by commas")->capture_default_str();
+  cmd->add_option("--worlds", a->worlds, std::string(sim::kRandomWorldsSyntax) + ", or worlds separated by commas")->capture_default_str();
   cmd->add_option("--kinds", a->kinds, "only these fault kinds, comma-separated (default: all): " + robot::faultKindNames());
   cmd->add_option("--severity", a->severity, "low, high or both")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "missions at a time (0 = one per core)")->capture_default_str();

@@ -22,6 +22,7 @@
 #include "stereonav/sim/top_view.hpp"
 #include "stereonav/viewer/foxglove_bridge.hpp"
 #include "stereonav/viewer/live_view.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -167,7 +168,7 @@ void runRun(const RunArgs& a) {
 void registerRun(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "the whole system, start to goal, with a report (§V): in the simulator, or on a robot (--robot serial)");
-  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard|trap]")->capture_default_str();
+  cmd->add_option("--world", a->world, std::string("built-in world, a world file, or ") + sim::kRandomWorldSyntax)->capture_default_str();
   cmd->add_option("--goal", a->goal, "goal x,y in world metres (default: the world's goal)");
   cmd->add_option("--goal-pixel", a->goal_pixel, "or the goal as pixel u,v of the start view's left image");
   cmd->add_option("--seed", a->seed, "simulation seed (sensor noise, slip)")->capture_default_str();

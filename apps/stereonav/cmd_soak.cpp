@@ -11,6 +11,7 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/mission/patrol.hpp"
 #include "stereonav/mission/setup.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::app {
 namespace {
@@ -77,7 +78,7 @@ void registerSoak(CLI::App& app) {
   auto a = std::make_shared<SoakArgs>();
   CLI::App* cmd = app.add_subcommand(
       "soak", "a long patrol in the simulator, goal after goal: memory, cycle time and positioning error over time");
-  cmd->add_option("--world", a->world, "built-in world, a world file, or random:SEED[:easy|default|hard|trap]")->capture_default_str();
+  cmd->add_option("--world", a->world, std::string("built-in world, a world file, or ") + sim::kRandomWorldSyntax)->capture_default_str();
   cmd->add_option("--goals", a->goals,
                   "random (a new random goal after each), random:N (N legs, then stop) or X,Y;X,Y;... (a loop of waypoints)")
       ->capture_default_str();

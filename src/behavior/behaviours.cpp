@@ -186,11 +186,11 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
   }
   const bool routed = std::isfinite(s.route_cost_m);
   const double d = routed ? s.route_cost_m : s.goalDistance();
-  if (routed && d > best_goal_distance_ + o_.route_change_m) {  // the map changed the route: a fresh start
-    best_goal_distance_ = d;
+  if (routed && d > best_remaining_m_ + o_.route_change_m) {  // the map changed the route: a fresh start
+    best_remaining_m_ = d;
     best_time_s_ = s.time_s;
-  } else if (d < best_goal_distance_ - 0.2) {
-    best_goal_distance_ = d;
+  } else if (d < best_remaining_m_ - 0.2) {
+    best_remaining_m_ = d;
     best_time_s_ = s.time_s;
   } else if (s.time_s - best_time_s_ > o_.no_progress_s) {
     return stop("no progress towards the goal", MissionStatus::kUnreachable);

@@ -173,8 +173,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
     control_->publish(std::move(view));
   }
   const FrameRecord record{frame.time_s, &stereo.left, &pipeline_.disparity(), &window_, &pipeline_.plan(),
-                           &pipeline_.planner(), goal_level, pose, t, fuse_ms, &world_grid_, route_ms,
-                           o_.global_planner.enabled ? &route_ : nullptr};
+                           &pipeline_.planner(), goal_level, pose, t, fuse_ms, &world_grid_, route_ms};
   const PlanRecord plan{frame.time_s, pose, goal_level, &pipeline_.plan(), &pipeline_.planner(), direct_clear_};
   for (MissionObserver* o : observers_) o->onFrame(record);
   for (MissionObserver* o : observers_) o->onPlan(plan);

@@ -10,6 +10,7 @@
 #include "stereonav/core/error.hpp"
 #include "stereonav/core/parallel.hpp"
 #include "stereonav/sim/world.hpp"
+#include "stereonav/sim/random_world.hpp"
 
 namespace stereonav::mission {
 
@@ -27,7 +28,7 @@ std::vector<std::string> expandWorlds(const std::string& spec) {
       b = std::stol(bs, &used);
       if (used != bs.size()) throw std::invalid_argument("b");
     } catch (const std::exception&) {
-      throw Error(fmt::format("--worlds '{}': write random:FIRST..LAST[:easy|default|hard|trap], e.g. random:1..50", spec));
+      throw Error(fmt::format("--worlds '{}': write {}, e.g. random:1..50", spec, sim::kRandomWorldsSyntax));
     }
     if (a < 0 || b < a || b - a >= 10000) throw Error(fmt::format("--worlds '{}': need 0 <= FIRST <= LAST, at most 10000 worlds", spec));
     const std::string difficulty = colon == std::string::npos ? "" : rest.substr(colon);

@@ -149,14 +149,13 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
   if (m.has_truth) viz::drawTrack(pic, truth, {200, 60, 0}, 2);
   viz::drawTrack(pic, estimate, {0, 140, 255}, 1);
   // Where the global planner last meant to go (only the way on when the mission did not arrive).
-  if (m.result.last_route.reachable) viz::drawTrack(pic, m.result.last_route.points_m, {180, 0, 180}, 1);  // legend below
+  if (m.result.last_route.reachable) viz::drawTrack(pic, m.result.last_route.points_m, {180, 0, 180}, 1);
   viz::drawMarker(pic, goal, {255, 0, 255}, 16);
   if (m.collision) viz::drawMarker(pic, m.collision->where, {0, 0, 0}, 20);
+  // With a route the legend grows by its colour and says "world grid" short, to fit the picture.
   const bool routed = m.result.last_route.reachable;
-  const char* legend = m.has_truth ? (routed ? "blue: true track, orange: estimated, violet: last route; cells: world grid"
-                                             : "blue: true track, orange: estimated; cells: the robot's world grid")
-                                   : (routed ? "orange: estimated track, violet: last route; cells: world grid"
-                                             : "orange: estimated track; cells: the robot's world grid");
+  const std::string legend = fmt::format("{}{}; cells: {}", m.has_truth ? "blue: true track, orange: estimated" : "orange: estimated track",
+                                         routed ? ", violet: last route" : "", routed ? "world grid" : "the robot's world grid");
   cv::putText(pic.base, legend, {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;

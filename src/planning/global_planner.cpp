@@ -96,6 +96,7 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
       if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kObstacle) clearance_[j * box_cols_ + i] = 0.0f;
   chamfer(clearance_, box_cols_, box_rows_, static_cast<float>(cell_m_));
   step_cost_.assign(n, 1.0f);
+  float dearest = 1.0f;  // the dearest passable cell, for the bucket ring below
   const auto centre = [&](int i, int j) { return Eigen::Vector2d(x_min_m_ + (i + 0.5) * cell_m_, y_min_m_ + (j + 0.5) * cell_m_); };
   for (int j = 0; j < box_rows_; ++j)
     for (int i = 0; i < box_cols_; ++i) {
@@ -113,6 +114,7 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
       }
       if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kUnknown) c += options_.unknown_cost;
       step_cost_[k] = static_cast<float>(c);
+      dearest = std::max(dearest, step_cost_[k]);
     }
 
   // Dijkstra from the goal; an edge costs its length times the mean of its two cells' costs, and a
@@ -125,9 +127,6 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
   const int gi = clampedCell(goal_m.x(), x_min_m_, cell_m_, 0, cols - 1), gj = clampedCell(goal_m.y(), y_min_m_, cell_m_, 0, rows - 1);
   const int goal = boxIndex(gi, gj);
   if (std::isinf(step_cost_[goal])) return;  // the goal is in an obstacle: nothing reaches it
-  float dearest = 1.0f;
-  for (const float c : step_cost_)
-    if (std::isfinite(c)) dearest = std::max(dearest, c);
   constexpr float kUnitsPerCell = 200.0f;
   const float straight = kUnitsPerCell, diagonal = kDiagonal * kUnitsPerCell;
   const auto ring = static_cast<std::size_t>(std::ceil(diagonal * dearest)) + 1;

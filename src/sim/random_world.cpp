@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <vector>
 
 #include <fmt/format.h>
@@ -12,6 +13,21 @@
 #include "stereonav/sim/world.hpp"
 
 namespace stereonav::sim {
+namespace {
+
+constexpr Difficulty kDifficulties[] = {Difficulty::kEasy, Difficulty::kDefault, Difficulty::kHard, Difficulty::kTrap};
+
+std::string_view nameOf(Difficulty d) {
+  switch (d) {
+    case Difficulty::kEasy: return "easy";
+    case Difficulty::kHard: return "hard";
+    case Difficulty::kTrap: return "trap";
+    case Difficulty::kDefault: break;
+  }
+  return "default";
+}
+
+}  // namespace
 
 std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text) {
   if (!text.starts_with("random:")) return std::nullopt;
@@ -24,16 +40,16 @@ std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text) {
     spec.seed = std::stoull(seed, &used);
     if (used != seed.size()) throw std::invalid_argument(seed);
   } catch (const std::exception&) {
-    throw Error(fmt::format("world '{}': the seed '{}' is not a non-negative integer (random:SEED[:easy|default|hard|trap])",
-                            text, seed));
+    throw Error(fmt::format("world '{}': the seed '{}' is not a non-negative integer ({})", text, seed, kRandomWorldSyntax));
   }
   if (colon != std::string_view::npos) {
     const std::string_view d = rest.substr(colon + 1);
-    if (d == "easy") spec.difficulty = Difficulty::kEasy;
-    else if (d == "default") spec.difficulty = Difficulty::kDefault;
-    else if (d == "hard") spec.difficulty = Difficulty::kHard;
-    else if (d == "trap") spec.difficulty = Difficulty::kTrap;
-    else throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default, hard or trap", text, d));
+    const auto known = std::find_if(std::begin(kDifficulties), std::end(kDifficulties),
+                                    [&](Difficulty k) { return nameOf(k) == d; });
+    if (known == std::end(kDifficulties)) {
+      throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default, hard or trap", text, d));
+    }
+    spec.difficulty = *known;
   }
   return spec;
 }
@@ -50,15 +66,6 @@ Counts countsFor(Difficulty d) {
     case Difficulty::kHard: return {10, 4, 2, 1, 4};
     case Difficulty::kTrap: return {3, 1, 0, 0, 1};  // around the trap (trapWalls)
     default: return {6, 2, 1, 1, 2};
-  }
-}
-
-std::string_view nameOf(Difficulty d) {
-  switch (d) {
-    case Difficulty::kEasy: return "easy";
-    case Difficulty::kHard: return "hard";
-    case Difficulty::kTrap: return "trap";
-    default: return "default";
   }
 }
 

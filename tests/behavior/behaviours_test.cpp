@@ -94,11 +94,17 @@ planning::Plan planOn(const planning::ArcPlanner& planner, const mapping::Terrai
   return planner.plan(map, goal);
 }
 
-TEST(Avoid, FollowsTheChosenArcAndStaysSilentWhenTheWayIsClear) {
-  const planning::ArcPlanner planner(kGrid);
+/// A window whose every cell is of one class.
+mapping::TerrainMap mapOf(mapping::CellClass c) {
   mapping::TerrainMap map;
   map.reset(kGrid);
-  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kPassable);
+  std::fill(map.cls.begin(), map.cls.end(), c);
+  return map;
+}
+
+TEST(Avoid, FollowsTheChosenArcAndStaysSilentWhenTheWayIsClear) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kPassable);
   const planning::Plan plan = planOn(planner, map, {1.0, 1.2});
   Avoid avoid;
   Situation s = planned(plan, planner, map, {1.0, 1.2});
@@ -117,9 +123,7 @@ TEST(Avoid, FollowsTheChosenArcAndStaysSilentWhenTheWayIsClear) {
 
 TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   const planning::ArcPlanner planner(kGrid);
-  mapping::TerrainMap map;
-  map.reset(kGrid);
-  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);
   const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
   ASSERT_EQ(plan.status, planning::PlanStatus::kNoFeasibleArc);
   AvoidOptions o;
@@ -245,9 +249,7 @@ TEST(Avoid, WithARouteProgressIsAlongItAndARouteBlockedForTooLongIsUnreachable) 
 
 TEST(Avoid, ARecoveryTurnsTowardsTheRouteRatherThanTheGoal) {
   const planning::ArcPlanner planner(kGrid);
-  mapping::TerrainMap map;
-  map.reset(kGrid);
-  std::fill(map.cls.begin(), map.cls.end(), mapping::CellClass::kBlocked);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);
   const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
   Avoid avoid;
   Situation s = planned(plan, planner, map, {2.0, 0.5});  // the goal to the left

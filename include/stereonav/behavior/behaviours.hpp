@@ -151,7 +151,8 @@ class Avoid {
   int recoveries_total_ = 0;
   double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0, backup_distance_ = 0;
   bool backing_up_ = false;
-  double best_goal_distance_ = 1e300, best_time_s_ = 0;
+  /// The least left to go so far (the route's cost, or the goal distance without a route), and when.
+  double best_remaining_m_ = 1e300, best_time_s_ = 0;
 };
 
 /// The subsumption arbiter with acceleration limits on its output.

@@ -14,7 +14,6 @@
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/planning/arc_planner.hpp"
-#include "stereonav/planning/global_planner.hpp"
 #include "stereonav/positioning/estimator.hpp"
 
 namespace stereonav::behavior {
@@ -49,7 +48,6 @@ struct FrameRecord {
   double fuse_ms = 0;            ///< registration on the world grid, fusion and window
   const mapping::WorldGrid* world_grid = nullptr;  ///< with this frame fused
   double route_ms = 0;                            ///< the global planner's search
-  const planning::Route* route = nullptr;         ///< its route from the pose (nullptr: no global planner)
 };
 
 /// One plan: which arc was chosen of the 23 and why each other one was not (the verdicts).

@@ -12,9 +12,9 @@
 //    (optimistic exploration: the robot goes to look, and prefers what it has seen free);
 //  - the goal's own neighbourhood (`goal_radius_m`) is never inflated, so a goal near a wall stays
 //    reachable.
-// The search (Dijkstra with a bucket queue) runs, from scratch every pace, over the box of the cells the grid has seen plus the
-// robot and the goal, `margin_m` around (unknown space beyond that box costs the same everywhere, so
-// a route never needs to go farther out). docs/planning.md gives its time on a 20 x 20 m grid.
+// The search (Dijkstra with a bucket queue) runs from scratch every pace, over the box of the cells
+// the grid has seen plus the robot and the goal, `margin_m` around (unknown space beyond that box
+// costs the same everywhere, so a route never needs to go farther out). docs/planning.md gives its time on a 20 x 20 m grid.
 #include <cstdint>
 #include <limits>
 #include <vector>

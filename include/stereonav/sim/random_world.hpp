@@ -10,6 +10,10 @@
 
 namespace stereonav::sim {
 
+/// How a random world, and a range of them, is written (for help texts and errors).
+inline constexpr const char* kRandomWorldSyntax = "random:SEED[:easy|default|hard|trap]";
+inline constexpr const char* kRandomWorldsSyntax = "random:FIRST..LAST[:easy|default|hard|trap]";
+
 /// kTrap: a U-shaped pen or a dead-end corridor across the line from start to goal, its mouth to the
 /// start, and for half the seeds a wall with one doorway off that line (issue 19's trap worlds).
 enum class Difficulty { kEasy, kDefault, kHard, kTrap };
