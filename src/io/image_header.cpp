@@ -50,6 +50,16 @@ std::optional<ImageHeader> readPng(std::string_view b) {
   return ImageHeader{.width_px = bigEndian(b, 16, 4), .height_px = bigEndian(b, 20, 4), .min_file_bytes = 0, .format = "PNG"};
 }
 
+/// Every 0xFF 0xDA pair: entropy-coded data stuffs each 0xFF with 0x00, so this bounds the scans a
+/// decoder can find from above.
+std::uint64_t countScanMarkers(std::string_view b) {
+  std::uint64_t scans = 0;
+  for (std::size_t at = b.find('\xff'); at != std::string_view::npos && at + 1 < b.size(); at = b.find('\xff', at + 1)) {
+    if (static_cast<unsigned char>(b[at + 1]) == 0xda) ++scans;
+  }
+  return scans;
+}
+
 /// JPEG: the segments after SOI, up to the first start of frame (SOF0-SOF15 but DHT, JPG and DAC),
 /// whose height and width follow its length and precision.
 std::optional<ImageHeader> readJpeg(std::string_view b) {
@@ -66,7 +76,7 @@ std::optional<ImageHeader> readJpeg(std::string_view b) {
     if (sof) {
       if (i + 9 > b.size()) return std::nullopt;
       return ImageHeader{.width_px = bigEndian(b, i + 7, 2), .height_px = bigEndian(b, i + 5, 2), .min_file_bytes = 0,
-                         .format = "JPEG"};
+                         .scans = countScanMarkers(b.substr(i)), .format = "JPEG"};
     }
     if (marker == 0xda || marker == 0xd9 || length < 2) return std::nullopt;  // scan data or the end before a frame
     i += 2 + length;
@@ -77,7 +87,13 @@ std::optional<ImageHeader> readJpeg(std::string_view b) {
 }  // namespace
 
 std::optional<ImageHeader> readImageHeader(std::string_view bytes) {
-  if (bytes.size() >= 3 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6') return readPnm(bytes);
+  // Each test is the signature by which OpenCV's imdecode picks that decoder: a file that passes ours
+  // but not OpenCV's goes to whichever decoder claims it next, unchecked (found by fuzz_image: "P3#"
+  // with "DICM" at byte 128 went to GDCM's DICOM reader, which hung). PNM: 'P', '1'-'6', whitespace.
+  if (bytes.size() >= 3 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6' &&
+      std::isspace(static_cast<unsigned char>(bytes[2]))) {
+    return readPnm(bytes);
+  }
   if (bytes.size() >= 8 && bytes.substr(0, 8) == std::string_view("\x89PNG\r\n\x1a\n", 8)) return readPng(bytes);
   if (bytes.size() >= 4 && static_cast<unsigned char>(bytes[0]) == 0xff && static_cast<unsigned char>(bytes[1]) == 0xd8) {
     return readJpeg(bytes);

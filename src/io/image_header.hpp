@@ -13,6 +13,11 @@ struct ImageHeader {
   /// The fewest bytes a whole file of this header can have (PNM only: its samples are stored
   /// uncompressed, at least one byte each; 0 for the compressed formats).
   std::uint64_t min_file_bytes = 0;
+  /// JPEG only: how many scans (SOS markers) the file holds at most. A decoder passes over the whole
+  /// image once a scan, so a few kilobytes of repeated progressive scans over a large frame take
+  /// minutes (a decompression bomb; found by tests/fuzz/fuzz_image's own bomb probe, see
+  /// docs/fuzzing.md). 0 for the other formats.
+  std::uint64_t scans = 0;
   const char* format = "";
 };
 

@@ -42,28 +42,36 @@ class SilencedStderr {
 
 }  // namespace
 
-cv::Mat imreadChecked(const std::filesystem::path& path, int flags) {
-  const std::string file = path.string();
-  const std::string bytes = readTextFileBounded(path, kMaxImageFileBytes, "cannot read image");
+cv::Mat decodeChecked(std::string_view bytes, int flags, const std::string& what) {
   // The declared size is checked before a decoder allocates for it; formats other than these three
   // never reach OpenCV's decoders.
   const std::optional<detail::ImageHeader> header = detail::readImageHeader(bytes);
-  if (!header) throw Error(fmt::format("cannot read image '{}': not a PNG, PPM/PGM or JPEG image", file));
+  if (!header) throw Error(fmt::format("cannot read {}: not a PNG, PPM/PGM or JPEG image", what));
   if (header->width_px * header->height_px > kMaxImagePixels) {
-    throw Error(fmt::format("cannot read image '{}': its {} header says {}x{} pixels; stereonav reads images of at most {} "
-                            "megapixels",
-                            file, header->format, header->width_px, header->height_px, kMaxImagePixels / 1'000'000));
+    throw Error(fmt::format("cannot read {}: its {} header says {}x{} pixels; stereonav reads images of at most {} megapixels",
+                            what, header->format, header->width_px, header->height_px, kMaxImagePixels / 1'000'000));
+  }
+  if (header->scans > 1 && header->scans * header->width_px * header->height_px > kMaxJpegPixelScans) {
+    throw Error(fmt::format("cannot read {}: its JPEG holds {} scans over {}x{} pixels; stereonav reads at most {} scans at "
+                            "that size (a decompression bomb?)",
+                            what, header->scans, header->width_px, header->height_px,
+                            kMaxJpegPixelScans / (header->width_px * header->height_px)));
   }
   if (bytes.size() < header->min_file_bytes) {
-    throw Error(fmt::format("cannot read image '{}': truncated: its {} header says {}x{} pixels, more than its {} bytes hold",
-                            file, header->format, header->width_px, header->height_px, bytes.size()));
+    throw Error(fmt::format("cannot read {}: truncated: its {} header says {}x{} pixels, more than its {} bytes hold", what,
+                            header->format, header->width_px, header->height_px, bytes.size()));
   }
   try {
     const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
     return cv::imdecode(encoded, flags);
   } catch (const std::exception& e) {
-    throw Error(fmt::format("cannot read image '{}': {}", file, e.what()));
+    throw Error(fmt::format("cannot read {}: {}", what, e.what()));
   }
+}
+
+cv::Mat imreadChecked(const std::filesystem::path& path, int flags) {
+  const std::string bytes = readTextFileBounded(path, kMaxImageFileBytes, "cannot read image");
+  return decodeChecked(bytes, flags, fmt::format("image '{}'", path.string()));
 }
 
 namespace {

@@ -20,10 +20,10 @@ std::vector<std::uint8_t> pngBytes(std::string_view text, const std::string& whe
 }
 
 ImageU8 decodeGrey(const std::vector<std::uint8_t>& png, const RectifiedGeometry& g, double time_s) {
-  const cv::Mat m = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+  const std::string what = fmt::format("the log's stereo pair at {:.2f} s", time_s);
+  const cv::Mat m = io::decodeChecked({reinterpret_cast<const char*>(png.data()), png.size()}, cv::IMREAD_UNCHANGED, what);
   if (m.empty() || m.type() != CV_8UC1 || m.cols != g.width_px || m.rows != g.height_px) {
-    throw Error(fmt::format("the log's stereo pair at {:.2f} s does not decode to a {}x{} grey image", time_s,
-                            g.width_px, g.height_px));
+    throw Error(fmt::format("{} does not decode to a {}x{} grey image", what, g.width_px, g.height_px));
   }
   return io::fromMatU8(m);
 }

@@ -41,11 +41,13 @@ void expectParsedOrRefused(F&& f) {
   } catch (const Error& e) {
     const std::string_view what = e.what();
     if (what.empty() || what.find('\n') != std::string_view::npos) {
-      std::fprintf(stderr, "refusal is not one line: '%s'\n", e.what());
+      std::printf("refusal is not one line: '%s'\n", e.what());  // stdout: run.sh discards stderr
+      std::fflush(stdout);
       std::abort();
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "not a stereonav::Error: %s\n", e.what());
+    std::printf("not a stereonav::Error: %s\n", e.what());
+    std::fflush(stdout);
     std::abort();
   }
 }

@@ -62,7 +62,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t at = answer.find("HTTP/1.1 "); at != std::string::npos; at = answer.find("HTTP/1.1 ", at + 9)) {
     const int status = std::atoi(answer.c_str() + at + 9);
     if (status >= 500 && status != 503) {
-      std::fprintf(stderr, "the viewer answered %d:\n%s\n", status, answer.substr(at, 400).c_str());
+      std::printf("the viewer answered %d:\n%s\n", status, answer.substr(at, 400).c_str());  // run.sh discards stderr
+      std::fflush(stdout);
       std::abort();
     }
   }

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "stereonav/io/calibration_io.hpp"
 #include "stereonav/io/frame_io.hpp"
@@ -79,6 +80,20 @@ TEST(FuzzFindings, AnImageHeaderIsCheckedBeforeADecoderAllocatesForIt) {
   // A JPEG's frame header the same way, after an application segment.
   std::string jpeg("\xff\xd8\xff\xe0\0\x04" "ab\xff\xc0\0\x11\x08\xea\x60\xea\x60\x01", 18);
   test::expectErrorMentioning([&] { readColourImage(file("huge.jpg", jpeg)); }, "its JPEG header says 60000x60000 pixels");
+  // A progressive JPEG whose few kilobytes repeat a scan 300 times over 8000 x 8000 pixels took 12 s
+  // a decode (the bomb probe of docs/fuzzing.md): the scans are counted before libjpeg sees them.
+  std::string progressive("\xff\xd8\xff\xc2\0\x11\x08\x1f\x40\x1f\x40\x03", 12);
+  for (int scan = 0; scan < 16; ++scan) progressive += std::string("\xff\xda\0\x08\x01\x01\0\x01\x05\x00\x12\xff\x00", 13);
+  test::expectErrorMentioning([&] { readColourImage(file("bomb.jpg", progressive)); },
+                              "its JPEG holds 16 scans over 8000x8000 pixels; stereonav reads at most 15 scans at that size");
+  // fuzz_image, CI's run: "P3#..." is no PNM to OpenCV (its signature wants whitespace after "P3"), so
+  // imdecode gave the file to the next decoder that claimed it, GDCM's DICOM reader ("DICM" at byte
+  // 128), which hung. stereonav tests the signature as OpenCV does.
+  std::string dicom = "P3#\n4 3\n255\n" + std::string(128 - 12, ' ') + std::string("DICM\0\0\x02\x89", 8);
+  test::expectErrorMentioning([&] { readGreyImage(file("dicom.pgm", dicom)); }, "not a PNG, PPM/PGM or JPEG image");
+  // A log's image messages go through the same checks (log::LogPlayer decodes them from memory).
+  test::expectErrorMentioning([&] { decodeChecked(dicom, cv::IMREAD_UNCHANGED, "the log's stereo pair at 1.00 s"); },
+                              "cannot read the log's stereo pair at 1.00 s: not a PNG, PPM/PGM or JPEG image");
   // Formats stereonav does not read never reach OpenCV's decoders (a BMP here).
   test::expectErrorMentioning([&] { readGreyImage(file("a.bmp", "BM\x3e\0\0\0\0\0")); },
                               "not a PNG, PPM/PGM or JPEG image");
