@@ -193,7 +193,10 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
              "positioning error", truth(m.est_error_m), positioning::toString(o.estimator), r.compass_used, r.compass_rejected,
              r.compass_calibrated ? "" : ", compass NOT calibrated",
              positioning::usesCamera(o.estimator)
-                 ? fmt::format("; camera heading changes {} used, {} rejected", r.visual_used, r.visual_rejected)
+                 ? fmt::format("; camera heading changes {} used, {} rejected{}", r.visual_used, r.visual_rejected,
+                               r.slip_corrections > 0 ? fmt::format("; wheels slipped: travel corrected {:.3f} m over {} "
+                                                                    "camera intervals", r.slip_corrected_m, r.slip_corrections)
+                                                      : std::string())
                  : std::string(),
              r.map_fixes_used + r.map_fixes_rejected > 0
                  ? fmt::format("; map fixes {} used, {} rejected", r.map_fixes_used, r.map_fixes_rejected)

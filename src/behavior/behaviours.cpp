@@ -35,6 +35,8 @@ void SurviveOptions::validate() const {
   requireThat(time_limit_s > 0, "survive.time_limit_s", time_limit_s, "> 0");
   requireThat(bumper_confirm_cycles >= 1, "survive.bumper_confirm_cycles", bumper_confirm_cycles, ">= 1");
   requireThat(camera_timeout_s > 0, "survive.camera_timeout_s", camera_timeout_s, "> 0");
+  requireThat(camera_blind_grace_s >= 0 && camera_blind_grace_s < camera_timeout_s, "survive.camera_blind_grace_s",
+              camera_blind_grace_s, "in [0, survive.camera_timeout_s)");
 }
 
 std::optional<Proposal> Survive::propose(const Situation& s) const {
@@ -54,7 +56,7 @@ std::optional<Proposal> Survive::propose(const Situation& s) const {
     if (s.seconds_camera_blind > o_.camera_timeout_s) {
       return stop("camera blind for longer than the camera timeout", MissionStatus::kSensorFault);
     }
-    return stop("camera blind: stop until it sees again");
+    if (s.seconds_camera_blind >= o_.camera_blind_grace_s) return stop("camera blind: stop until it sees again");
   }
   return std::nullopt;
 }

@@ -65,6 +65,8 @@ void MissionOptions::validate() const {
   requireThat(visual_every_cycles >= 1, "mission.visual_every_cycles", visual_every_cycles, ">= 1");
   requireThat(camera_min_sigma >= 0 && camera_min_sigma < 128, "mission.camera_min_sigma", camera_min_sigma,
               "in [0, 128) grey levels");
+  requireThat(camera_max_saturated_share > 0 && camera_max_saturated_share <= 1, "mission.camera_max_saturated_share",
+              camera_max_saturated_share, "in (0, 1] (1 = never)");
   visual.validate();
   map_registration.validate();
 }
@@ -100,6 +102,13 @@ void Mission::feedPositioning(const SensorFrame& frame, bool use_compass) {
   if (use_compass && frame.compass) {
     estimator_->updateCompass(calibration_ ? calibration_->apply(*frame.compass) : *frame.compass);
   }
+}
+
+bool Mission::pairSees(const StereoFrame& pair) const {
+  const auto sees = [this](const ImageU8& image) {
+    return perception::imageSeesSomething(image, o_.camera_min_sigma, o_.camera_max_saturated_share);
+  };
+  return sees(pair.left) && sees(pair.right);
 }
 
 void Mission::feedCamera(const SensorFrame& frame) {
@@ -239,9 +248,10 @@ bool Mission::calibrationTurn(MissionResult& result) {
       result.time_s = clock_s_ = f.time_s;
       return true;
     }
-    feedCamera(f);
+    const bool sees = f.stereo && pairSees(*f.stereo);  // a blind pair is neither measured nor mapped
+    if (sees) feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
-    if (f.stereo && want_map) mapFrame(f, result);
+    if (sees && want_map) mapFrame(f, result);
     result.time_s = clock_s_ = f.time_s;
     ++result.cycles;
     notifyCycle(f.time_s, estimator_->pose(), c, "calibrate", 0);
@@ -321,16 +331,17 @@ MissionResult Mission::run() {
     feedPositioning(frame, true);
     wheel_watch_.update(frame.encoders, command_);  // command_: the one applied over this interval
     const bool stalled = wheel_watch_.holding(frame.time_s);
-    feedCamera(frame);
+    if (frame.stereo) {
+      const bool blind = !pairSees(*frame.stereo);
+      if (!blind) camera_blind_since_s_.reset();
+      else if (!camera_blind_since_s_) camera_blind_since_s_ = frame.time_s;
+      // A blind pair is no measurement for the visual odometry either: the next pair that sees is
+      // measured against the last one that did.
+      if (!blind) feedCamera(frame);
+    }
     const Pose3 pose = estimator_->pose();
     if (finitePose(pose) && finitePose(before)) result.estimated_distance_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
     result.time_s = clock_s_ = frame.time_s;
-    if (frame.stereo) {
-      const bool blind = o_.camera_min_sigma > 0 && (!perception::imageSeesSomething(frame.stereo->left, o_.camera_min_sigma) ||
-                                                     !perception::imageSeesSomething(frame.stereo->right, o_.camera_min_sigma));
-      if (!blind) camera_blind_since_s_.reset();
-      else if (!camera_blind_since_s_) camera_blind_since_s_ = frame.time_s;
-    }
     // A blind pair is not mapped (it shows nothing, not free space); the next cycle asks for a pair
     // again, to see when the camera is back.
     const bool mapped = frame.stereo && want_map && finitePose(pose) && !camera_blind_since_s_;
@@ -422,6 +433,8 @@ MissionResult Mission::run() {
   result.compass_rejected = estimator_->stats().compass_rejected;
   result.visual_used = estimator_->stats().visual_used;
   result.visual_rejected = estimator_->stats().visual_rejected;
+  result.slip_corrections = estimator_->stats().slip_corrections;
+  result.slip_corrected_m = estimator_->stats().slip_corrected_m;
   result.map_fixes_used = estimator_->stats().map_used;
   result.map_fixes_rejected = estimator_->stats().map_rejected;
   result.last_route = route_;

@@ -24,4 +24,17 @@ double greySpread(const ImageU8& image) {
   return std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
 }
 
+double saturatedShare(const ImageU8& image) {
+  constexpr int kStep = 4;
+  long long clipped = 0, n = 0;
+  for (int v = 0; v < image.height(); v += kStep) {
+    const std::uint8_t* row = image.row(v);
+    for (int u = 0; u < image.width(); u += kStep) {
+      clipped += row[u] >= kSaturatedGrey;
+      ++n;
+    }
+  }
+  return n == 0 ? 0.0 : static_cast<double>(clipped) / static_cast<double>(n);
+}
+
 }  // namespace stereonav::perception

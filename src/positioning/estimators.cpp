@@ -63,6 +63,8 @@ void ComplexOptions::validate() const {
   requireThat(visual_gate_rad > 0.0 && visual_gate_rad <= std::numbers::pi, "complex.visual_gate_rad", visual_gate_rad, "in (0, pi]");
   requireThat(visual_averaging_distance_m > 0.0, "complex.visual_averaging_distance_m", visual_averaging_distance_m, "> 0");
   requireThat(visual_prior_distance_m >= 0.0, "complex.visual_prior_distance_m", visual_prior_distance_m, ">= 0");
+  requireThat(slip_share >= 0.0 && slip_share < 1.0, "complex.slip_share", slip_share, "in [0, 1) (0 = off)");
+  requireThat(slip_window_m > 0.0 && std::isfinite(slip_window_m), "complex.slip_window_m", slip_window_m, "> 0");
 }
 
 void EkfOptions::validate() const {
@@ -279,12 +281,21 @@ class VisualHeadingCorrection {
     const double difference = r.yaw_change_rad - (*after - *before);
     if (std::abs(difference) > gate_rad) return ReadingStatus::kRejectedGate;
     offset_rad_ += difference;
+    rate_radps_ = r.time_s > r.reference_time_s ? difference / (r.time_s - r.reference_time_s) : 0.0;
     last_time_s_ = r.time_s;
     last_heading_rad_ = *after;
     unsettled_ = r.time_s > history_.back().first;
     return ReadingStatus::kUsed;
   }
   double offset() const { return offset_rad_; }
+  /// While the wheels slip, their heading turns away between the camera's frames at about the rate
+  /// the last interval's correction showed; this is that turn undone up to `now_s` (at most
+  /// kMaxPredictionS past the last interval), so the position between frames is not integrated
+  /// along a heading that the next frame will find wrong.
+  double predictedSince(double now_s) const {
+    return rate_radps_ * std::clamp(now_s - last_time_s_, 0.0, kMaxPredictionS);
+  }
+  static constexpr double kMaxPredictionS = 0.5;
 
  private:
   /// The encoder heading at `t`: linear between records; after the last, on at the last two's rate
@@ -306,7 +317,96 @@ class VisualHeadingCorrection {
   }
   std::deque<std::pair<double, double>> history_;  ///< (time, unwrapped encoder heading)
   double offset_rad_ = 0, last_time_s_ = -1e300, last_heading_rad_ = 0;  ///< the last interval used: its end
+  double rate_radps_ = 0;  ///< the last interval's correction per second
   bool unsettled_ = false;  ///< its end's heading extrapolated, past the encoders' newest reading
+};
+
+/// Beyond the paper (complex_vo): the wheels' travel checked against the camera's. A slipping or
+/// spinning wheel counts travel the robot did not make, which the heading correction cannot undo.
+/// Over a sliding window of the camera's intervals, when the encoders' forward travel departs from
+/// the camera's by more than `slip_share` of it (and at least kMinSlipM), the wheels are taken to
+/// slip: the window's difference is applied to the position, each interval's along the heading it
+/// was travelled on, and every later interval's while the window still disagrees. The camera's
+/// translation is noisier than the encoders' per interval, so it is not used while the two agree.
+class WheelTravelCheck {
+ public:
+  static constexpr double kMinSlipM = 0.02;
+  static constexpr std::size_t kMaxIntervals = 50, kMinIntervals = 3;
+  WheelTravelCheck(double share, double window_m) : share_(share), window_m_(window_m) {}
+
+  void recordEncoders(double time_s, double travel_m) {
+    history_.emplace_back(time_s, travel_m);
+    while (history_.size() > 2 && history_[1].first < time_s - VisualHeadingCorrection::kHistoryS) history_.pop_front();
+  }
+
+  /// The position correction (world frame) that an interval the camera measured calls for; zero
+  /// while the wheels and the camera agree.
+  Eigen::Vector2d apply(const VisualHeadingReading& r, double heading_rad) {
+    if (share_ <= 0.0 || !std::isfinite(r.forward_m)) return Eigen::Vector2d::Zero();
+    // Chained as the heading's intervals are: one that starts where the last one ended starts from
+    // the travel that one ended at, so a reading missing at an interval's end (extrapolated there)
+    // is made up in the next interval instead of lost.
+    const auto before = r.reference_time_s == last_time_s_ ? std::optional<double>(last_travel_m_) : travelAt(r.reference_time_s);
+    const auto after = travelAt(r.time_s);
+    if (!before || !after) return Eigen::Vector2d::Zero();
+    last_time_s_ = r.time_s;
+    last_travel_m_ = *after;
+    const double encoders_m = *after - *before;
+    intervals_.push_back({r.forward_m - encoders_m, std::max(std::abs(r.forward_m), std::abs(encoders_m)), heading_rad, false});
+    double span_m = 0;
+    for (const Interval& i : intervals_) span_m += i.span_m;
+    while (intervals_.size() > kMaxIntervals || (intervals_.size() > 1 && span_m - intervals_.front().span_m >= window_m_)) {
+      span_m -= intervals_.front().span_m;
+      intervals_.pop_front();
+    }
+    // A slip lasts: the window must disagree without its largest interval too, so that one bad
+    // interval (a repeated or glitched encoder reading, a frame stamped off) is not taken for one.
+    double difference_m = 0, largest_m = 0;
+    for (const Interval& i : intervals_) {
+      difference_m += i.difference_m;
+      if (std::abs(i.difference_m) > std::abs(largest_m)) largest_m = i.difference_m;
+    }
+    const double threshold_m = std::max(kMinSlipM, share_ * span_m);
+    const double rest_m = difference_m - largest_m;
+    slipping_ = intervals_.size() >= kMinIntervals && std::abs(difference_m) > threshold_m &&
+                std::abs(rest_m) > threshold_m * static_cast<double>(intervals_.size() - 1) / static_cast<double>(intervals_.size()) &&
+                (rest_m > 0) == (difference_m > 0);
+    Eigen::Vector2d correction = Eigen::Vector2d::Zero();
+    if (!slipping_) return correction;
+    for (Interval& i : intervals_) {
+      if (i.applied) continue;
+      correction += i.difference_m * Eigen::Vector2d(std::cos(i.heading_rad), std::sin(i.heading_rad));
+      i.applied = true;
+    }
+    return correction;
+  }
+  /// Whether the last interval's window found the wheels slipping.
+  bool slipping() const { return slipping_; }
+
+ private:
+  std::optional<double> travelAt(double t) const {
+    if (history_.empty() || t < history_.front().first) return std::nullopt;
+    const auto later = std::upper_bound(history_.begin(), history_.end(), t,
+                                        [](double time, const auto& e) { return time < e.first; });
+    if (later == history_.end()) {  // past the newest reading: on at the last two's rate, for a cycle at most
+      const auto& [t1, d1] = history_.back();
+      if (history_.size() < 2) return d1;
+      const auto& [t0, d0] = history_[history_.size() - 2];
+      return t1 > t0 ? d1 + (d1 - d0) / (t1 - t0) * std::min(t - t1, VisualHeadingCorrection::kMaxExtrapolationS) : d1;
+    }
+    const auto& [t1, d1] = *later;
+    const auto& [t0, d0] = *std::prev(later);
+    return t1 > t0 ? d0 + (d1 - d0) * (t - t0) / (t1 - t0) : d1;
+  }
+  struct Interval {
+    double difference_m, span_m, heading_rad;
+    bool applied;
+  };
+  double share_, window_m_;
+  std::deque<std::pair<double, double>> history_;  ///< (time, the encoders' signed travel since the start)
+  std::deque<Interval> intervals_;
+  bool slipping_ = false;
+  double last_time_s_ = -1e300, last_travel_m_ = 0;  ///< the last interval checked: its end
 };
 
 class ComplexEstimator final : public Estimator {
@@ -317,6 +417,7 @@ class ComplexEstimator final : public Estimator {
     s0_ = o.prior_distance_m;  // the start heading: correction 0, here
     if (visual) {
       visual_.emplace();
+      travel_.emplace(o_.slip_share, o_.slip_window_m);
       o_.averaging_distance_m = o_.visual_averaging_distance_m;
       o_.follow_trend = false;  // the camera's heading does not drift as the encoders' does: no trend
       s0_ = o_.visual_prior_distance_m;
@@ -333,7 +434,10 @@ class ComplexEstimator final : public Estimator {
     advance(pose_, dr_.lastTravel(), before);  // eq. 2 with the corrected heading
     since_reading_m_ += std::abs(dr_.lastTravel());
     encoder_heading_unwrapped_ += dr_.lastTurn();
+    encoder_travel_m_ += dr_.lastTravel();
+    now_s_ = r.time_s;
     if (visual_) visual_->recordEncoders(r.time_s, encoder_heading_unwrapped_);
+    if (travel_) travel_->recordEncoders(r.time_s, encoder_travel_m_);
     pose_.yaw_rad = headingRec();
     return count(s, Sensor::kEncoders);
   }
@@ -342,6 +446,15 @@ class ComplexEstimator final : public Estimator {
     if (!visual_) return ReadingStatus::kNotUsed;
     const ReadingStatus s = visual_->apply(r, o_.visual_gate_rad);
     pose_.yaw_rad = headingRec();
+    if (s == ReadingStatus::kUsed) {
+      const Eigen::Vector2d correction = travel_->apply(r, pose_.yaw_rad);
+      if (!correction.isZero()) {
+        pose_.x_m += correction.x();
+        pose_.y_m += correction.y();
+        stats_.slip_corrected_m += correction.norm();
+        ++stats_.slip_corrections;
+      }
+    }
     return count(s, Sensor::kCamera);
   }
 
@@ -417,7 +530,10 @@ class ComplexEstimator final : public Estimator {
     return a + b * std::min(since_reading_m_ + pending_m_, kMaxTrendExtrapolationM);
   }
   /// theta_enc of eq. 6: the encoders' heading, with the camera's corrections for complex_vo.
-  double relativeHeading() const { return dr_.pose().yaw_rad + (visual_ ? visual_->offset() : 0.0); }
+  double relativeHeading() const {
+    if (!visual_) return dr_.pose().yaw_rad;
+    return dr_.pose().yaw_rad + visual_->offset() + (travel_->slipping() ? visual_->predictedSince(now_s_) : 0.0);
+  }
   double headingRec() const { return wrapAngle(relativeHeading() + correctionHere()); }  // eq. 6
 
   /// Adds a gated correction to the run of gated ones (forgetting over reacquire_distance_m) and
@@ -440,7 +556,8 @@ class ComplexEstimator final : public Estimator {
   DeadReckoning dr_;
   ComplexOptions o_;
   std::optional<VisualHeadingCorrection> visual_;
-  double encoder_heading_unwrapped_ = 0;
+  std::optional<WheelTravelCheck> travel_;
+  double encoder_heading_unwrapped_ = 0, encoder_travel_m_ = 0, now_s_ = 0;  ///< now_s_: the newest encoder time
   // Distance-weighted sums of the accepted corrections c at distances x relative to now:
   // s0 = sum w, s1 = sum w x, s2 = sum w x^2, sc = sum w c, sxc = sum w x c (forgetting over distance).
   double s0_ = 0, s1_ = 0, s2_ = 0, sc_ = 0, sxc_ = 0;

@@ -335,6 +335,8 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
   result.reading.yaw_change_rad =
       angleDifference(yawOf(s.now_in_keyframe.rotation()), yawOf(previous_in_keyframe.rotation()));
   result.reading.inliers = result.inliers;
+  result.reading.forward_m = result.motion.translation().x();
+  result.reading.left_m = result.motion.translation().y();
   st.last_motion = result.motion;
   st.last_motion_dt_s = dt_s;
 

@@ -62,6 +62,10 @@ TEST(Survive, StopsOnCollisionFaultEmergencyAndTimeLimit) {
     inject(s);
     check(s, expected);
   }
+  // Blind for less than the grace (a pair or two washed out): the plan goes on.
+  Situation glimpse = at(0, 0, 0, {5, 0});
+  glimpse.camera_blind = true, glimpse.seconds_camera_blind = 0.2;
+  EXPECT_FALSE(survive.propose(glimpse));
 }
 
 TEST(GoalSeek, SteersTowardsTheGoalAndTurnsOnTheSpotWhenItIsBehind) {

@@ -301,8 +301,9 @@ class DarkWatcher final : public behavior::MissionObserver {
  public:
   DarkWatcher(double from_s, double to_s) : from_s_(from_s), to_s_(to_s) {}
   void onCycle(const CycleRecord& c) override {
-    // The first dark pair comes with the next frame the mission asks for: within half a second.
-    if (c.time_s > from_s_ + 0.5 && c.time_s < to_s_) {
+    // The first dark pair comes with the next frame the mission asks for, within half a second; the
+    // robot stops once it has been blind for the grace.
+    if (c.time_s > from_s_ + 0.5 + behavior::SurviveOptions{}.camera_blind_grace_s + 0.1 && c.time_s < to_s_) {
       ++dark_cycles;
       if (c.command.v_mps != 0.0 || c.command.omega_radps != 0.0) ++moving_in_dark;
       if (c.layer == "survive") ++survive_in_dark;

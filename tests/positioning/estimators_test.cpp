@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "stereonav/core/angles.hpp"
+#include "stereonav/core/error.hpp"
 #include "stereonav/core/rng.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
@@ -235,6 +236,68 @@ TEST(ComplexPositioningVisual, TheCamerasHeadingChangeUndoesAWheelSlip) {
     EXPECT_NEAR(radToDeg(e->pose().yaw_rad), 0.0, after_camera) << toString(kind);
     EXPECT_EQ(e->stats().visual_used, 1);
   }
+}
+
+/// Drives straight 3 m at 0.3 m/s, encoders at 10 Hz and the camera every 0.2 s (no turn, the
+/// true travel); from 1 m to 2.5 m the left wheel counts `left_gain` times its travel (a slipping
+/// or spinning wheel). The true path ends at (3, 0).
+std::unique_ptr<Estimator> driveWithASlippingWheel(const ComplexOptions& o, double left_gain) {
+  auto e = makeEstimator(EstimatorKind::kComplexVisual, odometry(), Pose2{}, o);
+  const double step_m = 0.03;
+  double left_m = 0, right_m = 0;
+  const auto ticks = [](double m) { return static_cast<std::uint32_t>(std::lround((1 << 20) + m / kMetresPerTick)); };
+  e->updateEncoders(EncoderReading{0, ticks(0), ticks(0)});
+  double frame_before = 0;
+  for (int k = 1; k <= 100; ++k) {
+    const double t = 0.1 * k, true_m = step_m * k;
+    left_m += step_m * (true_m > 1.0 && true_m <= 2.5 ? left_gain : 1.0);
+    right_m += step_m;
+    e->updateEncoders(EncoderReading{t, ticks(left_m), ticks(right_m)});
+    if (k % 2 == 0) {
+      VisualHeadingReading r{t, frame_before, 0.0, 100};
+      r.forward_m = 2 * step_m;
+      r.left_m = 0.0;
+      EXPECT_EQ(e->updateVisual(r), ReadingStatus::kUsed);
+      frame_before = t;
+    }
+    e->updateCompass(reading(t, 0.0));
+  }
+  return e;
+}
+
+TEST(ComplexPositioningVisual, TheCamerasTravelUndoesASlippingWheelsExtraDistance) {
+  // The left wheel counts 1.5 times its travel over 1.5 m: the encoders see 0.375 m more and a turn
+  // to the right, which the camera's heading changes undo but not the extra distance. Its travel,
+  // checked against the camera's, does; with the check off the position ends far off.
+  const auto slipped = driveWithASlippingWheel({}, 1.5);
+  EXPECT_NEAR(slipped->pose().x_m, 3.0, 0.03);
+  EXPECT_NEAR(slipped->pose().y_m, 0.0, 0.03);
+  EXPECT_GT(slipped->stats().slip_corrections, 0);
+  EXPECT_NEAR(slipped->stats().slip_corrected_m, 0.375, 0.03);
+  ComplexOptions off;
+  off.slip_share = 0;
+  const auto unchecked = driveWithASlippingWheel(off, 1.5);
+  EXPECT_GT(unchecked->pose().x_m, 3.15);
+  EXPECT_EQ(unchecked->stats().slip_corrections, 0);
+  // Wheels that agree with the camera to within 2 % are left alone: the camera's travel is noisier.
+  const auto agreeing = driveWithASlippingWheel({}, 1.02);
+  EXPECT_EQ(agreeing->stats().slip_corrections, 0);
+  EXPECT_NEAR(agreeing->pose().x_m, 3.0 + 0.5 * 0.02 * 1.5, 0.01);
+  // A camera reading without a translation (NaN) checks nothing.
+  auto e = makeEstimator(EstimatorKind::kComplexVisual, odometry(), Pose2{});
+  e->updateEncoders(EncoderReading{0, 0, 0});
+  e->updateEncoders(EncoderReading{0.1, 1000, 1000});
+  EXPECT_EQ(e->updateVisual(VisualHeadingReading{0.1, 0.0, 0.0, 100}), ReadingStatus::kUsed);
+  EXPECT_EQ(e->stats().slip_corrections, 0);
+}
+
+TEST(ComplexPositioningVisual, BadSlipOptionsAreOneLineErrors) {
+  ComplexOptions o;
+  o.slip_share = 1.5;
+  EXPECT_THROW(o.validate(), Error);
+  o.slip_share = 0.05;
+  o.slip_window_m = 0;
+  EXPECT_THROW(o.validate(), Error);
 }
 
 TEST(ComplexPositioningVisual, JitteredCameraStampsDoNotBiasAChainOfHeadingChanges) {

@@ -72,6 +72,11 @@ struct SurviveOptions {
   /// A camera that shows nothing (perception/camera_health.hpp) stops the robot until it sees again;
   /// blind for longer than this, the mission ends as a sensor fault.
   double camera_timeout_s = 30.0;
+  /// ... but only once it has been blind this long: a pair or two washed out (a lamp in view, an
+  /// exposure that overshoots) is no reason to stop a plan checked on the map, which the robot
+  /// drives on between mapped frames anyway; stopping at each of them broke off every recovery's
+  /// back-up (camera_overexposed, docs/faults.md).
+  double camera_blind_grace_s = 0.4;
   void validate() const;
 };
 class Survive {

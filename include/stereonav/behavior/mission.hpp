@@ -74,6 +74,9 @@ struct MissionOptions {
   /// mapped, and the survive layer stops the robot until the camera sees again (camera_health.hpp).
   /// 0 = never blind.
   double camera_min_sigma = 2.0;
+  /// ... and so is one either of whose images is clipped white over more than this share of it
+  /// (washed out). 1 = never.
+  double camera_max_saturated_share = 0.5;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -93,6 +96,8 @@ struct MissionResult {
   bool compass_calibrated = false;
   long long compass_used = 0, compass_rejected = 0;  ///< after the calibration turn
   long long visual_used = 0, visual_rejected = 0;    ///< complex_vo: the camera's heading changes
+  long long slip_corrections = 0;  ///< complex_vo: camera intervals whose travel replaced the slipping wheels'
+  double slip_corrected_m = 0;     ///< ... and how far they moved the position, in all
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
   int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
@@ -129,6 +134,8 @@ class Mission {
                    double stack_ms = 0);
   void feedPositioning(const SensorFrame& frame, bool use_compass);
   void feedCamera(const SensorFrame& frame);
+  /// Whether both images show something: neither flat nor washed out (camera_health.hpp).
+  bool pairSees(const StereoFrame& pair) const;
   /// io_.advance, its stamps in the stack's monotonic time.
   SensorFrame sense(double dt_s, bool want_stereo) { return clock_.repair(io_.advance(dt_s, want_stereo), dt_s); }
 

@@ -2,6 +2,7 @@
 // What the robot's sensors report (RobotIO's SensorFrame parts), the same from the simulator, a real
 // robot or a log.
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -25,6 +26,10 @@ struct VisualHeadingReading {
   double reference_time_s = 0;  ///< the earlier frame's time
   double yaw_change_rad = 0;    ///< counter-clockwise, from the earlier frame to the later
   int inliers = 0;              ///< the corners that agreed on it
+  /// The robot's planar translation over the interval, in the earlier frame's level robot frame
+  /// (x forward, y left) [m]; NaN when the camera gave none (complex_vo checks the wheels' travel by it).
+  double forward_m = std::numeric_limits<double>::quiet_NaN();
+  double left_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace stereonav

@@ -36,6 +36,8 @@ struct EstimatorStats {
   std::array<long long, 10> by_status{};
   long long visual_used = 0, visual_rejected = 0;
   long long map_used = 0, map_rejected = 0;  ///< position fixes from the map (PositionReading)
+  long long slip_corrections = 0;  ///< complex_vo: camera intervals whose travel replaced the wheels'
+  double slip_corrected_m = 0;     ///< ... and the distance they moved the position by, in all
 };
 
 /// Beyond the paper: where the remembered map puts the robot (mapping::registerToMap), a position in
@@ -133,6 +135,12 @@ struct ComplexOptions {
   /// A start heading that is known (positioning-eval starts from the true pose) weighs as much as the
   /// whole window; the mission, which starts from the compass's own heading, sets prior_distance_m.
   double visual_prior_distance_m = 100.0;
+  /// complex_vo: the wheels slip when, over the camera's last `slip_window_m` of travel, their
+  /// forward travel departs from the camera's by more than this share of it (and 2 cm), and still does
+  /// without its largest interval (one bad reading is no slip); then the
+  /// camera's travel replaces theirs while they disagree. 0 turns the check off.
+  double slip_share = 0.07;
+  double slip_window_m = 0.5;
   void validate() const;
 };
 

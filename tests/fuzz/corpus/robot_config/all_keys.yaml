@@ -17,6 +17,8 @@ complex:   # complex positioning, eq. 6-8 (docs/positioning.md)
   visual_gate_deg: 45   # complex_vo: reject a camera heading change this far from the encoders' [deg]
   visual_averaging_distance_m: 100   # complex_vo: eq. 8's mean forgets over this distance [m]
   visual_prior_distance_m: 100   # complex_vo: weight of the start heading [m]
+  slip_share: 0.07
+  slip_window_m: 0.5
   follow_trend: false
   field_gate: true
 
