@@ -246,6 +246,25 @@ ReadingStatus screenVisual(const VisualHeadingReading& r) {
   return std::abs(r.yaw_change_rad) > std::numbers::pi ? ReadingStatus::kRejectedOutOfRange : ReadingStatus::kUsed;
 }
 
+/// An encoder quantity recorded by time (their unwrapped heading, their travel) at `t`: linear
+/// between records; after the last, on at the last two's rate for at most `max_extrapolation_s`
+/// (then held), so that a camera frame stamped a little after the newest encoder reading is not
+/// measured against a value that lags it (clock_jitter, docs/faults.md); nullopt before the first.
+std::optional<double> recordedAt(const std::deque<std::pair<double, double>>& history, double t, double max_extrapolation_s) {
+  if (history.empty() || t < history.front().first) return std::nullopt;
+  const auto later =
+      std::upper_bound(history.begin(), history.end(), t, [](double time, const auto& e) { return time < e.first; });
+  if (later == history.end()) {
+    const auto& [t1, v1] = history.back();
+    if (history.size() < 2) return v1;
+    const auto& [t0, v0] = history[history.size() - 2];
+    return t1 > t0 ? v1 + (v1 - v0) / (t1 - t0) * std::min(t - t1, max_extrapolation_s) : v1;
+  }
+  const auto& [t1, v1] = *later;
+  const auto& [t0, v0] = *std::prev(later);
+  return t1 > t0 ? v0 + (v1 - v0) * (t - t0) / (t1 - t0) : v1;
+}
+
 /// The encoders' heading corrected by the camera: over an interval the camera measured, its heading
 /// change replaces the encoders' (which slip and a wrong wheel base bend). Keeps the encoders' recent
 /// (unwrapped) heading by time, to find their change over the camera's interval.
@@ -298,23 +317,7 @@ class VisualHeadingCorrection {
   static constexpr double kMaxPredictionS = 0.5;
 
  private:
-  /// The encoder heading at `t`: linear between records; after the last, on at the last two's rate
-  /// for at most kMaxExtrapolationS (then held), so that a camera frame stamped a little after the
-  /// newest encoder reading is not measured against a heading that lags it (clock_jitter, docs/faults.md).
-  std::optional<double> headingAt(double t) const {
-    if (history_.empty() || t < history_.front().first) return std::nullopt;
-    const auto later = std::upper_bound(history_.begin(), history_.end(), t,
-                                        [](double time, const auto& e) { return time < e.first; });
-    if (later == history_.end()) {
-      const auto& [t1, h1] = history_.back();
-      if (history_.size() < 2) return h1;
-      const auto& [t0, h0] = history_[history_.size() - 2];
-      return t1 > t0 ? h1 + (h1 - h0) / (t1 - t0) * std::min(t - t1, kMaxExtrapolationS) : h1;
-    }
-    const auto& [t1, h1] = *later;
-    const auto& [t0, h0] = *std::prev(later);
-    return t1 > t0 ? h0 + (h1 - h0) * (t - t0) / (t1 - t0) : h1;
-  }
+  std::optional<double> headingAt(double t) const { return recordedAt(history_, t, kMaxExtrapolationS); }
   std::deque<std::pair<double, double>> history_;  ///< (time, unwrapped encoder heading)
   double offset_rad_ = 0, last_time_s_ = -1e300, last_heading_rad_ = 0;  ///< the last interval used: its end
   double rate_radps_ = 0;  ///< the last interval's correction per second
@@ -385,18 +388,7 @@ class WheelTravelCheck {
 
  private:
   std::optional<double> travelAt(double t) const {
-    if (history_.empty() || t < history_.front().first) return std::nullopt;
-    const auto later = std::upper_bound(history_.begin(), history_.end(), t,
-                                        [](double time, const auto& e) { return time < e.first; });
-    if (later == history_.end()) {  // past the newest reading: on at the last two's rate, for a cycle at most
-      const auto& [t1, d1] = history_.back();
-      if (history_.size() < 2) return d1;
-      const auto& [t0, d0] = history_[history_.size() - 2];
-      return t1 > t0 ? d1 + (d1 - d0) / (t1 - t0) * std::min(t - t1, VisualHeadingCorrection::kMaxExtrapolationS) : d1;
-    }
-    const auto& [t1, d1] = *later;
-    const auto& [t0, d0] = *std::prev(later);
-    return t1 > t0 ? d0 + (d1 - d0) * (t - t0) / (t1 - t0) : d1;
+    return recordedAt(history_, t, VisualHeadingCorrection::kMaxExtrapolationS);
   }
   struct Interval {
     double difference_m, span_m, heading_rad;

@@ -29,6 +29,7 @@ for name in "${names[@]}"; do
     [ -n "$(ls -A "$dir" 2>/dev/null)" ] || { echo "fuzz: the seed corpus $dir is missing or empty: add a seed file there"; exit 2; }
   done
   mkdir -p "$work/$name"
+  touch "$work/$name.start"  # findings newer than this are this run's
   if "$harness" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -close_fd_mask=2 \
       -artifact_prefix="$build/fuzz-findings/$name-" "$work/$name" "${seeds[@]}" >"$work/$name.log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/$name.log" | grep -o '[0-9]*$' || echo '?')
@@ -37,7 +38,7 @@ for name in "${names[@]}"; do
     echo "fuzz_$name: FINDING (inputs in $build/fuzz-findings/)"
     tail -n 60 "$work/$name.log"
     for input in "$build/fuzz-findings/$name-"*; do
-      [ -f "$input" ] || continue
+      [ -f "$input" ] && [ "$input" -nt "$work/$name.start" ] || continue
       echo "fuzz_$name: $(basename "$input"), $(stat -c %s "$input") bytes, base64:"
       head -c 65536 "$input" | base64 -w 0
       echo

@@ -1,8 +1,9 @@
 #pragma once
 // Beyond the paper: whether a camera's image can show the robot anything. A lens cap, a dark room, a
 // cable pulled out (a grabber that keeps delivering zeros) or a camera gone dead give a flat image:
-// no disparity, hence no obstacles and no floor; a washed-out one, phantom obstacles. A robot that maps such frames drives on its memory
-// and its encoders alone; the mission stops instead until the camera sees again (docs/faults.md).
+// no disparity, hence no obstacles and no floor; a washed-out one, phantom obstacles. A robot that
+// maps such frames drives on its memory and its encoders alone; the mission stops instead until the
+// camera sees again (docs/faults.md).
 #include "stereonav/core/image.hpp"
 
 namespace stereonav::perception {
