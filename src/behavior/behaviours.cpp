@@ -212,7 +212,11 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
     c.pan_target_rad = std::copysign(0.6, err);  // look where the robot turns
     return Proposal{c, "recovery: turning in place", MissionStatus::kRunning};
   }
-  const planning::Arc& arc = s.planner->arcs()[static_cast<std::size_t>(chosen_ >= 0 ? chosen_ : s.plan->chosen)];
+  // A plan this layer was not given (one mapped in the calibration turn, or while held) may have no
+  // feasible arc (chosen -1): there is nothing to follow until the next map is taken.
+  const int chosen = chosen_ >= 0 ? chosen_ : s.plan->chosen;
+  if (chosen < 0 || chosen >= static_cast<int>(s.planner->arcs().size())) return stop("no arc chosen yet: waiting for a new map");
+  const planning::Arc& arc = s.planner->arcs()[static_cast<std::size_t>(chosen)];
   MotorCommand c;
   c.v_mps = s.plan->v_mps;
   c.omega_radps = arc.omega_radps;

@@ -148,6 +148,23 @@ TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
 }
 
+// A mission maps in its calibration turn without giving the plan to the avoid layer; with the
+// camera then blind the next plan comes late. Such a plan without a feasible arc (chosen -1) once
+// indexed arcs()[-1] and drove on whatever memory lay before the arcs (the fault matrix's
+// camera_overexposed missions differed with the thread they ran on).
+TEST(Avoid, APlanWithoutAFeasibleArcThatItWasNotGivenDrivesNothing) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  ASSERT_EQ(plan.chosen, -1);
+  Avoid avoid;
+  const auto p = avoid.propose(planned(plan, planner, map, {2.0, 0.5}));
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->command.v_mps, 0.0);
+  EXPECT_EQ(p->command.omega_radps, 0.0);
+  EXPECT_EQ(p->ends, MissionStatus::kRunning);
+}
+
 /// A cramped place: no feasible arc, every cell within masks (Blocked), the ground seen free or not,
 /// one obstacle cell ahead; the avoid layer's first recovery command there.
 class CrampedAvoid : public ::testing::Test {
