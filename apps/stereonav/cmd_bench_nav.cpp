@@ -41,6 +41,10 @@ void printSummary(const mission::BenchSummary& s, const std::string& out) {
              100.0 * s.success_ci95.hi, "collisions", s.collisions, "timeouts", s.timeouts,
              "unreachable", s.unreachable, "goal error median / p95", s.median_goal_error_m, s.p95_goal_error_m, "SPL", s.spl,
              "cycle mean / worst", s.mean_cycle_ms, s.worst_cycle_ms);
+  if (s.person_collisions + s.person_stops_standing + s.person_stops_moving > 0) {
+    fmt::print("{:<26} {} of the collisions; {} stopped at the robot standing, {} at it moving\n", "people", s.person_collisions,
+               s.person_stops_standing, s.person_stops_moving);
+  }
   fmt::print("wrote {}/{{results.csv,summary.json}}\n", out);
 }
 

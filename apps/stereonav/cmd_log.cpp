@@ -41,7 +41,7 @@ class RecordedTruth final : public mission::TruthSource {
     const auto it = o.find("collision");
     if (it == o.end() || it->second.empty()) return std::nullopt;
     const Pose3 p = log_.truthAt(io_.time()).value_or(Pose3{});
-    return sim::Collision{0.0, Eigen::Vector2d(p.x_m, p.y_m), it->second};
+    return sim::Collision{0.0, Eigen::Vector2d(p.x_m, p.y_m), it->second, ""};  // the kind is not logged
   }
 
  private:

@@ -1,5 +1,6 @@
 #include "run_setup.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -206,6 +207,11 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
              : m.collision ? fmt::format("1 ({} at {:.2f}, {:.2f})", m.collision->what, m.collision->where.x(),
                                        m.collision->where.y())
                          : std::string("0"));
+  const sim::PeopleEvents& people = m.people;
+  if (people.stops_robot_standing + people.stops_robot_moving > 0 || std::isfinite(people.closest_m)) {
+    fmt::print("{:<22} {} stopped at the robot while it stood, {} while it moved; the nearest came {:.2f} m from the body\n",
+               "people", people.stops_robot_standing, people.stops_robot_moving, people.closest_m);
+  }
   fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.has_truth ? "" : " (estimated)",
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());

@@ -52,6 +52,7 @@ std::optional<Proposal> Survive::propose(const Situation& s) const {
     return stop("a wheel stalled again and again: the motors do not turn as commanded", MissionStatus::kSensorFault);
   }
   if (s.wheel_stalled) return stop("wheel stalled: stand, then try again with a new plan");
+  if (s.moving_ahead) return stop("something moved into the way ahead: wait for it to pass");
   if (s.camera_blind) {
     if (s.seconds_camera_blind > o_.camera_timeout_s) {
       return stop("camera blind for longer than the camera timeout", MissionStatus::kSensorFault);

@@ -67,6 +67,10 @@ void MissionOptions::validate() const {
               "in [0, 128) grey levels");
   requireThat(camera_max_saturated_share > 0 && camera_max_saturated_share <= 1, "mission.camera_max_saturated_share",
               camera_max_saturated_share, "in (0, 1] (1 = never)");
+  requireThat(moving_min_cells >= 0, "mission.moving_min_cells", moving_min_cells, ">= 0 (0 = never)");
+  requireThat(moving_ahead_m > 0 && moving_ahead_m <= 5, "mission.moving_ahead_m", moving_ahead_m, "in (0, 5] m");
+  requireThat(moving_half_width_m > 0 && moving_half_width_m <= 2, "mission.moving_half_width_m", moving_half_width_m, "in (0, 2] m");
+  requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
   visual.validate();
   map_registration.validate();
 }
@@ -125,6 +129,25 @@ void Mission::feedCamera(const SensorFrame& frame) {
   else if (first) ++visual_measured_;  // the first frame has nothing to be measured against
 }
 
+namespace {
+constexpr float kSeenFreeLogOdds = -1.5f;  ///< four misses (world_grid.miss -0.4)
+}  // namespace
+
+int Mission::appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const {
+  const PlanarFrame frame(robot);
+  int appeared = 0;
+  for (int cell = 0; cell < local.geometry.size(); ++cell) {
+    if (local.cls[cell] != mapping::CellClass::kObstacle) continue;
+    const Eigen::Vector2d c = local.geometry.centre(cell);
+    if (!(c.x() > 0 && c.x() <= o_.moving_ahead_m && std::abs(c.y()) <= o_.moving_half_width_m)) continue;
+    const Eigen::Vector2d w = frame.toWorld(c);
+    // Floor seen free in several frames (not just once, nor an edge of what was seen): a person
+    // walks where the robot has looked; a wall first matched where its foot was guessed free does not count.
+    appeared += world_grid_.logOddsAt(w.x(), w.y()) <= kSeenFreeLogOdds;
+  }
+  return appeared;
+}
+
 void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
   const StereoFrame& stereo = *frame.stereo;
   Pose3 pose = estimator_->pose();
@@ -143,6 +166,10 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
     }
   }
   const Eigen::Vector2d goal_level = PlanarFrame(pose.planar()).toLocal(goal_);
+  if (o_.moving_min_cells > 0 && appearedCells(pipeline_.terrain(), pose.planar()) >= o_.moving_min_cells) {
+    moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
+    ++result.moving_seen;
+  }
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there.
@@ -365,6 +392,7 @@ MissionResult Mission::run() {
     s.camera_blind = camera_blind_since_s_.has_value();
     s.seconds_camera_blind = camera_blind_since_s_ ? frame.time_s - *camera_blind_since_s_ : 0.0;
     s.wheel_stalled = stalled;
+    s.moving_ahead = frame.time_s < moving_wait_until_s_;
     s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);
     if (have_plan_) {
       s.plan = &pipeline_.plan();

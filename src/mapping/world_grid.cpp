@@ -46,6 +46,11 @@ CellClass WorldGrid::classify(int cell) const {
   return CellClass::kUnknown;
 }
 
+float WorldGrid::logOddsAt(double x_m, double y_m) const {
+  const int cell = cellAt(x_m, y_m);
+  return cell < 0 ? 0.0f : log_odds_[cell];
+}
+
 CellClass WorldGrid::classAt(double x_m, double y_m) const {
   const int cell = cellAt(x_m, y_m);
   return cell < 0 ? CellClass::kUnknown : classify(cell);

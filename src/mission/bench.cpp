@@ -105,7 +105,10 @@ BenchRow BenchRow::of(std::string world, std::uint64_t seed, const MissionOutcom
                   .recoveries = m.result.recoveries,
                   .mean_cycle_ms = m.result.mean_cycle_ms,
                   .worst_cycle_ms = m.result.worst_cycle_ms,
-                  .wall_s = m.wall_s};
+                  .wall_s = m.wall_s,
+                  .person_collision = m.collision && m.collision->kind == "person",
+                  .person_stops_standing = m.people.stops_robot_standing,
+                  .person_stops_moving = m.people.stops_robot_moving};
 }
 
 BenchSetup BenchSetup::of(std::string worlds_spec, const behavior::MissionOptions& options, std::string config_path,
@@ -155,6 +158,9 @@ BenchSummary summarizeBench(const std::vector<BenchRow>& rows) {
   for (const BenchRow& row : rows) {
     s.successes += row.success;
     s.collisions += row.collision;
+    s.person_collisions += row.person_collision;
+    s.person_stops_standing += row.person_stops_standing;
+    s.person_stops_moving += row.person_stops_moving;
     s.timeouts += row.status == behavior::MissionStatus::kTimeout;
     s.unreachable += row.status == behavior::MissionStatus::kUnreachable;
     spl += row.spl;

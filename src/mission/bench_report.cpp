@@ -20,8 +20,8 @@ namespace {
 
 constexpr std::string_view kResultsHeader =
     "world,seed,status,success,goal_error_m,est_error_m,collision,path_length_m,shortest_path_m,spl,time_s,cycles,frames,"
-    "recoveries,mean_cycle_ms,worst_cycle_ms,wall_s";
-constexpr std::size_t kResultsColumns = 17;
+    "recoveries,mean_cycle_ms,worst_cycle_ms,wall_s,person_collision,person_stops_standing,person_stops_moving";
+constexpr std::size_t kResultsColumns = 20;
 
 /// `text` split into records of fields (RFC 4180); a record per line outside quotes.
 std::vector<std::vector<std::string>> parseCsv(const std::string& text, const std::string& file) {
@@ -91,11 +91,12 @@ void writeBenchReport(const std::filesystem::path& dir, const std::vector<BenchR
                       const BenchSetup& setup) {
   std::string csv = std::string(kResultsHeader) + "\n";
   for (const BenchRow& r : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", io::csvField(r.world), r.seed,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", io::csvField(r.world), r.seed,
                        behavior::toString(r.status), r.success ? 1 : 0, number(r.goal_error_m), number(r.est_error_m),
                        r.collision ? 1 : 0, number(r.path_length_m), r.shortest_m ? number(*r.shortest_m) : "",
                        number(r.spl), number(r.time_s), r.cycles, r.frames, r.recoveries, number(r.mean_cycle_ms),
-                       number(r.worst_cycle_ms), number(r.wall_s));
+                       number(r.worst_cycle_ms), number(r.wall_s), r.person_collision ? 1 : 0, r.person_stops_standing,
+                       r.person_stops_moving);
   }
   const std::string shard = setup.shard.whole() ? "" : fmt::format("  \"shard\": \"{}\",\n", shardText(setup.shard));
   io::ensureDirectory(dir);
@@ -105,11 +106,13 @@ void writeBenchReport(const std::filesystem::path& dir, const std::vector<BenchR
       fmt::format("{{\n  \"worlds\": {},\n{}  \"estimator\": {},\n  \"matcher\": {},\n  \"planner\": {},\n  \"config\": {},\n  \"faults\": {},\n"
                   "  \"missions\": {},\n"
                   "  \"success_rate\": {:.4f},\n  \"success_rate_ci95\": [{:.4f}, {:.4f}],\n  \"collisions\": {},\n"
+                  "  \"person_collisions\": {},\n  \"person_stops_standing\": {},\n  \"person_stops_moving\": {},\n"
                   "  \"timeouts\": {},\n  \"unreachable\": {},\n  \"median_goal_error_m\": {:.4f},\n  \"p95_goal_error_m\": {:.4f},\n"
                   "  \"spl\": {:.4f},\n  \"mean_cycle_ms\": {:.4f},\n  \"worst_cycle_ms\": {:.4f}\n}}\n",
                   io::jsonString(setup.worlds_spec), shard, io::jsonString(setup.estimator), io::jsonString(setup.matcher),
                   io::jsonString(setup.planner), io::jsonStringOrNull(setup.config_path), io::jsonStringOrNull(setup.faults), s.missions, s.success_rate, s.success_ci95.lo,
-                  s.success_ci95.hi, s.collisions, s.timeouts, s.unreachable, s.median_goal_error_m, s.p95_goal_error_m,
+                  s.success_ci95.hi, s.collisions, s.person_collisions, s.person_stops_standing, s.person_stops_moving,
+                  s.timeouts, s.unreachable, s.median_goal_error_m, s.p95_goal_error_m,
                   s.spl, s.mean_cycle_ms, s.worst_cycle_ms));
 }
 
@@ -154,6 +157,9 @@ std::vector<BenchRow> readBenchResults(const std::filesystem::path& dir) {
     r.mean_cycle_ms = d(14, "mean_cycle_ms");
     r.worst_cycle_ms = d(15, "worst_cycle_ms");
     r.wall_s = d(16, "wall_s");
+    r.person_collision = flag(17, "person_collision");
+    r.person_stops_standing = n(18, "person_stops_standing");
+    r.person_stops_moving = n(19, "person_stops_moving");
     rows.push_back(std::move(r));
   }
   return rows;

@@ -41,6 +41,7 @@ MissionOutcome simulateMission(const sim::World& world, const std::optional<Eige
                                              .truth = &truth, .on_truth = run.on_truth});
   if (goal) out.shortest_m = sim::shortestPathLength(w, so.robot);
   if (faulty) out.faults_injected = faulty->counts().total();
+  out.people = simulator.peopleEvents();
   return out;
 }
 

@@ -15,13 +15,15 @@
 namespace stereonav::sim {
 namespace {
 
-constexpr Difficulty kDifficulties[] = {Difficulty::kEasy, Difficulty::kDefault, Difficulty::kHard, Difficulty::kTrap};
+constexpr Difficulty kDifficulties[] = {Difficulty::kEasy, Difficulty::kDefault, Difficulty::kHard, Difficulty::kTrap,
+                                        Difficulty::kCrowd};
 
 std::string_view nameOf(Difficulty d) {
   switch (d) {
     case Difficulty::kEasy: return "easy";
     case Difficulty::kHard: return "hard";
     case Difficulty::kTrap: return "trap";
+    case Difficulty::kCrowd: return "crowd";
     case Difficulty::kDefault: break;
   }
   return "default";
@@ -47,7 +49,7 @@ std::optional<RandomWorldSpec> parseRandomWorldSpec(std::string_view text) {
     const auto known = std::find_if(std::begin(kDifficulties), std::end(kDifficulties),
                                     [&](Difficulty k) { return nameOf(k) == d; });
     if (known == std::end(kDifficulties)) {
-      throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default, hard or trap", text, d));
+      throw Error(fmt::format("world '{}': difficulty '{}' must be easy, default, hard, trap or crowd", text, d));
     }
     spec.difficulty = *known;
   }
@@ -65,6 +67,7 @@ Counts countsFor(Difficulty d) {
     case Difficulty::kEasy: return {3, 1, 0, 0, 1};
     case Difficulty::kHard: return {10, 4, 2, 1, 4};
     case Difficulty::kTrap: return {3, 1, 0, 0, 1};  // around the trap (trapWalls)
+    case Difficulty::kCrowd: return {5, 2, 1, 1, 2};  // and the people
     default: return {6, 2, 1, 1, 2};
   }
 }
@@ -119,6 +122,51 @@ std::string trapWalls(Rng& rng, const Eigen::Vector2d& start, const Eigen::Vecto
     add({x, 0.05}, {x, d0}, height, "wall");
     add({x, d0 + door}, {x, sy - 0.05}, height, "wall");
   }
+  return y;
+}
+
+/// Two to four people of Difficulty::kCrowd: most walk to and fro across the room (across the
+/// robot's way from start to goal), the others round a loop of three points. Every 10 cm of a way
+/// keeps 0.2 m beyond a person's radius from the discs in `placed` (the clutter, start and goal).
+std::string people(Rng& rng, double sx, double sy, const std::vector<Eigen::Vector3d>& placed) {
+  constexpr double kRadiusM = 0.25, kMarginM = 0.2;
+  const auto clear = [&](const std::vector<Eigen::Vector2d>& path) {
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const Eigen::Vector2d a = path[k], b = path[(k + 1) % path.size()];
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.1)));
+      for (int s = 0; s <= n; ++s) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(s) / n);
+        for (const auto& q : placed)
+          if ((p - q.head<2>()).norm() < q.z() + kRadiusM + kMarginM) return false;
+      }
+    }
+    return true;
+  };
+  std::string y;
+  std::vector<Eigen::Vector2d> starts;
+  const int count = 2 + static_cast<int>(rng.nextU64() % 3);
+  int walking = 0;
+  for (int tries = 0; tries < 1000 && walking < count; ++tries) {
+    {
+      std::vector<Eigen::Vector2d> path;
+      if (rng.uniform() < 0.7) {  // across the room, to and fro
+        const double x = rng.uniform(2.5, sx - 2.5), lean = rng.uniform(-1.0, 1.0);
+        path = {{x - lean, rng.uniform(0.9, 2.0)}, {x + lean, rng.uniform(sy - 2.0, sy - 0.9)}};
+      } else {
+        for (int k = 0; k < 3; ++k) path.emplace_back(rng.uniform(2.0, sx - 2.0), rng.uniform(0.9, sy - 0.9));
+      }
+      const double speed = rng.uniform(0.5, 1.2);
+      // People do not see each other (they walk through one another); their walks start apart.
+      const bool apart = std::all_of(starts.begin(), starts.end(), [&](const Eigen::Vector2d& q) { return (q - path[0]).norm() > 1.5; });
+      if (!apart || !clear(path)) continue;
+      starts.push_back(path[0]);
+      std::string points;
+      for (const auto& p : path) points += fmt::format("{}[{:.2f}, {:.2f}]", points.empty() ? "" : ", ", p.x(), p.y());
+      y += fmt::format("  - person: {{name: person {}, path: [{}], speed: {:.2f}}}\n", ++walking, points, speed);
+    }
+  }
+  // Too cluttered for two walks: the layout is drawn again.
+  if (walking < 2) throw Error("random crowd world: no room for two people");
   return y;
 }
 
@@ -177,6 +225,7 @@ std::string layout(const RandomWorldSpec& spec, std::uint64_t attempt) {
                      "top_length: 0.6}}\n",
                      p.x(), p.y(), rng.uniform() < 0.5 ? 0.0 : 180.0, rng.uniform(5, 10));
   }
+  if (spec.difficulty == Difficulty::kCrowd) y += people(rng, sx, sy, placed);
   for (int i = 0; i < c.ferrous; ++i) {  // iron cabinets against the north or south wall
     const double x = rng.uniform(2.0, sx - 2.0);
     const bool north = rng.uniform() < 0.5;
@@ -192,12 +241,12 @@ std::string layout(const RandomWorldSpec& spec, std::uint64_t attempt) {
 std::string randomWorldYaml(const RandomWorldSpec& spec) {
   const RobotGeometry robot;
   for (std::uint64_t attempt = 0; attempt < 100; ++attempt) {
-    std::string text = layout(spec, attempt);
     try {
+      std::string text = layout(spec, attempt);
       const World w = parseWorld(text, "random");
       if (goalReachable(w, robot)) return text;
     } catch (const Error&) {
-      // a start or goal too close to an object: draw again
+      // a start or goal too close to an object, or no room for the people: draw again
     }
   }
   throw Error(fmt::format("random:{}: no reachable layout in 100 attempts (report this seed)", spec.seed));

@@ -124,7 +124,14 @@ bool overlap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vec
 
 }  // namespace
 
-std::optional<std::string> SimRobot::bodyCollision() const {
+double SimRobot::clearanceTo(const Eigen::Vector2d& point_m) const {
+  const Eigen::Vector2d ax(std::cos(pose_.yaw_rad), std::sin(pose_.yaw_rad)), ay(-ax.y(), ax.x());
+  const double hl = 0.5 * geo_.body_length_m, hw = 0.5 * geo_.body_width_m;
+  const Eigen::Vector2d d = point_m - Eigen::Vector2d(pose_.x_m, pose_.y_m);
+  return Eigen::Vector2d(std::max(0.0, std::abs(d.dot(ax)) - hl), std::max(0.0, std::abs(d.dot(ay)) - hw)).norm();
+}
+
+std::optional<Collision> SimRobot::bodyCollision() const {
   const double c = std::cos(pose_.yaw_rad), s = std::sin(pose_.yaw_rad);
   const double hl = 0.5 * geo_.body_length_m, hw = 0.5 * geo_.body_width_m;
   const Eigen::Vector2d centre(pose_.x_m, pose_.y_m), ax(c, s), ay(-s, c);
@@ -133,7 +140,9 @@ std::optional<std::string> SimRobot::bodyCollision() const {
   const double ground = pose_.z_m - geo_.wheel_radius_m;
   const double z_low = ground + geo_.ground_clearance_m, z_high = ground + geo_.body_height_m;
   const auto label = [&](int object) {
-    return object >= 0 ? world_.objects[static_cast<std::size_t>(object)].label : std::string("outer wall");
+    if (object < 0) return Collision{.time_s = 0, .where = Eigen::Vector2d::Zero(), .what = "outer wall", .kind = "wall"};
+    const WorldObject& o = world_.objects[static_cast<std::size_t>(object)];
+    return Collision{.time_s = 0, .where = Eigen::Vector2d::Zero(), .what = o.label, .kind = o.kind};
   };
   for (const Solid& solid : world_.solids) {
     if (solid.role != SolidRole::kObstacle) continue;
@@ -142,16 +151,15 @@ std::optional<std::string> SimRobot::bodyCollision() const {
   }
   for (const CylinderSolid& cyl : world_.cylinders) {
     if (cyl.z_top_m <= z_low || cyl.z_bottom_m >= z_high) continue;
-    const Eigen::Vector2d d = cyl.centre - centre;
-    const Eigen::Vector2d local(std::clamp(d.dot(ax), -hl, hl), std::clamp(d.dot(ay), -hw, hw));
-    if ((d - local.x() * ax - local.y() * ay).norm() < cyl.radius_m) return label(cyl.object);
+    if (clearanceTo(cyl.centre) < cyl.radius_m) return label(cyl.object);
   }
   // A step of the ground at the bumpers taller than the clearance (a sill too high to climb).
   for (const double dir : {1.0, -1.0}) {
     const Eigen::Vector2d bumper = centre + dir * hl * ax;
     const double step = world_.groundHeight(bumper.x() + dir * 0.02 * c, bumper.y() + dir * 0.02 * s) -
                         world_.groundHeight(bumper.x(), bumper.y());
-    if (step > geo_.ground_clearance_m) return std::string("a step too high to climb");
+    if (step > geo_.ground_clearance_m)
+      return Collision{.time_s = 0, .where = Eigen::Vector2d::Zero(), .what = "a step too high to climb", .kind = "step"};
   }
   return std::nullopt;
 }
@@ -182,8 +190,10 @@ void SimRobot::step(double dt, double left_cmd, double right_cmd) {
   pose_.y_m += du * std::cos(climb) * std::sin(heading);
   pose_.yaw_rad = wrapAngle(pose_.yaw_rad + dtheta);
   followTerrain();
-  if (const auto hit = bodyCollision()) {
-    collision_ = Collision{time_s_, Eigen::Vector2d(pose_.x_m, pose_.y_m), *hit};
+  if (auto hit = bodyCollision()) {
+    hit->time_s = time_s_;
+    hit->where = Eigen::Vector2d(pose_.x_m, pose_.y_m);
+    collision_ = std::move(*hit);
     pose_ = before;  // stopped at contact
     v_left_ = v_right_ = 0.0;
     return;

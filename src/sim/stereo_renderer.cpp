@@ -59,6 +59,7 @@ struct Hit {
   const FaceLook* look = nullptr;  ///< null for a cylinder's side: `normal` then says which way it faces
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   Material material = Material::kConcrete;
+  Eigen::Vector2d moved_m = Eigen::Vector2d::Zero();  ///< the surface's own motion: its texture goes with it
 };
 
 /// The left and the right ray (the same direction d from two origins) against a convex solid:
@@ -96,6 +97,7 @@ void intersectSolidStereo(const Eigen::Vector3d& d, const Solid& s, const double
     hit.look = &looks[k];
     hit.normal = s.planes[k].head<3>();
     hit.material = s.material;
+    hit.moved_m.setZero();
   };
   accept(alive_l, enter_l, in_l, hit_l);
   accept(alive_r, enter_r, in_r, hit_r);
@@ -110,6 +112,7 @@ void intersectCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const
       hit.look = nullptr;
       hit.normal = n;
       hit.material = c.material;
+      hit.moved_m = c.moved_m;
     }
   };
   if (a > 1e-12) {
@@ -282,8 +285,9 @@ void StereoRenderer::render(const geometry::Transform& cam_to_world, std::uint64
     bool hit = false;
   };
   const double footprint_per_m = 1.5 / g.focal_px;
-  const auto sampleAt = [&](const Hit& hit, const Eigen::Vector3d& p, double z) {
+  const auto sampleAt = [&](const Hit& hit, const Eigen::Vector3d& at, double z) {
     const FaceLook look = hit.look != nullptr ? *hit.look : faceLook(hit.normal, world_);
+    const Eigen::Vector3d p = at - Eigen::Vector3d(hit.moved_m.x(), hit.moved_m.y(), 0.0);
     return SurfaceSample{look.horizontal ? p.x() : p.dot(look.tangent), look.horizontal ? p.y() : p.z(),
                          z * footprint_per_m, look.light, hit.material, true};
   };

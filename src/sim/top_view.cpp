@@ -49,6 +49,23 @@ TopView drawTopView(const World& w, double px_per_m) {
                 view.toPixel(o.centre.x(), o.centre.y()) + cv::Point(-30, -8), cv::FONT_HERSHEY_SIMPLEX, 0.35,
                 cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   }
+  // People: the loop walked (dashed) and the person where the walk starts, with the speed.
+  const cv::Scalar person_colour(150, 60, 20);
+  for (const Person& p : w.people) {
+    const std::size_t legs = p.path.size() == 2 ? 1 : p.path.size();  // two points: walked to and fro
+    for (std::size_t k = 0; k < legs; ++k) {
+      const Eigen::Vector2d a = p.path[k], b = p.path[(k + 1) % p.path.size()];
+      const double leg = (b - a).norm();
+      for (double s = 0; s < leg; s += 0.2) {
+        const Eigen::Vector2d q0 = a + (s / leg) * (b - a), q1 = a + (std::min(s + 0.1, leg) / leg) * (b - a);
+        cv::line(view.image, view.toPixel(q0.x(), q0.y()), view.toPixel(q1.x(), q1.y()), person_colour, 1, cv::LINE_AA);
+      }
+    }
+    const Eigen::Vector2d at = p.positionAt(0);
+    cv::circle(view.image, view.toPixel(at.x(), at.y()), static_cast<int>(p.radius_m * px_per_m), person_colour, 2, cv::LINE_AA);
+    cv::putText(view.image, fmt::format("{} {:.1f} m/s", p.label, p.speed_mps), view.toPixel(at.x(), at.y()) + cv::Point(-30, -14),
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, person_colour, 1, cv::LINE_AA);
+  }
   const cv::Point s = view.toPixel(w.start.x_m, w.start.y_m);
   cv::circle(view.image, s, 6, cv::Scalar(200, 90, 0), cv::FILLED, cv::LINE_AA);
   cv::arrowedLine(view.image, s,
@@ -66,7 +83,9 @@ TopView drawTopView(const World& w, double px_per_m) {
                 1, cv::LINE_AA);
   };
   caption(fmt::format("1 m     world '{}': red obstacles, orange tables, green ramps, yellow sills,", w.name), rows - 22);
-  caption("violet ferrous objects (circle: where their field exceeds 10% of the earth's)", rows - 7);
+  caption(w.people.empty() ? "violet ferrous objects (circle: where their field exceeds 10% of the earth's)"
+                           : "violet ferrous objects (circle: field > 10% of the earth's); blue: people, their walks dashed",
+          rows - 7);
   return view;
 }
 

@@ -26,6 +26,8 @@ namespace {
 constexpr double kMaxWorldSideM = 200.0;          ///< a world's largest side
 constexpr double kMaxWorldCoordinateM = 10000.0;  ///< and how far from the origin it may lie
 constexpr std::size_t kMaxWorldObjects = 10000;
+constexpr std::size_t kMaxPathPoints = 100;  ///< a person's waypoints
+constexpr double kPersonStartClearanceM = 0.5;  ///< a person's first waypoint from the robot's start, beyond its radius
 constexpr std::pair<Material, std::string_view> kMaterials[] = {
     {Material::kConcrete, "concrete"}, {Material::kWood, "wood"},   {Material::kPaint, "paint"},
     {Material::kFabric, "fabric"},     {Material::kMetal, "metal"}, {Material::kTile, "tile"}};
@@ -41,6 +43,26 @@ std::optional<Material> materialFromString(std::string_view s) {
   for (const auto& [mat, name] : kMaterials)
     if (name == s) return mat;
   return std::nullopt;
+}
+
+double Person::loopLength() const {
+  double length = 0;
+  for (std::size_t i = 0; i < path.size(); ++i) length += (path[(i + 1) % path.size()] - path[i]).norm();
+  return length;
+}
+
+Eigen::Vector2d Person::positionAt(double walked_m) const {
+  const double loop = loopLength();
+  if (path.size() < 2 || !(loop > 0) || !std::isfinite(walked_m)) return path.empty() ? Eigen::Vector2d::Zero() : path.front();
+  double along = std::fmod(walked_m, loop);
+  if (along < 0) along += loop;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Eigen::Vector2d a = path[i], b = path[(i + 1) % path.size()];
+    const double leg = (b - a).norm();
+    if (along <= leg && leg > 0) return a + (along / leg) * (b - a);
+    along -= leg;
+  }
+  return path.front();
 }
 
 double World::groundHeight(double x, double y) const {
@@ -138,16 +160,42 @@ Solid wedge(Eigen::Vector2d c, double yaw, double s0, double s1, double half_w, 
   return s;
 }
 
+/// A person: a loop of waypoints, checked against the bounds and the static obstacles once they
+/// are all parsed (parseWorld).
+void parsePerson(const Reader& rd, const YAML::Node& n, const std::string& ctx, World& w, int index) {
+  rd.allowKeys(n, ctx, {"name", "path", "speed", "radius", "height"});
+  Person p;
+  p.label = rd.text(n, ctx, "name", fmt::format("person {}", index + 1));
+  const YAML::Node path = rd.required(n, ctx, "path");
+  if (!path.IsSequence() || path.size() < 2 || path.size() > kMaxPathPoints) {
+    rd.fail(path, ctx + ".path", fmt::format("expected a list of 2 to {} waypoints [x, y]", kMaxPathPoints));
+  }
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const std::string at = fmt::format("{}.path[{}]", ctx, i);
+    if (!path[i].IsSequence() || path[i].size() != 2) rd.fail(path[i], at, "expected a waypoint [x, y]");
+    p.path.emplace_back(rd.number(path[i][0], at), rd.number(path[i][1], at));
+  }
+  p.speed_mps = rd.positive(n, ctx, "speed", 0.8, 3.0);
+  p.radius_m = rd.positive(n, ctx, "radius", 0.25, 1.0);
+  p.height_m = rd.positive(n, ctx, "height", 1.7, 2.5);
+  if (!(p.loopLength() > 0.1)) rd.fail(path, ctx + ".path", "the waypoints must span more than 0.1 m");
+  w.people.push_back(std::move(p));
+}
+
 void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index) {
   if (!entry.IsMap() || entry.size() != 1) {
-    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill");
+    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill, person");
   }
   if (!entry.begin()->first.IsScalar()) {
-    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill as the key");
+    rd.fail(entry, fmt::format("objects[{}]", index), "expected one of box, cylinder, wall, table, ramp, sill, person as the key");
   }
   const std::string kind = entry.begin()->first.Scalar();
   const YAML::Node n = entry.begin()->second;
   const std::string ctx = fmt::format("objects[{}].{}", index, kind);
+  if (kind == "person") {
+    parsePerson(rd, n, ctx, w, index);
+    return;
+  }
   WorldObject obj;
   obj.kind = kind;
   obj.label = rd.text(n, ctx, "name", fmt::format("{} {}", kind, index + 1));
@@ -235,7 +283,7 @@ void parseObject(const Reader& rd, const YAML::Node& entry, World& w, int index)
     obj.height_m = rise;
   } else {
     rd.fail(entry.begin()->first, fmt::format("objects[{}]", index),
-            fmt::format("unknown object '{}' (expected box, cylinder, wall, table, ramp or sill)", kind));
+            fmt::format("unknown object '{}' (expected box, cylinder, wall, table, ramp, sill or person)", kind));
   }
   w.objects.push_back(obj);
 }
@@ -343,6 +391,34 @@ World parseWorld(std::string_view text, const std::string& source) {
     };
     placed(start, "start", Eigen::Vector2d(w.start.x_m, w.start.y_m));
     placed(goal, "goal", w.goal);
+    // A person walks round the loop through free space: every 5 cm of it clear of the static
+    // obstacles (people do not walk through furniture; the simulator does not steer them round it).
+    std::size_t person = 0;
+    for (std::size_t i = 0; root["objects"] && i < root["objects"].size(); ++i) {
+      const YAML::Node entry = root["objects"][i];
+      if (entry.begin()->first.Scalar() != "person") continue;
+      const Person& p = w.people[person++];
+      const YAML::Node path = entry.begin()->second["path"];
+      const double from_start = (p.path.front() - Eigen::Vector2d(w.start.x_m, w.start.y_m)).norm();
+      if (from_start < p.radius_m + kPersonStartClearanceM) {
+        rd.fail(path[0], fmt::format("objects[{}].person.path[0]", i),
+                fmt::format("the walk starts {:.2f} m from the robot's start; it must start at least {:.2f} m away", from_start,
+                            p.radius_m + kPersonStartClearanceM));
+      }
+      for (std::size_t k = 0; k < p.path.size(); ++k) placed(path[k], fmt::format("objects[{}].person.path[{}]", i, k).c_str(), p.path[k]);
+      for (std::size_t k = 0; k < p.path.size(); ++k) {
+        const Eigen::Vector2d a = p.path[k], b = p.path[(k + 1) % p.path.size()];
+        const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.05)));
+        for (int s = 0; s <= steps; ++s) {
+          const Eigen::Vector2d q = a + (static_cast<double>(s) / steps) * (b - a);
+          if (const auto hit = obstacleAt(w, q, p.radius_m)) {  // the bounds are convex: the waypoints were checked
+            rd.fail(path[k], fmt::format("objects[{}].person.path[{}]", i, k),
+                    fmt::format("the walk from ({:.2f}, {:.2f}) to ({:.2f}, {:.2f}) passes within {:.2f} m of '{}'", a.x(), a.y(),
+                                b.x(), b.y(), p.radius_m, *hit >= 0 ? w.objects[static_cast<std::size_t>(*hit)].label : "the outer wall"));
+          }
+        }
+      }
+    }
     return w;
   });
 }

@@ -86,7 +86,7 @@ expect_error "pose format" "--pose '1;2'" "$work/sw" -- sim render --world room 
 printf '2,0.2\n' >"$work/bad_cmds.csv"
 expect_error "commands row" "bad_cmds.csv' line 1" "$work/sw" -- sim drive --world room --commands "$work/bad_cmds.csv" --out "$work/sw"
 expect_error "drive bad Ed" "errors.ed = 1.3" "$work/sw" -- sim drive --world hall --square 2 --ed 1.3 --out "$work/sw"
-expect_error "random difficulty" "must be easy, default, hard or trap" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
+expect_error "random difficulty" "must be easy, default, hard, trap or crowd" "$work/sw" -- sim show --world random:2:brutal --out "$work/sw/w.png"
 
 # Positioning evaluation: a short run, its files and its bad input.
 if "$bin" positioning-eval --world ferrous --seeds 2 --min-distance 8 --out "$work/pe" >"$work/pe.txt" 2>&1 &&

@@ -397,3 +397,31 @@ TEST(MissionApi, AStalledWheelStopsTheRobotAndAWheelStalledForGoodEndsTheMission
 
 }  // namespace
 }  // namespace stereonav::mission
+
+namespace stereonav::mission {
+namespace {
+
+// Issue 19: a person pacing to and fro across the robot's straight way to the goal. The robot sees
+// the person as an obstacle and goes round (or waits): it reaches the goal without driving into the
+// person, leaving the straight line by more than the person's half-width plus its own.
+TEST(MissionApi, APersonPacingAcrossTheWayMakesTheRobotGoRoundOrWaitNotCollide) {
+  const sim::World world = sim::parseWorld(
+      "bounds: [0, 0, 8, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 7, y: 3}\n"
+      "objects:\n  - person: {name: pacer, path: [[4, 2.3], [4, 3.7]], speed: 0.5}\n",
+      "pacing");
+  const MissionOutcome m = simulateMission(world, world.goal, defaultMissionOptions(),
+                                           {.seed = 1, .keep_track = true, .observers = {}, .control = nullptr, .on_truth = {},
+                                            .wrap_io = {}, .faults = {}});
+  EXPECT_FALSE(m.collision) << m.collision->what << " at " << m.collision->time_s << " s, (" << m.collision->where.x() << ", " << m.collision->where.y() << ")";
+  EXPECT_TRUE(m.success()) << behavior::toString(m.result.status) << ": " << m.result.reason;
+  double off_line_m = 0, waited_s = 0;
+  for (std::size_t k = 1; k < m.track.size(); ++k) {
+    const TrackRow& r = m.track[k];
+    if (std::abs(r.truth.x_m - 4.0) < 0.6) off_line_m = std::max(off_line_m, std::abs(r.truth.y_m - 3.0));
+    if (r.truth.x_m > 1.5 && r.truth.x_m < 4.0 && r.command.v_mps == 0.0) waited_s += r.time_s - m.track[k - 1].time_s;
+  }
+  EXPECT_TRUE(off_line_m > 0.45 || waited_s > 1.0) << off_line_m << " m off the line, waited " << waited_s << " s";
+}
+
+}  // namespace
+}  // namespace stereonav::mission

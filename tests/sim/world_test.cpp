@@ -75,7 +75,7 @@ TEST(World, AValueOfTheWrongShapeIsAnErrorNamingItsKey) {
   EXPECT_EQ(errorOf("name: [a, b]\nbounds: [0, 0, 6, 4]\nstart: {x: 1, y: 1}\ngoal: {x: 5, y: 3}\n"),
             "world 'test.yaml' line 1: world.name: expected a word");
   EXPECT_EQ(errorOf(kHeader + "objects:\n  - {[box]: {center: [1, 2]}}\n"),
-            "world 'test.yaml' line 6: objects[0]: expected one of box, cylinder, wall, table, ramp, sill as the key");
+            "world 'test.yaml' line 6: objects[0]: expected one of box, cylinder, wall, table, ramp, sill, person as the key");
   EXPECT_EQ(errorOf(kHeader + "{a: 1}: 2\n"), "world 'test.yaml' line 5: world: expected a word as each key");
 }
 

@@ -37,6 +37,7 @@ struct Situation {
   double seconds_camera_blind = 0;    ///< ... since the first such pair in a row
   bool wheel_stalled = false;         ///< a wheel did not turn as commanded: stand, then try again
   bool wheel_given_up = false;        ///< ... again and again: the mission ends
+  bool moving_ahead = false;          ///< something moved into the way ahead lately: wait (MissionOptions::moving_min_cells)
   bool pose_valid = true;        ///< the estimator's pose is finite
   /// The latest plan on the remembered map around the robot (nullopt before the first frame).
   const planning::Plan* plan = nullptr;

@@ -77,6 +77,15 @@ struct MissionOptions {
   /// ... and so is one either of whose images is clipped white over more than this share of it
   /// (washed out). 1 = never.
   double camera_max_saturated_share = 0.5;
+  /// Beyond the paper, for moving obstacles (people): a mapped frame that sees at least this many
+  /// obstacle cells in the corridor ahead (`moving_ahead_m` long, `moving_half_width_m` to either side)
+  /// where the world grid remembers free floor has seen something come into the way; the survive
+  /// layer then stops the robot for `moving_wait_s` after the last such frame (it waits for the person
+  /// to pass, then plans round what is left). 0 cells = never.
+  int moving_min_cells = 3;
+  double moving_ahead_m = 1.5;
+  double moving_half_width_m = 0.45;
+  double moving_wait_s = 1.0;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -101,6 +110,7 @@ struct MissionResult {
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
   int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
+  int moving_seen = 0;   ///< mapped frames that saw something come into the way (MissionOptions::moving_min_cells)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
@@ -127,6 +137,9 @@ class Mission {
   /// The start's turn in place; false when a stop through the control ended it.
   bool calibrationTurn(MissionResult& result);
   void mapFrame(const SensorFrame& frame, MissionResult& result);
+  /// This frame's obstacle cells in the corridor ahead (MissionOptions::moving_ahead_m) where the world
+  /// grid remembers free floor.
+  int appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const;
   /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
   MissionControl::Pending takeRequests(double time_s);
   void setGoal(const Eigen::Vector2d& goal_m, double time_s);
@@ -157,6 +170,7 @@ class Mission {
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
   int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed
   std::optional<double> camera_blind_since_s_;  ///< the first blind stereo pair of a run of them
+  double moving_wait_until_s_ = -1e9;           ///< stand until then: something moved into the way ahead
   double fuse_ms_sum_ = 0, route_ms_sum_ = 0;
   planning::GlobalPlanner global_;
   planning::Route route_;                          ///< from the last mapped frame's pose

@@ -45,6 +45,7 @@ class WorldGrid {
   void window(const Pose2& robot, const GridGeometry& geometry, TerrainMap& out) const;
 
   CellClass classAt(double x_m, double y_m) const;  ///< kUnknown outside the grid
+  float logOddsAt(double x_m, double y_m) const;    ///< 0 (no evidence) outside the grid
   CellClass classOf(int i, int j) const { return classify(index(i, j)); }
   float logOdds(int i, int j) const { return log_odds_[index(i, j)]; }
   int cols() const { return cols_; }

@@ -53,6 +53,8 @@ struct BenchRow {
   double spl = 0, time_s = 0;
   int cycles = 0, frames = 0, recoveries = 0;
   double mean_cycle_ms = 0, worst_cycle_ms = 0, wall_s = 0;
+  bool person_collision = false;  ///< the collision was the robot driving into a person
+  int person_stops_standing = 0, person_stops_moving = 0;  ///< sim::PeopleEvents
 
   static BenchRow of(std::string world, std::uint64_t seed, const MissionOutcome& outcome);
   bool operator==(const BenchRow&) const = default;
@@ -61,6 +63,8 @@ struct BenchRow {
 struct BenchSummary {
   std::size_t missions = 0;
   int successes = 0, collisions = 0, timeouts = 0, unreachable = 0;
+  int person_collisions = 0;  ///< of the collisions, the robot into a person
+  int person_stops_standing = 0, person_stops_moving = 0;  ///< people who stopped at the robot
   double success_rate = 0;
   Interval success_ci95;  ///< Wilson: the missions are independent
   double median_goal_error_m = 0, p95_goal_error_m = 0;

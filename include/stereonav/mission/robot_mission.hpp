@@ -42,6 +42,7 @@ struct MissionOutcome {
   std::shared_ptr<const mapping::WorldGrid> world_grid;  ///< as the mission left it, with keep_track
   double wall_s = 0;
   long long faults_injected = 0;  ///< readings, cycles or commands the fault layer changed (docs/faults.md)
+  sim::PeopleEvents people;       ///< the simulator's people (none elsewhere)
   /// Reached, truly within `threshold_m` of the goal, without a collision (by the estimate where
   /// there is no truth).
   bool success(double threshold_m = 0.2) const {

@@ -7,7 +7,10 @@
 //
 // Sign convention: yaw is counter-clockwise (DESIGN.md), so the robot turns left when the right wheel
 // is faster: omega = (v_R - v_L) / B. The paper's eq. 1 and 4 write v_L - v_R: its heading is clockwise.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -50,6 +53,14 @@ struct Collision {
   double time_s = 0;
   Eigen::Vector2d where = Eigen::Vector2d::Zero();
   std::string what;  ///< the object's label
+  std::string kind;  ///< the object's kind (box, table, person, ...; "wall" for the outer wall, "step" for a sill too high)
+};
+
+/// What the people did to the robot and the robot to them.
+struct PeopleEvents {
+  int stops_robot_standing = 0;  ///< a person stopped at the robot while it stood (speed < 2 cm/s)
+  int stops_robot_moving = 0;    ///< ... while it moved: the robot drove into the person's way
+  double closest_m = std::numeric_limits<double>::infinity();  ///< nearest any person came to the body
 };
 
 /// The robot standing at a planar pose: height, pitch and roll from the ground under its body.
@@ -74,6 +85,10 @@ class SimRobot {
   double time() const { return time_s_; }
   double distanceTravelled() const { return distance_m_; }
   const std::optional<Collision>& collision() const { return collision_; }
+  /// The distance from a point on the ground to the body's outline [m] (0 inside it).
+  double clearanceTo(const Eigen::Vector2d& point_m) const;
+  /// The faster wheel's actual speed [m/s]: 0 when the robot stands.
+  double wheelSpeedMps() const { return std::max(std::abs(v_left_), std::abs(v_right_)); }
 
   EncoderReading readEncoders() const;
   CompassReading readCompass();
@@ -86,7 +101,8 @@ class SimRobot {
 
  private:
   void followTerrain();
-  std::optional<std::string> bodyCollision() const;
+  /// What the body touches now (time and place left for the caller), if anything.
+  std::optional<Collision> bodyCollision() const;
 
   const World& world_;
   RobotGeometry geo_;

@@ -47,6 +47,25 @@ struct CylinderSolid {
   double radius_m = 0, z_bottom_m = 0, z_top_m = 0;
   Material material = Material::kMetal;
   int object = -1;
+  /// How far the cylinder has moved since its texture was laid on it (a walking person's texture
+  /// moves with the person); zero for what stands still.
+  Eigen::Vector2d moved_m = Eigen::Vector2d::Zero();
+};
+
+/// A person walking round a loop of waypoints at a steady speed (beyond the paper: moving
+/// obstacles). The loop closes from the last point back to the first, so two points are walked to
+/// and fro. The simulator renders a person as a fabric cylinder and moves it every physics step; a
+/// person who would touch the robot stops until the way is free (SimulatedRobotIO). Static ground
+/// truth (the shortest path, map-eval's traversability) leaves people out.
+struct Person {
+  std::string label;
+  std::vector<Eigen::Vector2d> path;  ///< at least two waypoints, world frame [m]
+  double speed_mps = 0.8;
+  double radius_m = 0.25;
+  double height_m = 1.7;
+  double loopLength() const;
+  /// Where the person is after walking `walked_m` from the first waypoint (round the loop).
+  Eigen::Vector2d positionAt(double walked_m) const;
 };
 
 /// One element of the world file, as written (kept for drawing and reports).
@@ -75,6 +94,7 @@ struct World {
   std::vector<WorldObject> objects;
   std::vector<Solid> solids;
   std::vector<CylinderSolid> cylinders;
+  std::vector<Person> people;  ///< they move: not in solids or cylinders (SimulatedRobotIO adds them)
 
   /// Height of the drivable surface (floor, ramps, sills) at (x, y) [m].
   double groundHeight(double x_m, double y_m) const;
