@@ -27,6 +27,7 @@ constexpr double kMaxWorldSideM = 200.0;          ///< a world's largest side
 constexpr double kMaxWorldCoordinateM = 10000.0;  ///< and how far from the origin it may lie
 constexpr std::size_t kMaxWorldObjects = 10000;
 constexpr std::size_t kMaxPathPoints = 100;  ///< a person's waypoints
+constexpr double kMaxWalkChecks = 5e7;  ///< people's walks x solids: under a second of checking
 constexpr double kPersonStartClearanceM = 0.5;  ///< a person's first waypoint from the robot's start, beyond its radius
 constexpr std::pair<Material, std::string_view> kMaterials[] = {
     {Material::kConcrete, "concrete"}, {Material::kWood, "wood"},   {Material::kPaint, "paint"},
@@ -393,6 +394,17 @@ World parseWorld(std::string_view text, const std::string& source) {
     placed(goal, "goal", w.goal);
     // A person walks round the loop through free space: every 5 cm of it clear of the static
     // obstacles (people do not walk through furniture; the simulator does not steer them round it).
+    // Bounded before the walk is checked: each 5 cm sample is tested against every solid.
+    double walked_m = 0;
+    for (const Person& p : w.people) walked_m += p.loopLength();
+    const double checks = (walked_m / 0.05 + static_cast<double>(w.people.size()) * kMaxPathPoints) *
+                          static_cast<double>(w.solids.size() + w.cylinders.size());
+    if (checks > kMaxWalkChecks) {
+      rd.fail(root["objects"], "objects",
+              fmt::format("{} people walking {:.0f} m among {} solids: too much to check (at most {:.0e} sample x solid "
+                          "tests); shorten the walks or use fewer people or objects",
+                          w.people.size(), walked_m, w.solids.size() + w.cylinders.size(), kMaxWalkChecks));
+    }
     std::size_t person = 0;
     for (std::size_t i = 0; root["objects"] && i < root["objects"].size(); ++i) {
       const YAML::Node entry = root["objects"][i];

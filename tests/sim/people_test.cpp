@@ -2,6 +2,7 @@
 // simulator, seen by its cameras, stopped by the robot's body.
 #include <cmath>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "stereonav/core/error.hpp"
@@ -126,6 +127,26 @@ TEST(People, ACrowdWorldHasTwoToFourPeopleWalkingClearOfTheFurniture) {
   }
   EXPECT_EQ(parseRandomWorldSpec("random:3:crowd")->difficulty, Difficulty::kCrowd);
   EXPECT_TRUE(parseWorld(randomWorldYaml({.seed = 3, .difficulty = Difficulty::kDefault}), "d").people.empty());
+}
+
+}  // namespace
+}  // namespace stereonav::sim
+
+namespace stereonav::sim {
+namespace {
+
+TEST(People, WalksTooLongToCheckAmongTooManyObjectsAreRefusedBeforeTheyAreChecked) {
+  std::string yaml = "bounds: [0, 0, 190, 190]\nstart: {x: 1, y: 1}\ngoal: {x: 3, y: 1}\nobjects:\n";
+  for (int i = 0; i < 2000; ++i)
+    yaml += fmt::format("  - box: {{center: [{:.1f}, {:.1f}], size: [0.3, 0.3, 0.3]}}\n", 5 + (i % 50) * 3.5, 20 + (i / 50) * 2.5);
+  for (int k = 0; k < 20; ++k) yaml += fmt::format("  - person: {{path: [[2, {:.1f}], [189, {:.1f}]]}}\n", 3 + k * 0.3, 3 + k * 0.3);
+  try {
+    parseWorld(yaml, "crowded.yaml");
+    FAIL() << "accepted 7.5 km of walks among 2000 boxes";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("20 people walking 7480 m among 2005 solids: too much to check"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
