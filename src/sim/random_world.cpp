@@ -147,23 +147,21 @@ std::string people(Rng& rng, double sx, double sy, const std::vector<Eigen::Vect
   const int count = 2 + static_cast<int>(rng.nextU64() % 3);
   int walking = 0;
   for (int tries = 0; tries < 1000 && walking < count; ++tries) {
-    {
-      std::vector<Eigen::Vector2d> path;
-      if (rng.uniform() < 0.7) {  // across the room, to and fro
-        const double x = rng.uniform(2.5, sx - 2.5), lean = rng.uniform(-1.0, 1.0);
-        path = {{x - lean, rng.uniform(0.9, 2.0)}, {x + lean, rng.uniform(sy - 2.0, sy - 0.9)}};
-      } else {
-        for (int k = 0; k < 3; ++k) path.emplace_back(rng.uniform(2.0, sx - 2.0), rng.uniform(0.9, sy - 0.9));
-      }
-      const double speed = rng.uniform(0.5, 1.2);
-      // People do not see each other (they walk through one another); their walks start apart.
-      const bool apart = std::all_of(starts.begin(), starts.end(), [&](const Eigen::Vector2d& q) { return (q - path[0]).norm() > 1.5; });
-      if (!apart || !clear(path)) continue;
-      starts.push_back(path[0]);
-      std::string points;
-      for (const auto& p : path) points += fmt::format("{}[{:.2f}, {:.2f}]", points.empty() ? "" : ", ", p.x(), p.y());
-      y += fmt::format("  - person: {{name: person {}, path: [{}], speed: {:.2f}}}\n", ++walking, points, speed);
+    std::vector<Eigen::Vector2d> path;
+    if (rng.uniform() < 0.7) {  // across the room, to and fro
+      const double x = rng.uniform(2.5, sx - 2.5), lean = rng.uniform(-1.0, 1.0);
+      path = {{x - lean, rng.uniform(0.9, 2.0)}, {x + lean, rng.uniform(sy - 2.0, sy - 0.9)}};
+    } else {
+      for (int k = 0; k < 3; ++k) path.emplace_back(rng.uniform(2.0, sx - 2.0), rng.uniform(0.9, sy - 0.9));
     }
+    const double speed = rng.uniform(0.5, 1.2);
+    // People do not see each other (they walk through one another); their walks start apart.
+    const bool apart = std::all_of(starts.begin(), starts.end(), [&](const Eigen::Vector2d& q) { return (q - path[0]).norm() > 1.5; });
+    if (!apart || !clear(path)) continue;
+    starts.push_back(path[0]);
+    std::string points;
+    for (const auto& p : path) points += fmt::format("{}[{:.2f}, {:.2f}]", points.empty() ? "" : ", ", p.x(), p.y());
+    y += fmt::format("  - person: {{name: person {}, path: [{}], speed: {:.2f}}}\n", ++walking, points, speed);
   }
   // Too cluttered for two walks: the layout is drawn again.
   if (walking < 2) throw Error("random crowd world: no room for two people");

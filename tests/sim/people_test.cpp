@@ -129,11 +129,6 @@ TEST(People, ACrowdWorldHasTwoToFourPeopleWalkingClearOfTheFurniture) {
   EXPECT_TRUE(parseWorld(randomWorldYaml({.seed = 3, .difficulty = Difficulty::kDefault}), "d").people.empty());
 }
 
-}  // namespace
-}  // namespace stereonav::sim
-
-namespace stereonav::sim {
-namespace {
 
 TEST(People, WalksTooLongToCheckAmongTooManyObjectsAreRefusedBeforeTheyAreChecked) {
   std::string yaml = "bounds: [0, 0, 190, 190]\nstart: {x: 1, y: 1}\ngoal: {x: 3, y: 1}\nobjects:\n";
