@@ -3,6 +3,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "stereonav/core/error.hpp"
 
 namespace stereonav::test {
@@ -29,8 +31,9 @@ void expectErrorMentioning(const std::function<void()>& f, const std::string& pa
 }
 
 std::filesystem::path freshTempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("stereonav_test_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  // The process id, not gtest's random seed: CTest runs the tests of one binary as concurrent
+  // processes, and the seed (the clock's milliseconds) can be the same in two of them.
+  const auto dir = std::filesystem::temp_directory_path() / ("stereonav_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
