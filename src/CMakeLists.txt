@@ -103,6 +103,7 @@ stereonav_add_module(perception
   SOURCES
     perception/frame_pipeline.cpp
     perception/camera_health.cpp
+    perception/pair_sync.cpp
   PUBLIC_DEPS stereonav::stereo stereonav::mapping stereonav::planning)
 
 # §V: behaviour layers, the arbiter, the mission loop.

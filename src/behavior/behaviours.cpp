@@ -55,9 +55,13 @@ std::optional<Proposal> Survive::propose(const Situation& s) const {
   if (s.moving_ahead) return stop("something moved into the way ahead: wait for it to pass");
   if (s.camera_blind) {
     if (s.seconds_camera_blind > o_.camera_timeout_s) {
-      return stop("camera blind for longer than the camera timeout", MissionStatus::kSensorFault);
+      return stop(s.camera_out_of_sync ? "camera pair out of sync for longer than the camera timeout"
+                                       : "camera blind for longer than the camera timeout",
+                  MissionStatus::kSensorFault);
     }
-    if (s.seconds_camera_blind >= o_.camera_blind_grace_s) return stop("camera blind: stop until it sees again");
+    if (s.seconds_camera_blind >= o_.camera_blind_grace_s) {
+      return stop(s.camera_out_of_sync ? "camera pair out of sync: stop until its images agree" : "camera blind: stop until it sees again");
+    }
   }
   return std::nullopt;
 }

@@ -67,6 +67,9 @@ void MissionOptions::validate() const {
               "in [0, 128) grey levels");
   requireThat(camera_max_saturated_share > 0 && camera_max_saturated_share <= 1, "mission.camera_max_saturated_share",
               camera_max_saturated_share, "in (0, 1] (1 = never)");
+  pair_sync.validate();
+  requireThat(pair_sync_min_move_m >= 0, "mission.pair_sync_min_move_m", pair_sync_min_move_m, ">= 0");
+  requireThat(pair_sync_min_turn_rad >= 0, "mission.pair_sync_min_turn_rad", pair_sync_min_turn_rad, ">= 0");
   requireThat(moving_min_cells >= 0, "mission.moving_min_cells", moving_min_cells, ">= 0 (0 = never)");
   requireThat(moving_ahead_m > 0 && moving_ahead_m <= 5, "mission.moving_ahead_m", moving_ahead_m, "in (0, 5] m");
   requireThat(moving_half_width_m > 0 && moving_half_width_m <= 2, "mission.moving_half_width_m", moving_half_width_m, "in (0, 2] m");
@@ -113,6 +116,24 @@ bool Mission::pairSees(const StereoFrame& pair) const {
     return perception::imageSeesSomething(image, o_.camera_min_sigma, o_.camera_max_saturated_share);
   };
   return sees(pair.left) && sees(pair.right);
+}
+
+bool Mission::pairUsable(const SensorFrame& frame, MissionResult& result, bool& out_of_sync) {
+  out_of_sync = false;
+  const StereoFrame& pair = *frame.stereo;
+  const PairPlace here{estimator_->pose().planar(), frame.pan_rad, frame.tilt_rad};
+  const bool moved = !last_pair_place_ ||
+                     std::hypot(here.body.x_m - last_pair_place_->body.x_m, here.body.y_m - last_pair_place_->body.y_m) >
+                         o_.pair_sync_min_move_m ||
+                     std::abs(angleDifference(here.body.yaw_rad, last_pair_place_->body.yaw_rad)) > o_.pair_sync_min_turn_rad ||
+                     std::abs(here.pan_rad - last_pair_place_->pan_rad) > o_.pair_sync_min_turn_rad ||
+                     std::abs(here.tilt_rad - last_pair_place_->tilt_rad) > o_.pair_sync_min_turn_rad;
+  last_pair_place_ = here;
+  if (!pairSees(pair)) return false;
+  if (!o_.check_pair_sync || !moved) return true;
+  out_of_sync = perception::checkPairSync(pair.left, pair.right, o_.pair_sync).out_of_sync;
+  result.pairs_out_of_sync += out_of_sync;
+  return !out_of_sync;
 }
 
 void Mission::feedCamera(const SensorFrame& frame) {
@@ -275,7 +296,8 @@ bool Mission::calibrationTurn(MissionResult& result) {
       result.time_s = clock_s_ = f.time_s;
       return true;
     }
-    const bool sees = f.stereo && pairSees(*f.stereo);  // a blind pair is neither measured nor mapped
+    bool out_of_sync = false;  // a blind pair, or one out of sync, is neither measured nor mapped
+    const bool sees = f.stereo && pairUsable(f, result, out_of_sync);
     if (sees) feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
     if (sees && want_map) mapFrame(f, result);
@@ -359,7 +381,7 @@ MissionResult Mission::run() {
     wheel_watch_.update(frame.encoders, command_);  // command_: the one applied over this interval
     const bool stalled = wheel_watch_.holding(frame.time_s);
     if (frame.stereo) {
-      const bool blind = !pairSees(*frame.stereo);
+      const bool blind = !pairUsable(frame, result, camera_out_of_sync_);
       if (!blind) camera_blind_since_s_.reset();
       else if (!camera_blind_since_s_) camera_blind_since_s_ = frame.time_s;
       // A blind pair is no measurement for the visual odometry either: the next pair that sees is
@@ -391,6 +413,7 @@ MissionResult Mission::run() {
     s.pose_valid = finitePose(pose);
     s.camera_blind = camera_blind_since_s_.has_value();
     s.seconds_camera_blind = camera_blind_since_s_ ? frame.time_s - *camera_blind_since_s_ : 0.0;
+    s.camera_out_of_sync = s.camera_blind && camera_out_of_sync_;
     s.wheel_stalled = stalled;
     s.moving_ahead = frame.time_s < moving_wait_until_s_;
     s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);

@@ -345,6 +345,28 @@ TEST(MissionApi, ADarkCameraStopsTheRobotUntilItSeesAgainAndTooLongADarknessEnds
   EXPECT_NEAR(b.result.time_s, 15 + behavior::SurviveOptions{}.camera_timeout_s, 1.0);
 }
 
+TEST(MissionApi, PairsOutOfSyncAreNeitherMappedNorMeasuredAndAFaultFreeRunHasNone) {
+  // camera_desync: the right image of a third of the pairs is the previous pair's. The pairs taken
+  // while the robot moved are found out of sync (pair_sync.hpp) and left out, as blind ones are; the
+  // robot drives to the goal on the others. Without the fault no pair is found out of sync.
+  const sim::World world = sim::parseWorld(kLongRoom, "room");
+  const auto run = [&](const char* fault) {
+    robot::FaultSpec faults;
+    if (fault) faults.faults.push_back(robot::parseFaultFlag(fault));
+    return simulateMission(world, world.goal, defaultMissionOptions(),  // with the turn, as for the dark camera
+                           {.seed = 2, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
+                            .wrap_io = {}, .faults = faults});
+  };
+  const MissionOutcome clean = run(nullptr);
+  EXPECT_TRUE(clean.success()) << clean.result.reason;
+  EXPECT_EQ(clean.result.pairs_out_of_sync, 0);
+  const MissionOutcome desync = run("camera_desync:share=0.3");
+  EXPECT_TRUE(desync.success()) << behavior::toString(desync.result.status) << ": " << desync.result.reason << ", "
+                                << desync.goal_error_m << " m from the goal";
+  EXPECT_FALSE(desync.collision);
+  EXPECT_GT(desync.result.pairs_out_of_sync, 10) << desync.result.pairs_out_of_sync;
+}
+
 TEST(MissionApi, ARobotClockThatJumpsBackMakesTheSameMissionAsOneThatDoesNot) {
   // The board's clock set back 5 s at 15 s (a reboot's new epoch): every reading would be older than
   // the last good one for 5 s. The stack's clock takes it as a reset and the decisions are the same.

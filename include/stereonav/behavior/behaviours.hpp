@@ -33,7 +33,8 @@ struct Situation {
   int bumper_cycles = 0;         ///< cycles in a row the bumper has been pressed, this one included
   bool emergency_stop = false;
   double seconds_since_encoders = 0;  ///< age of the last good encoder reading
-  bool camera_blind = false;          ///< the latest stereo pair shows nothing (a flat image)
+  bool camera_blind = false;          ///< the latest stereo pair shows nothing (a flat image) ...
+  bool camera_out_of_sync = false;    ///< ... or its two images are of two moments (pair_sync.hpp)
   double seconds_camera_blind = 0;    ///< ... since the first such pair in a row
   bool wheel_stalled = false;         ///< a wheel did not turn as commanded: stand, then try again
   bool wheel_given_up = false;        ///< ... again and again: the mission ends

@@ -20,6 +20,7 @@
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
+#include "stereonav/perception/pair_sync.hpp"
 #include "stereonav/planning/global_planner.hpp"
 #include "stereonav/positioning/compass_calibration.hpp"
 #include "stereonav/positioning/estimator.hpp"
@@ -77,6 +78,15 @@ struct MissionOptions {
   /// ... and so is one either of whose images is clipped white over more than this share of it
   /// (washed out). 1 = never.
   double camera_max_saturated_share = 0.5;
+  /// A pair whose two images are not of one moment (pair_sync.hpp: the left image's patches match
+  /// the right image off their rows) is treated as a blind one: neither mapped nor measured, and the
+  /// robot stops when such pairs go on. Checked only when the robot or its head moved since the
+  /// last pair (by pair_sync_min_move_m or pair_sync_min_turn_rad): standing, a stale image shows
+  /// what a fresh one would. Off: every pair that sees is used.
+  bool check_pair_sync = true;
+  perception::PairSyncOptions pair_sync;
+  double pair_sync_min_move_m = 0.005;
+  double pair_sync_min_turn_rad = 0.0035;  ///< 0.2 degrees, of the body, the pan or the tilt
   /// Beyond the paper, for moving obstacles (people): a mapped frame that sees at least this many
   /// obstacle cells in the corridor ahead (`moving_ahead_m` long, `moving_half_width_m` to either side)
   /// where the world grid remembers free floor has seen something come into the way; the survive
@@ -110,6 +120,7 @@ struct MissionResult {
   long long map_fixes_used = 0, map_fixes_rejected = 0;  ///< positions fixed on the world grid
   int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
+  int pairs_out_of_sync = 0;  ///< stereo pairs not used because their images were of two moments
   int moving_seen = 0;   ///< mapped frames that saw something come into the way (MissionOptions::moving_min_cells)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
@@ -149,6 +160,9 @@ class Mission {
   void feedCamera(const SensorFrame& frame);
   /// Whether both images show something: neither flat nor washed out (camera_health.hpp).
   bool pairSees(const StereoFrame& pair) const;
+  /// Whether a pair can be measured and mapped: it sees (pairSees) and, with check_pair_sync, its two
+  /// images are of one moment; `out_of_sync` is set when that is what it fails (counted in `result`).
+  bool pairUsable(const SensorFrame& frame, MissionResult& result, bool& out_of_sync);
   /// io_.advance, its stamps in the stack's monotonic time.
   SensorFrame sense(double dt_s, bool want_stereo) { return clock_.repair(io_.advance(dt_s, want_stereo), dt_s); }
 
@@ -170,6 +184,12 @@ class Mission {
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
   int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed
   std::optional<double> camera_blind_since_s_;  ///< the first blind stereo pair of a run of them
+  bool camera_out_of_sync_ = false;             ///< ... and the last of them was out of sync (not flat)
+  struct PairPlace {
+    Pose2 body;
+    double pan_rad = 0, tilt_rad = 0;
+  };
+  std::optional<PairPlace> last_pair_place_;  ///< where the last stereo pair was taken from
   double moving_wait_until_s_ = -1e9;           ///< stand until then: something moved into the way ahead
   double fuse_ms_sum_ = 0, route_ms_sum_ = 0;
   planning::GlobalPlanner global_;
