@@ -37,29 +37,27 @@ int clampedCell(double v_m, double min_m, double cell_m, int lo, int hi) {
 }
 
 /// Two-pass chamfer distance (1, sqrt 2 cells) to the nearest seed cell; `d` holds 0 at the seeds
-/// and infinity elsewhere on entry.
+/// and infinity elsewhere on entry. Each row takes the row before it first (independent cells, which
+/// the compiler vectorises), then its own neighbour along the row (a chain): the same minima as
+/// taking each cell's four neighbours in turn.
 void chamfer(std::vector<float>& d, int cols, int rows, float cell_m) {
   const float a = cell_m, b = kDiagonal * cell_m;
-  for (int j = 0; j < rows; ++j)
-    for (int i = 0; i < cols; ++i) {
-      float& v = d[j * cols + i];
-      if (i > 0) v = std::min(v, d[j * cols + i - 1] + a);
-      if (j > 0) {
-        v = std::min(v, d[(j - 1) * cols + i] + a);
-        if (i > 0) v = std::min(v, d[(j - 1) * cols + i - 1] + b);
-        if (i + 1 < cols) v = std::min(v, d[(j - 1) * cols + i + 1] + b);
-      }
-    }
-  for (int j = rows - 1; j >= 0; --j)
-    for (int i = cols - 1; i >= 0; --i) {
-      float& v = d[j * cols + i];
-      if (i + 1 < cols) v = std::min(v, d[j * cols + i + 1] + a);
-      if (j + 1 < rows) {
-        v = std::min(v, d[(j + 1) * cols + i] + a);
-        if (i + 1 < cols) v = std::min(v, d[(j + 1) * cols + i + 1] + b);
-        if (i > 0) v = std::min(v, d[(j + 1) * cols + i - 1] + b);
-      }
-    }
+  const auto fromRow = [&](float* v, const float* r) {
+    v[0] = std::min(v[0], r[0] + a);
+    if (cols > 1) v[0] = std::min(v[0], r[1] + b);
+    for (int i = 1; i + 1 < cols; ++i) v[i] = std::min(v[i], std::min(r[i] + a, std::min(r[i - 1], r[i + 1]) + b));
+    if (cols > 1) v[cols - 1] = std::min(v[cols - 1], std::min(r[cols - 1] + a, r[cols - 2] + b));
+  };
+  for (int j = 0; j < rows; ++j) {
+    float* v = d.data() + static_cast<std::ptrdiff_t>(j) * cols;
+    if (j > 0) fromRow(v, v - cols);
+    for (int i = 1; i < cols; ++i) v[i] = std::min(v[i], v[i - 1] + a);
+  }
+  for (int j = rows - 1; j >= 0; --j) {
+    float* v = d.data() + static_cast<std::ptrdiff_t>(j) * cols;
+    if (j + 1 < rows) fromRow(v, v + cols);
+    for (int i = cols - 2; i >= 0; --i) v[i] = std::min(v[i], v[i + 1] + a);
+  }
 }
 
 }  // namespace
@@ -90,10 +88,14 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
   const auto n = static_cast<std::size_t>(box_cols_) * static_cast<std::size_t>(box_rows_);
 
   // The cost of crossing each cell, per metre.
+  classes_.resize(n);
   clearance_.assign(n, kInf);
   for (int j = 0; j < box_rows_; ++j)
-    for (int i = 0; i < box_cols_; ++i)
-      if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kObstacle) clearance_[j * box_cols_ + i] = 0.0f;
+    for (int i = 0; i < box_cols_; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * box_cols_ + i;
+      classes_[k] = grid.classOf(i0_ + i, j0_ + j);
+      if (classes_[k] == CellClass::kObstacle) clearance_[k] = 0.0f;
+    }
   chamfer(clearance_, box_cols_, box_rows_, static_cast<float>(cell_m_));
   step_cost_.assign(n, 1.0f);
   float dearest = 1.0f;  // the dearest passable cell, for the bucket ring below
@@ -112,7 +114,7 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
       else if (options_.near_band_m > 0 && d < options_.mask_reach_m + options_.near_band_m) {
         c += options_.near_weight * std::clamp(1.0 - (d - options_.mask_reach_m) / options_.near_band_m, 0.0, 1.0);
       }
-      if (grid.classOf(i0_ + i, j0_ + j) == CellClass::kUnknown) c += options_.unknown_cost;
+      if (classes_[k] == CellClass::kUnknown) c += options_.unknown_cost;
       step_cost_[k] = static_cast<float>(c);
       dearest = std::max(dearest, step_cost_[k]);
     }
@@ -136,8 +138,9 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
   units_[goal] = 0;
   buckets_[0].push_back(goal);
   std::size_t pending = 1;
-  for (std::uint32_t d = 0; pending > 0; ++d) {
-    std::vector<int>& bucket = buckets_[d % ring];
+  // d's bucket is slot = d % ring, kept by counting (no division per edge: a step is < ring).
+  for (std::uint32_t d = 0, slot = 0; pending > 0; ++d, slot = slot + 1 == ring ? 0 : slot + 1) {
+    std::vector<int>& bucket = buckets_[slot];
     for (std::size_t q = 0; q < bucket.size(); ++q) {  // edges cost >= 1 unit: nothing is filed here meanwhile
       const int k = bucket[q];
       --pending;
@@ -154,7 +157,8 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
         const auto step = static_cast<std::uint32_t>(std::ceil((is_diagonal ? diagonal : straight) * 0.5f * (step_cost_[k] + step_cost_[nk])));
         if (d + step < units_[nk]) {
           units_[nk] = d + step;
-          buckets_[(d + step) % ring].push_back(nk);
+          const std::size_t at = slot + step;
+          buckets_[at >= ring ? at - ring : at].push_back(nk);
           ++pending;
         }
       }

@@ -369,6 +369,7 @@ World parseWorld(std::string_view text, const std::string& source) {
     }
     w.solids.push_back(orientedBox(Eigen::Vector2d(cx, cy), hx + t, hy + t, 0.0, w.wall_height_m, w.wall_height_m + 0.1,
                                    Material::kPaint, SolidRole::kObstacle, -1));  // the ceiling
+    std::vector<std::size_t> person_entries;  ///< w.people[k] is objects[person_entries[k]]
     if (const YAML::Node objects = root["objects"]) {
       if (!objects.IsSequence()) rd.fail(objects, "objects", "expected a list of objects");
       if (objects.size() > kMaxWorldObjects) {
@@ -376,7 +377,11 @@ World parseWorld(std::string_view text, const std::string& source) {
                 fmt::format("{} objects; a world holds at most {} (the renderer tests every ray against each)",
                             objects.size(), kMaxWorldObjects));
       }
-      for (std::size_t i = 0; i < objects.size(); ++i) parseObject(rd, objects[i], w, static_cast<int>(i));
+      for (std::size_t i = 0; i < objects.size(); ++i) {
+        const std::size_t people_before = w.people.size();
+        parseObject(rd, objects[i], w, static_cast<int>(i));
+        if (w.people.size() > people_before) person_entries.push_back(i);
+      }
     }
     const auto placed = [&](const YAML::Node& node, const char* what, Eigen::Vector2d p) {
       if (!w.inside(p.x(), p.y())) {
@@ -405,12 +410,10 @@ World parseWorld(std::string_view text, const std::string& source) {
                           "tests); shorten the walks or use fewer people or objects",
                           w.people.size(), walked_m, w.solids.size() + w.cylinders.size(), kMaxWalkChecks));
     }
-    std::size_t person = 0;
-    for (std::size_t i = 0; root["objects"] && i < root["objects"].size(); ++i) {
-      const YAML::Node entry = root["objects"][i];
-      if (entry.begin()->first.Scalar() != "person") continue;
-      const Person& p = w.people[person++];
-      const YAML::Node path = entry.begin()->second["path"];
+    for (std::size_t person = 0; person < w.people.size(); ++person) {
+      const std::size_t i = person_entries[person];
+      const Person& p = w.people[person];
+      const YAML::Node path = root["objects"][i].begin()->second["path"];
       const double from_start = (p.path.front() - Eigen::Vector2d(w.start.x_m, w.start.y_m)).norm();
       if (from_start < p.radius_m + kPersonStartClearanceM) {
         rd.fail(path[0], fmt::format("objects[{}].person.path[0]", i),

@@ -74,6 +74,7 @@ class GlobalPlanner {
   // The grid's geometry at the last plan.
   double x_min_m_ = 0, y_min_m_ = 0, cell_m_ = 0.1;
   int i0_ = 0, j0_ = 0, box_cols_ = 0, box_rows_ = 0;
+  std::vector<mapping::CellClass> classes_;  ///< per box cell: the grid's class at the last plan
   std::vector<float> step_cost_;   ///< per box cell: cost per metre crossed; infinity = impassable
   std::vector<float> clearance_;   ///< per box cell: chamfer distance to the nearest Obstacle cell [m]
   std::vector<float> cost_to_go_;  ///< per box cell [m]
