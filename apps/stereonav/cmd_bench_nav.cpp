@@ -25,6 +25,7 @@ struct BenchArgs {
   std::string matcher = "sad";
   std::string planner = "global";
   bool no_map_fixes = false;
+  bool no_pair_check = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -58,6 +59,7 @@ void runBenchNav(const BenchArgs& a) {
   mission::applyPlannerName(options, a.planner);
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
   options.map_registration.enabled = !a.no_map_fixes;
+  options.check_pair_sync = !a.no_pair_check;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -97,6 +99,8 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_option("--matcher", a->matcher, kMatcherHelp)->capture_default_str();
   cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
+  cmd->add_flag("--no-pair-check", a->no_pair_check,
+                "use every stereo pair that sees, without checking that its two images are of one moment (pair_sync.hpp; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

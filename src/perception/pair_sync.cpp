@@ -83,6 +83,22 @@ Best search(const ImageU8& from, int u, int v, const ImageU8& in, int c_lo, int 
   return best;
 }
 
+/// Normalised cross-correlation of `a`'s window at (ua, va) with `b`'s at (ub, vb).
+double ncc(const ImageU8& a, int ua, int va, const ImageU8& b, int ub, int vb, int half) {
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  for (int y = -half; y <= half; ++y) {
+    const std::uint8_t* ra = a.row(va + y) + ua;
+    const std::uint8_t* rb = b.row(vb + y) + ub;
+    for (int x = -half; x <= half; ++x) {
+      const double p = ra[x], q = rb[x];
+      sa += p, sb += q, saa += p * p, sbb += q * q, sab += p * q;
+    }
+  }
+  const double n = (2.0 * half + 1) * (2.0 * half + 1);
+  const double var = (n * saa - sa * sa) * (n * sbb - sb * sb);
+  return var > 0 ? (n * sab - sa * sb) / std::sqrt(var) : 1.0;
+}
+
 }  // namespace
 
 void PairSyncOptions::validate() const {
@@ -95,6 +111,8 @@ void PairSyncOptions::validate() const {
   requireThat(min_corner_strength >= 0 && std::isfinite(min_corner_strength), "pair_sync.min_corner_strength",
               min_corner_strength, ">= 0");
   requireThat(min_score > 0 && min_score < 1, "pair_sync.min_score", min_score, "in (0, 1)");
+  requireThat(max_row_self_similarity > 0 && max_row_self_similarity <= 1, "pair_sync.max_row_self_similarity",
+              max_row_self_similarity, "in (0, 1] (1 = every patch)");
   requireThat(max_off_share > 0 && max_off_share < 1, "pair_sync.max_off_share", max_off_share, "in (0, 1)");
   requireThat(min_matches >= 1, "pair_sync.min_matches", min_matches, ">= 1");
 }
@@ -131,6 +149,12 @@ PairSyncCheck checkPairSync(const ImageU8& left, const ImageU8& right, const Pai
         }
       }
       if (best < o.min_corner_strength) continue;
+      // A patch that looks like itself off_row_px rows up or down (texture drawn out along the
+      // columns) cannot tell its row: a look-alike of it on another row would pass for a shift.
+      if (std::max(ncc(left, bu, bv, left, bu, bv - o.off_row_px, half), ncc(left, bu, bv, left, bu, bv + o.off_row_px, half)) >
+          o.max_row_self_similarity) {
+        continue;
+      }
       ++check.patches;
       const Best there = search(left, bu, bv, right, std::max(half + 1, bu - o.max_disparity_px), bu, rows, o.window_px);
       if (!(there.score >= o.min_score)) continue;

@@ -35,10 +35,12 @@ TEST(PairSync, APairOfOneMomentIsInSync) {
 }
 
 TEST(PairSync, ARightImageFromBeforeTheRobotDroveOrTurnedIsOutOfSync) {
-  // The mission takes a pair every 0.2 s: at 0.3 m/s the robot drives 6 cm between two, and a
-  // recovery turn at 0.5 rad/s turns it 6 degrees. Half of either is out of sync.
+  // The mission takes a pair every 0.2 s: a robot starting off drives 1 cm between two, and a
+  // recovery turn at 0.5 rad/s turns it 6 degrees. 1 cm of driving or 3 degrees of turning is out of
+  // sync. (At full speed, 6 cm, the near floor's patches change too much to match at min_score: such
+  // a pair decides nothing.)
   const sim::RenderedStereo now = renderRoom(0.0, 0.0);
-  const sim::RenderedStereo before_driving = renderRoom(-0.03, 0.0);
+  const sim::RenderedStereo before_driving = renderRoom(-0.01, 0.0);
   const sim::RenderedStereo before_turning = renderRoom(0.0, -0.05);
   for (const sim::RenderedStereo* before : {&before_driving, &before_turning}) {
     const PairSyncCheck check = checkPairSync(now.left, before->right);

@@ -348,12 +348,19 @@ TEST(MissionApi, ADarkCameraStopsTheRobotUntilItSeesAgainAndTooLongADarknessEnds
 TEST(MissionApi, PairsOutOfSyncAreNeitherMappedNorMeasuredAndAFaultFreeRunHasNone) {
   // camera_desync: the right image of a third of the pairs is the previous pair's. The pairs taken
   // while the robot moved are found out of sync (pair_sync.hpp) and left out, as blind ones are; the
-  // robot drives to the goal on the others. Without the fault no pair is found out of sync.
-  const sim::World world = sim::parseWorld(kLongRoom, "room");
+  // robot drives to the goal on the others. Without the fault no pair is found out of sync. (The
+  // built-in room: its furniture has the corners the check matches; a room of plain walls has too
+  // few, and there the check decides nothing.)
+  const sim::World world = sim::loadWorld("room");
   const auto run = [&](const char* fault) {
     robot::FaultSpec faults;
     if (fault) faults.faults.push_back(robot::parseFaultFlag(fault));
-    return simulateMission(world, world.goal, defaultMissionOptions(),  // with the turn, as for the dark camera
+    // The robot's estimator (`run`'s default), complex_vo: a pair every other cycle, 0.2 s apart.
+    // (Without the camera's heading changes a pair comes only with each map, 0.3 m apart, and two
+    // views that far apart share too little to match: such a pair decides nothing.)
+    behavior::MissionOptions options = defaultMissionOptions();  // with the turn, as for the dark camera
+    options.estimator = positioning::EstimatorKind::kComplexVisual;
+    return simulateMission(world, world.goal, options,
                            {.seed = 2, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
                             .wrap_io = {}, .faults = faults});
   };

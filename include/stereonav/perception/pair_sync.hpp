@@ -25,10 +25,16 @@ struct PairSyncOptions {
   /// A patch is used when the smaller eigenvalue of its gradients' structure tensor, per pixel, is at
   /// least this (grey levels squared): a corner, not an edge, whose best row is well defined.
   double min_corner_strength = 4.0;
-  double min_score = 0.85;    ///< normalised cross-correlation of a match to count
+  /// ... and when its correlation with itself off_row_px rows up or down is at most this: texture
+  /// drawn out along the columns matches itself on other rows, whatever the pair.
+  double max_row_self_similarity = 0.8;
+  /// Normalised cross-correlation of a match to count. A surface nearer than the disparities searched
+  /// has its true match beyond them; the look-alikes found instead score below this (a box face
+  /// 0.35 m ahead: 17 of 32 patches at 0.85, 1 at 0.93), true matches of a rendered pair above it.
+  double min_score = 0.85;
   int off_row_px = 2;         ///< a match this many rows or more off its own is off
-  double max_off_share = 0.3; ///< more of the matches off than this: out of sync
-  int min_matches = 8;        ///< fewer matches decide nothing (the pair is taken as in sync)
+  double max_off_share = 0.4; ///< more of the matches off than this: out of sync
+  int min_matches = 12;       ///< fewer matches decide nothing (the pair is taken as in sync)
   void validate() const;
 };
 
