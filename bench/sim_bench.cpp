@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "stereonav/core/angles.hpp"
+#include "stereonav/perception/pair_sync.hpp"
 #include "stereonav/sim/stereo_renderer.hpp"
 
 namespace {
@@ -23,16 +24,8 @@ void BM_RenderStereo(benchmark::State& state) {
   }
 }
 
-}  // namespace
-
-BENCHMARK(BM_RenderStereo)->Args({640, 480})->Unit(benchmark::kMillisecond);
-
-#include "stereonav/perception/pair_sync.hpp"
-
-namespace {
-
 /// The mission's check that a pair's two images are of one moment (pair_sync.hpp), on the room's
-/// start at the mission's 30 degree tilt, 640x480: run on every pair the mission measures or maps.
+/// start at the mission's 30 degree tilt, 640x480: run on every pair the mission takes after the robot or its head moved.
 void BM_PairSyncCheck(benchmark::State& state) {
   const stereonav::sim::World world = stereonav::sim::loadWorld("room");
   const stereonav::sim::StereoRenderer renderer(world, stereonav::sim::StereoCameraModel{});
@@ -50,4 +43,5 @@ void BM_PairSyncCheck(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_RenderStereo)->Args({640, 480})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PairSyncCheck)->Unit(benchmark::kMillisecond);

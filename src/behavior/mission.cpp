@@ -118,8 +118,7 @@ bool Mission::pairSees(const StereoFrame& pair) const {
   return sees(pair.left) && sees(pair.right);
 }
 
-bool Mission::pairUsable(const SensorFrame& frame, MissionResult& result, bool& out_of_sync) {
-  out_of_sync = false;
+Mission::PairState Mission::pairState(const SensorFrame& frame, MissionResult& result) {
   const StereoFrame& pair = *frame.stereo;
   const PairPlace here{estimator_->pose().planar(), frame.pan_rad, frame.tilt_rad};
   const bool moved = !last_pair_place_ ||
@@ -129,11 +128,12 @@ bool Mission::pairUsable(const SensorFrame& frame, MissionResult& result, bool& 
                      std::abs(here.pan_rad - last_pair_place_->pan_rad) > o_.pair_sync_min_turn_rad ||
                      std::abs(here.tilt_rad - last_pair_place_->tilt_rad) > o_.pair_sync_min_turn_rad;
   last_pair_place_ = here;
-  if (!pairSees(pair)) return false;
-  if (!o_.check_pair_sync || !moved) return true;
-  out_of_sync = perception::checkPairSync(pair.left, pair.right, o_.pair_sync).out_of_sync;
-  result.pairs_out_of_sync += out_of_sync;
-  return !out_of_sync;
+  if (!pairSees(pair)) return PairState::kBlind;
+  if (!o_.check_pair_sync || !moved || !perception::checkPairSync(pair.left, pair.right, o_.pair_sync).out_of_sync) {
+    return PairState::kUsable;
+  }
+  ++result.pairs_out_of_sync;
+  return PairState::kOutOfSync;
 }
 
 void Mission::feedCamera(const SensorFrame& frame) {
@@ -296,8 +296,8 @@ bool Mission::calibrationTurn(MissionResult& result) {
       result.time_s = clock_s_ = f.time_s;
       return true;
     }
-    bool out_of_sync = false;  // a blind pair, or one out of sync, is neither measured nor mapped
-    const bool sees = f.stereo && pairUsable(f, result, out_of_sync);
+    // A blind pair, or one out of sync, is neither measured nor mapped.
+    const bool sees = f.stereo && pairState(f, result) == PairState::kUsable;
     if (sees) feedCamera(f);
     if (f.compass) turn.push_back(*f.compass);
     if (sees && want_map) mapFrame(f, result);
@@ -381,7 +381,9 @@ MissionResult Mission::run() {
     wheel_watch_.update(frame.encoders, command_);  // command_: the one applied over this interval
     const bool stalled = wheel_watch_.holding(frame.time_s);
     if (frame.stereo) {
-      const bool blind = !pairUsable(frame, result, camera_out_of_sync_);
+      const PairState state = pairState(frame, result);
+      const bool blind = state != PairState::kUsable;
+      camera_out_of_sync_ = state == PairState::kOutOfSync;
       if (!blind) camera_blind_since_s_.reset();
       else if (!camera_blind_since_s_) camera_blind_since_s_ = frame.time_s;
       // A blind pair is no measurement for the visual odometry either: the next pair that sees is

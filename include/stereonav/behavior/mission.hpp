@@ -161,8 +161,9 @@ class Mission {
   /// Whether both images show something: neither flat nor washed out (camera_health.hpp).
   bool pairSees(const StereoFrame& pair) const;
   /// Whether a pair can be measured and mapped: it sees (pairSees) and, with check_pair_sync, its two
-  /// images are of one moment; `out_of_sync` is set when that is what it fails (counted in `result`).
-  bool pairUsable(const SensorFrame& frame, MissionResult& result, bool& out_of_sync);
+  /// images are of one moment (a pair out of sync is counted in `result`).
+  enum class PairState { kUsable, kBlind, kOutOfSync };
+  PairState pairState(const SensorFrame& frame, MissionResult& result);
   /// io_.advance, its stamps in the stack's monotonic time.
   SensorFrame sense(double dt_s, bool want_stereo) { return clock_.repair(io_.advance(dt_s, want_stereo), dt_s); }
 
