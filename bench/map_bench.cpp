@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "stereonav/core/angles.hpp"
+#include "stereonav/mapping/clearance.hpp"
 #include "stereonav/mapping/map_registration.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/planning/global_planner.hpp"
@@ -47,6 +48,20 @@ void BM_MapAndPlan(benchmark::State& state) {
   state.counters["grid_ms"] = pipe.times().grid_ms;
   state.counters["evaluate_ms"] = pipe.times().evaluate_ms;
   state.counters["plan_ms"] = pipe.times().plan_ms;
+}
+
+/// Which height bands above each of the window's cells the frame saw free (clearance.hpp): part of
+/// BM_MapAndPlan's evaluation stage.
+void BM_ObserveClearance(benchmark::State& state) {
+  const Scene s = makeScene(640, 480);
+  perception::FramePipeline pipe;
+  pipe.mapAndPlan(s.disparity, s.geometry, s.level, Eigen::Vector2d(3.0, 0.5));
+  mapping::TerrainMap map = pipe.terrain();
+  std::vector<float> scratch;
+  for (auto _ : state) {
+    mapping::observeClearance(s.disparity, s.geometry, s.level, pipe.options().obstacles, 0.25, map, scratch);
+    benchmark::DoNotOptimize(map.free_bands.data());
+  }
 }
 
 void BM_ArcPlanning(benchmark::State& state) {
@@ -127,6 +142,7 @@ void BM_GlobalPlan(benchmark::State& state) {
 
 // Arguments: width, height, pixel stride.
 BENCHMARK(BM_MapAndPlan)->Args({640, 480, 1})->Args({640, 480, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObserveClearance)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcPlanning)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapRegistration)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMillisecond);

@@ -85,6 +85,7 @@ stereonav_add_module(config
 stereonav_add_module(mapping
   SOURCES
     mapping/local_grid.cpp
+    mapping/clearance.cpp
     mapping/terrain_map.cpp
     mapping/world_grid.cpp
     mapping/map_registration.cpp

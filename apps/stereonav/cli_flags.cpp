@@ -109,6 +109,8 @@ void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& o) {
          "arc selection: nearest (the paper's) or scored (goal, clearance, heading)")
       ->default_str("nearest");
   cmd.add_flag("--unknown-passable", o.planner.unknown_is_passable, "let arcs cross unknown cells");
+  cmd.add_flag_callback("--no-side-steps", [&o] { o.obstacles.steps_across_rows = false; }, kNoSideStepsHelp);
+  cmd.add_flag_callback("--require-clearance", [&o] { o.require_clearance = true; }, kRequireClearanceHelp);
   cmd.add_flag_callback("--no-hidden-obstacles", [&o] { o.occlusion.enabled = false; },
                         "no obstacles inferred from holes in the disparity above matched floor (docs/mapping.md)");
   cmd.add_option("--arc-length", o.planner.arc_length_m, "length of each arc [m]")->capture_default_str();

@@ -21,8 +21,14 @@ namespace stereonav::app {
 void addMatcherFlags(CLI::App& cmd, stereo::MatcherOptions& options);
 
 /// The matcher's flags, then --cell --range --slope-limit --step-limit --overhang-limit
-/// --no-noise-widening --rule --unknown-passable --no-hidden-obstacles --arc-length --stride, bound to `options`.
+/// --no-noise-widening --no-side-steps --require-clearance --rule --unknown-passable --no-hidden-obstacles --arc-length --stride, bound to `options`.
 void addPipelineFlags(CLI::App& cmd, perception::FramePipelineOptions& options);
+/// The help of two of them that bench-nav offers too, for comparisons.
+inline constexpr const char* kNoSideStepsHelp =
+    "the step test along the rows only, as eq. 13's scan (a ramp's side edge goes unseen; for comparisons)";
+inline constexpr const char* kRequireClearanceHelp =
+    "a cell is passable only when the body's whole height above it was seen free (what hangs above a cell, "
+    "clearance.hpp; off by default, docs/mapping.md)";
 
 /// --ed --eb --slip --compass-noise-deg --hard-iron-x --hard-iron-y, bound to `errors` (the simulator's
 /// truth, which the stack does not know); validated by the caller with errors.validate().

@@ -26,6 +26,7 @@ struct BenchArgs {
   std::string planner = "global";
   bool no_map_fixes = false;
   bool no_pair_check = false;
+  bool no_side_steps = false, require_clearance = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -60,6 +61,8 @@ void runBenchNav(const BenchArgs& a) {
   mission::applyRobotConfig(options, a.config, a.estimator, options.complex);
   options.map_registration.enabled = !a.no_map_fixes;
   options.check_pair_sync = !a.no_pair_check;
+  options.perception.obstacles.steps_across_rows = !a.no_side_steps;
+  options.perception.require_clearance = a.require_clearance;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -101,6 +104,8 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
   cmd->add_flag("--no-pair-check", a->no_pair_check,
                 "use every stereo pair that sees, without checking that its two images are of one moment (pair_sync.hpp; for comparisons)");
+  cmd->add_flag("--no-side-steps", a->no_side_steps, kNoSideStepsHelp);
+  cmd->add_flag("--require-clearance", a->require_clearance, kRequireClearanceHelp);
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

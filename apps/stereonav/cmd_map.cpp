@@ -126,7 +126,7 @@ void runMap(const MapArgs& a) {
   printSummary(*m.pipeline, m.frame_plan);
   fmt::print("remembered window ({} frame{} fused, as the mission plans): ", m.frames_fused, m.frames_fused > 1 ? "s" : "");
   printArcs(m.pipeline->planner(), m.window_plan);
-  fmt::print("wrote {}/{{local_map.png,window_map.png,world_map.png,left.png,disparity.png,arcs.csv}}\n", a.out);
+  fmt::print("wrote {}/{{local_map.png,window_map.png,world_map.png,world_clearance.png,left.png,disparity.png,arcs.csv}}\n", a.out);
 }
 
 }  // namespace

@@ -159,7 +159,7 @@ void runRun(const RunArgs& a) {
   if (recorder) recorder->close(outcomeInfo(m));
 
   printOutcome(m, o);
-  fmt::print("wrote {}/{{report.json,report.md,trajectory.csv,map.png,frames/}}{}\n", a.out,
+  fmt::print("wrote {}/{{report.json,report.md,trajectory.csv,map.png,clearance.png,frames/}}{}\n", a.out,
              recorder ? fmt::format(" and {} ({} messages)", a.record, recorder->messages()) : "");
 }
 

@@ -22,6 +22,7 @@ struct SoakArgs {
   double sample_period_s = 60;
   std::string estimator = mission::kMissionEstimator, config, matcher = "sad", planner = "global";
   bool no_map_fixes = false;
+  bool require_clearance = false;
   positioning::ComplexOptions complex = behavior::missionComplexOptions();
   FaultFlags faults;
 };
@@ -39,6 +40,7 @@ void runSoak(const SoakArgs& a) {
   mission::applyPlannerName(options, a.planner);
   mission::applyRobotConfig(options, a.config, a.estimator, a.complex);
   options.map_registration.enabled = !a.no_map_fixes;
+  options.perception.require_clearance = a.require_clearance;
   const robot::FaultSpec faults = a.faults.spec();
   io::ensureDirectory(a.out);
 
@@ -90,6 +92,7 @@ void registerSoak(CLI::App& app) {
   cmd->add_option("--matcher", a->matcher, mission::kMatcherHelp)->capture_default_str();
   cmd->add_option("--planner", a->planner, mission::kPlannerHelp)->capture_default_str();
   cmd->add_flag("--no-map-fixes", a->no_map_fixes, "do not fix the position on the world grid (map_registration.hpp; for comparisons)");
+  cmd->add_flag("--require-clearance", a->require_clearance, kRequireClearanceHelp);
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--out", a->out, "output directory")->capture_default_str();

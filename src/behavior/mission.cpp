@@ -6,6 +6,7 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/validate.hpp"
+#include "stereonav/mapping/clearance.hpp"
 #include "stereonav/perception/camera_health.hpp"
 
 namespace stereonav::behavior {
@@ -20,9 +21,10 @@ bool finitePose(const Pose3& p) {
   return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad) && std::isfinite(p.pitch_rad);
 }
 
-mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, double cell) {
+mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, const perception::FramePipelineOptions& perception) {
   mapping::WorldGridOptions o;
-  o.cell_m = cell;
+  o.cell_m = perception.window.cell_m;
+  o.body_bands = perception.require_clearance ? mapping::bodyBands(perception.obstacles) : 0;
   o.x_min_m = start.x_m - half_size, o.x_max_m = start.x_m + half_size;
   o.y_min_m = start.y_m - half_size, o.y_max_m = start.y_m + half_size;
   return o;
@@ -85,7 +87,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       start_(start),
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
-      world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception.window.cell_m)),
+      world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception)),
       global_(options.global_planner),
       survive_(options.survive),
       goal_seek_(options.goal),

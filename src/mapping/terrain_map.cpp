@@ -60,6 +60,7 @@ void TerrainMap::reset(const GridGeometry& g) {
   ground_m.assign(n, std::numeric_limits<float>::quiet_NaN());
   top_m.assign(n, 0.0f);
   blocked_by.assign(n, -1);
+  free_bands.assign(n, std::uint16_t{0xFFFF});
 }
 
 ObstacleCause TerrainMap::impassableCause(int cell) const {
@@ -141,6 +142,37 @@ struct Reference {
   double x_m = 0, ground_m = 0, sigma_m = 0;
 };
 
+/// Beyond the paper: eq. 13's scan runs along the rows (X, away from the robot), so an edge parallel
+/// to them, such as a ramp's side seen from its foot, is crossed by no row, and the robot could drive
+/// off it. The same test across the rows: of two Passable cells side by side (j, j + 1) whose grounds
+/// differ by more than the climbable step (noise-widened) and more steeply than the slope limit over
+/// the cell between their centres, the higher is a step. Decided on the row scan's classes, so one
+/// step does not spread.
+void markStepsAcrossRows(const LocalGrid& grid, const ObstacleOptions& o, TerrainMap& out) {
+  const GridGeometry& g = out.geometry;
+  const double tan_limit = std::tan(o.slope_limit_deg * std::numbers::pi / 180.0);
+  auto sigmaAt = [&](int cell) {
+    const Eigen::Vector2d c = g.centre(cell);
+    return grid.noise() ? grid.noise()->heightSigmaAt(c.x(), c.y()) : 0.0;
+  };
+  std::vector<int> higher;
+  for (int j = 0; j + 1 < g.rows; ++j)
+    for (int i = 0; i < g.cols; ++i) {
+      const int a = g.index(i, j), b = g.index(i, j + 1);
+      if (out.cls[a] != CellClass::kPassable || out.cls[b] != CellClass::kPassable) continue;
+      const double dh = static_cast<double>(out.ground_m[a]) - out.ground_m[b];
+      const double noise = o.noise_k_sigma * std::hypot(sigmaAt(a), sigmaAt(b));
+      if (std::abs(dh) <= o.step_limit_m + noise || std::abs(dh) - noise <= tan_limit * g.cell_m) continue;
+      const int cell = dh > 0 ? a : b;
+      higher.push_back(cell);
+      out.top_m[cell] = std::max(out.top_m[cell], static_cast<float>(std::abs(dh)));
+    }
+  for (const int cell : higher) {
+    out.cls[cell] = CellClass::kObstacle;
+    out.cause[cell] = ObstacleCause::kStep;
+  }
+}
+
 }  // namespace
 
 void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainMap& out) {
@@ -194,6 +226,7 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainM
     scan(j, i0, g.cols, +1);
     scan(j, i0 - 1, -1, -1);
   }
+  if (o.steps_across_rows) markStepsAcrossRows(grid, o, out);
   // Beyond the paper: what hides the floor is there even where the matcher found nothing on it.
   if (o.occluder_min_columns > 0) {
     for (int cell = 0; cell < g.size(); ++cell) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "stereonav/core/validate.hpp"
+#include "stereonav/mapping/clearance.hpp"
 
 namespace stereonav::mapping {
 
@@ -29,6 +30,7 @@ WorldGrid::WorldGrid(const WorldGridOptions& options) : options_(options) {
   top_m_.assign(n, 0.0f);
   ground_m_.assign(n, std::numeric_limits<float>::quiet_NaN());
   cause_.assign(n, ObstacleCause::kNone);
+  free_bands_.assign(n, 0);
   seen_obstacle_.assign(n, 0);
 }
 
@@ -42,9 +44,13 @@ int WorldGrid::cellAt(double x_m, double y_m) const {
 CellClass WorldGrid::classify(int cell) const {
   const float l = log_odds_[cell];
   if (l > options_.obstacle_threshold) return CellClass::kObstacle;
-  if (l < options_.free_threshold) return CellClass::kPassable;
+  if (l < options_.free_threshold && (free_bands_[cell] & options_.body_bands) == options_.body_bands) {
+    return CellClass::kPassable;
+  }
   return CellClass::kUnknown;
 }
+
+double WorldGrid::freeClearanceM(int i, int j) const { return mapping::freeClearanceM(free_bands_[index(i, j)]); }
 
 float WorldGrid::logOddsAt(double x_m, double y_m) const {
   const int cell = cellAt(x_m, y_m);
@@ -108,12 +114,16 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
       if (!lc) continue;
       const bool obstacle = local.cls[*lc] == CellClass::kObstacle;
       const bool ground_seen = !obstacle && std::isfinite(local.ground_m[*lc]);
-      if (!obstacle && !ground_seen) continue;
       const int cell = index(i, j);
+      // The bands seen free above the cell count whether or not its floor is in view (a frame that
+      // looks up sees over the near cells, one that looks down sees their floor).
+      if (!obstacle && seen_obstacle_[cell] != frame_stamp_) free_bands_[cell] |= local.free_bands[*lc];
+      if (!obstacle && !ground_seen) continue;
       if (obstacle) {
         log_odds_[cell] = std::min(log_odds_[cell] + options_.hit, options_.clamp);
         top_m_[cell] = std::max(top_m_[cell], local.top_m[*lc]);
         cause_[cell] = local.cause[*lc];
+        free_bands_[cell] = 0;  // seen again only from now on: a person who walked away, a moved box
       } else if (seen_obstacle_[cell] != frame_stamp_) {
         // The floor seen under a remembered overhang (a table top) says nothing of the top: a frame
         // tilted down sees the floor and not what is above it. Only a ray through the top clears it.
@@ -182,6 +192,7 @@ void WorldGrid::markFootprintFree(const Pose2& robot, double radius_m) {
       const int cell = cellAt(robot.x_m + dx, robot.y_m + dy);
       if (cell < 0 || log_odds_[cell] > options_.obstacle_threshold) continue;
       log_odds_[cell] = std::min(log_odds_[cell], options_.free_threshold - 0.1f);
+      free_bands_[cell] = 0xFFFF;  // the body stands in it
       if (!std::isfinite(ground_m_[cell])) ground_m_[cell] = 0.0f;  // the ground the robot stands on
     }
 }

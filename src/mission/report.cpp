@@ -120,6 +120,7 @@ std::string reportMarkdown(const RunReport& rep) {
       "| cycles / frames / recoveries | {} / {} / {} |\n| cycle time, mean / worst | {:.2f} / {:.2f} ms |\n"
       "| per frame: match, grid, evaluate, fuse, route, plan | {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.2f}, {:.3f} ms |\n\n"
       "![map: the world grid, true (blue) and estimated (orange) tracks](map.png)\n\n"
+      "![clearance: the height seen free above each cell, up to the body's](clearance.png)\n\n"
       "Frames (left image, disparity, the remembered local map with the arcs):\n\n",
       rep.title, seed, behavior::toString(r.status), m.success() && m.has_truth ? " (success)" : "", r.reason, goal.x(), goal.y(),
       metres(m.goal_error_m), metres(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "unknown (no truth)",
@@ -133,14 +134,16 @@ std::string reportMarkdown(const RunReport& rep) {
   return md;
 }
 
-cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
+cv::Mat missionMap(const sim::World* w, const MissionOutcome& m, std::optional<double> clearance_m) {
   const Eigen::Vector2d& goal = m.goal_m;
   viz::WorldPicture pic;
   if (w) {
     const sim::TopView top = sim::drawTopView(*w, 60.0);
     pic = viz::WorldPicture{top.image.clone(), top.px_per_m, top.x0_m, top.y0_m};
   }
-  if (m.world_grid) pic = viz::drawWorldGrid(*m.world_grid, pic);
+  if (m.world_grid) {
+    pic = clearance_m ? viz::drawWorldClearance(*m.world_grid, *clearance_m, pic) : viz::drawWorldGrid(*m.world_grid, pic);
+  }
   std::vector<Eigen::Vector2d> truth, estimate;
   for (const TrackRow& r : m.track) {
     truth.emplace_back(r.truth.x_m, r.truth.y_m);
@@ -155,7 +158,8 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m) {
   // With a route the legend grows by its colour and says "world grid" short, to fit the picture.
   const bool routed = m.result.last_route.reachable;
   const std::string legend = fmt::format("{}{}; cells: {}", m.has_truth ? "blue: true track, orange: estimated" : "orange: estimated track",
-                                         routed ? ", violet: last route" : "", routed ? "world grid" : "the robot's world grid");
+                                         routed ? ", violet: last route" : "",
+                                         clearance_m ? "clearance" : routed ? "world grid" : "the robot's world grid");
   cv::putText(pic.base, legend, {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;
@@ -167,6 +171,9 @@ void writeRunReport(const std::filesystem::path& dir, const RunReport& report) {
   io::StagedFiles files;
   files.add(dir / "trajectory.csv", trajectoryCsv(report.outcome));
   files.add(dir / "map.png", io::encodePng(missionMap(report.world, report.outcome), dir / "map.png"));
+  files.add(dir / "clearance.png",
+            io::encodePng(missionMap(report.world, report.outcome, report.options.perception.obstacles.overhang_limit_m),
+                          dir / "clearance.png"));
   files.add(dir / "report.md", reportMarkdown(report));
   files.add(dir / "report.json", reportJson(report));
   promotePartialFrames(dir);

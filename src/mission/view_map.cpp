@@ -1,6 +1,7 @@
 #include "stereonav/mission/view_map.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -9,6 +10,7 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/image_io.hpp"
+#include "stereonav/mapping/clearance.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/top_view.hpp"
 #include "stereonav/viz/map_view.hpp"
@@ -45,6 +47,7 @@ ViewMap mapView(const ViewMapInput& in, const perception::FramePipelineOptions& 
   perception::FramePipeline& pipe = *out.pipeline;
   // The world grid: the head's scan first (active sensing), then the frame itself.
   mapping::WorldGridOptions wo;
+  wo.body_bands = options.require_clearance ? mapping::bodyBands(options.obstacles) : 0;
   if (in.world) {
     wo.x_min_m = in.world->x_min_m - 0.5, wo.y_min_m = in.world->y_min_m - 0.5;
     wo.x_max_m = in.world->x_max_m + 0.5, wo.y_max_m = in.world->y_max_m + 0.5;
@@ -61,22 +64,31 @@ ViewMap mapView(const ViewMapInput& in, const perception::FramePipelineOptions& 
   if (in.world) {
     const sim::StereoRenderer renderer(*in.world, sim::StereoCameraModel{});
     sim::RenderedStereo rendered;
+    std::vector<std::pair<double, double>> views;  // pan, tilt [rad]
+    const bool look_up = in.scan_look_up_tilt_rad && options.require_clearance;
     for (double pan_deg : in.scan_pan_deg) {
+      views.emplace_back(degToRad(pan_deg), view.tilt_rad);
+      if (look_up) views.emplace_back(degToRad(pan_deg), *in.scan_look_up_tilt_rad);
+    }
+    if (look_up) views.emplace_back(view.pan_rad, *in.scan_look_up_tilt_rad);  // and the view's own way
+    for (const auto& [pan_rad, tilt_rad] : views) {
       SimView v = view;
-      v.pan_rad = degToRad(pan_deg);
+      v.pan_rad = pan_rad;
+      v.tilt_rad = tilt_rad;
       renderView(renderer, v, in.seed + 1000, rendered);
       pipe.process(rendered.left, rendered.right, rendered.geometry, v.level(), goal_level);
       world_grid.integrate(pipe.terrain(), view.robot.planar(), v.level().camera_level_m);
+      ++out.frames_fused;
     }
     renderView(renderer, view, in.seed, rendered);
     left = rendered.left;
     right = rendered.right;
     geometry = rendered.geometry;
-    out.frames_fused += static_cast<int>(in.scan_pan_deg.size());
   }
   if (!in.world) pipe.process(left, right, geometry, view.level(), goal_level);  // a first run allocates; time the second
   pipe.process(left, right, geometry, view.level(), goal_level);
   world_grid.integrate(pipe.terrain(), view.robot.planar(), view.level().camera_level_m);
+  world_grid.markFootprintFree(view.robot.planar(), sim::RobotGeometry{}.body_width_m / 2);  // as the mission does
   out.frame_plan = pipe.plan();
   out.left = left;
   // What the mission plans on: the remembered window around the robot (the scan and this frame fused),
@@ -100,10 +112,16 @@ void writeViewMap(const std::filesystem::path& dir, const ViewMap& m, const View
     wp.x0_m = top.x0_m;
     wp.y0_m = top.y0_m;
   }
+  viz::WorldPicture clearance = wp;
+  clearance.base = wp.base.clone();
   wp = viz::drawWorldGrid(*m.world_grid, wp);
-  viz::drawMarker(wp, {in.view.robot.x_m, in.view.robot.y_m}, {255, 160, 40}, 14);
-  viz::drawMarker(wp, in.goal_m, {255, 0, 255}, 14);
+  clearance = viz::drawWorldClearance(*m.world_grid, pipe.options().obstacles.overhang_limit_m, clearance);
+  for (viz::WorldPicture* pic : {&wp, &clearance}) {
+    viz::drawMarker(*pic, {in.view.robot.x_m, in.view.robot.y_m}, {255, 160, 40}, 14);
+    viz::drawMarker(*pic, in.goal_m, {255, 0, 255}, 14);
+  }
   io::writePng(dir / "world_map.png", wp.base);
+  io::writePng(dir / "world_clearance.png", clearance.base);
   io::writePng(dir / "left.png", m.left);
   io::writeColourisedPng(dir / "disparity.png", pipe.disparity(),
                          io::ColourScale{0.0f, static_cast<float>(pipe.options().matcher.numDisparities()), "disparity px"});

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "stereonav/core/validate.hpp"
+#include "stereonav/mapping/clearance.hpp"
 
 namespace stereonav::perception {
 namespace {
@@ -32,6 +33,7 @@ void FramePipelineOptions::validate() const {
   obstacles.validate();
   occlusion.validate();
   planner.validate();
+  requireThat(observe_clearance || !require_clearance, "map.require_clearance", "true", "with map.observe_clearance on");
   requireThat(pixel_stride >= 1 && pixel_stride <= 16, "map.pixel_stride", pixel_stride, "in [1, 16]");
   requireThat(disparity_sigma_px >= 0 && disparity_sigma_px <= 5, "map.disparity_sigma_px", disparity_sigma_px,
               "in [0, 5] px");
@@ -67,6 +69,10 @@ void FramePipeline::mapAndPlan(const DisparityImage& disparity, const RectifiedG
   times_.grid_ms = msSince(t);
   t = Clock::now();
   mapping::buildTerrainMap(grid_, options_.obstacles, terrain_);
+  if (options_.observe_clearance) {
+    mapping::observeClearance(disparity, geometry, frame, options_.obstacles, options_.disparity_sigma_px, terrain_,
+                              clearance_scratch_);
+  }
   times_.evaluate_ms = msSince(t);
   planOn(terrain_, goal);
 }

@@ -106,14 +106,56 @@ cv::Point toPicture(const WorldPicture& p, const Eigen::Vector2d& w) {
 }
 }  // namespace
 
+namespace {
+
+void ensureCanvas(const mapping::WorldGridOptions& o, WorldPicture& pic) {
+  if (!pic.base.empty()) return;
+  pic.x0_m = o.x_min_m;
+  pic.y0_m = o.y_min_m;
+  pic.base = cv::Mat(static_cast<int>(std::ceil((o.y_max_m - o.y_min_m) * pic.px_per_m)),
+                     static_cast<int>(std::ceil((o.x_max_m - o.x_min_m) * pic.px_per_m)), CV_8UC3, cv::Scalar(90, 90, 90));
+}
+
+/// Red (share 0) through yellow to green (share 1), BGR.
+cv::Scalar redToGreen(double share) {
+  const double s = std::clamp(share, 0.0, 1.0);
+  return s < 0.5 ? cv::Scalar(0, 255 * 2 * s, 255) : cv::Scalar(0, 255, 255 * (2 - 2 * s));
+}
+
+}  // namespace
+
+WorldPicture drawWorldClearance(const mapping::WorldGrid& grid, double body_height_m, WorldPicture pic) {
+  const auto& o = grid.options();
+  ensureCanvas(o, pic);
+  cv::Mat overlay = pic.base.clone();
+  for (int j = 0; j < grid.rows(); ++j)
+    for (int i = 0; i < grid.cols(); ++i) {
+      const double l = grid.logOdds(i, j);
+      cv::Scalar colour;
+      if (l > o.obstacle_threshold) {
+        colour = cv::Scalar(0, 0, 120);
+      } else if (l < o.free_threshold) {
+        colour = redToGreen(std::min(grid.freeClearanceM(i, j), body_height_m) / body_height_m);
+      } else {
+        continue;
+      }
+      const double x = o.x_min_m + i * o.cell_m, y = o.y_min_m + j * o.cell_m;
+      cv::rectangle(overlay, cv::Rect(toPicture(pic, {x, y + o.cell_m}), toPicture(pic, {x + o.cell_m, y})), colour, cv::FILLED);
+    }
+  cv::addWeighted(overlay, 0.7, pic.base, 0.3, 0.0, pic.base);
+  // The legend, top right: the scale from 0 to the body's height.
+  const int w = 150, h = 14, x0 = pic.base.cols - w - 60, y0 = 30;
+  if (x0 > 0 && pic.base.rows > y0 + h + 20) {
+    for (int k = 0; k < w; ++k) cv::line(pic.base, {x0 + k, y0}, {x0 + k, y0 + h}, redToGreen(static_cast<double>(k) / (w - 1)));
+    cv::putText(pic.base, fmt::format("seen free: 0 .. {:.2f} m", body_height_m), {x0, y0 + h + 14},
+                cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+  return pic;
+}
+
 WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture pic) {
   const auto& o = grid.options();
-  if (pic.base.empty()) {
-    pic.x0_m = o.x_min_m;
-    pic.y0_m = o.y_min_m;
-    pic.base = cv::Mat(static_cast<int>(std::ceil((o.y_max_m - o.y_min_m) * pic.px_per_m)),
-                       static_cast<int>(std::ceil((o.x_max_m - o.x_min_m) * pic.px_per_m)), CV_8UC3, cv::Scalar(90, 90, 90));
-  }
+  ensureCanvas(o, pic);
   cv::Mat overlay = pic.base.clone();
   for (int j = 0; j < grid.rows(); ++j)
     for (int i = 0; i < grid.cols(); ++i) {

@@ -1,4 +1,5 @@
 // §III.C / §IV.A on synthetic point sets: each obstacle type just inside and just outside its limit.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -70,6 +71,23 @@ TEST(TerrainMap, RampAboveTheSlopeLimitIsASlopeObstacle) {
   EXPECT_EQ(map.cls[cell], CellClass::kObstacle);
   EXPECT_EQ(map.cause[cell], ObstacleCause::kSlope);
   EXPECT_EQ(map.cls[cellAt(0.85, 0.0)], CellClass::kPassable);  // the floor before it
+}
+
+// A ramp 0.6 m wide (y in [0.3, 0.9]) climbing 8 degrees from x = 1 m to a top 0.11 m high: its
+// foot is a gentle slope along every row, its sides a drop that no row crosses.
+TEST(TerrainMap, ARampsSideIsAStepThoughNoRowCrossesIt) {
+  const double t = std::tan(8.0 * std::numbers::pi / 180.0);
+  const TerrainMap map = evaluate(sampleSurface([t](double x, double y) {
+    return y >= 0.3 && y < 0.9 && x >= 1.0 ? std::min((x - 1.0) * t, 0.11) : 0.0;
+  }));
+  for (const double x : {2.05, 2.45}) {
+    EXPECT_EQ(map.cls[cellAt(x, 0.35)], CellClass::kObstacle) << "the right side, x = " << x;
+    EXPECT_EQ(map.cause[cellAt(x, 0.35)], ObstacleCause::kStep);
+    EXPECT_EQ(map.cls[cellAt(x, 0.85)], CellClass::kObstacle) << "the left side, x = " << x;
+    EXPECT_EQ(map.cls[cellAt(x, 0.25)], CellClass::kPassable) << "the floor beside it";
+    EXPECT_EQ(map.cls[cellAt(x, 0.55)], CellClass::kPassable) << "the ramp's middle";
+  }
+  EXPECT_EQ(map.cls[cellAt(1.15, 0.35)], CellClass::kPassable);  // 1 cm above the floor: climbable
 }
 
 TEST(TerrainMap, SlopeLimitIsTheSettingNotAConstant) {

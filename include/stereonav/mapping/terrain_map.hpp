@@ -55,6 +55,9 @@ struct ObstacleOptions {
   double obstacle_min_fraction = 0.04;  ///< ... and as a share of the cell's points
   double ground_min_fraction = 0.02;    ///< the ground is the lowest height bin with this share
   double noise_k_sigma = 3.0;    ///< thresholds widen by this many height sigmas (0 = the paper's fixed ones)
+  /// Beyond the paper: the step test also across the rows, between cells side by side (a ramp's side
+  /// edge, which no row of eq. 13's scan crosses).
+  bool steps_across_rows = true;
   /// m of the m x m mask, odd. The paper's 3 x 3 for a 30 cm robot on 10 cm cells leaves 10 cm between
   /// an obstacle cell and the centre's cell, while the body reaches 15 cm (21 cm at its corners) from
   /// a centre that may sit anywhere in its cell: in the simulator the robot grazed a box's corner with
@@ -76,6 +79,9 @@ struct TerrainMap {
   std::vector<float> ground_m;       ///< estimated ground height; NaN where unknown
   std::vector<float> top_m;          ///< highest obstacle point above the ground (obstacle cells)
   std::vector<int> blocked_by;       ///< kBlocked cells: the obstacle cell whose mask cleared them
+  /// The height bands above each cell seen free (clearance.hpp); all set until observeClearance()
+  /// looks (a map of points without rays, as the paper's, knows nothing of them and assumes them free).
+  std::vector<std::uint16_t> free_bands;
   void reset(const GridGeometry& g);
   CellClass at(int i, int j) const { return cls[geometry.index(i, j)]; }
   /// The cause that makes a cell impassable (its own, or that of the obstacle whose mask covers it).

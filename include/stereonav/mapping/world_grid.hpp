@@ -4,6 +4,10 @@
 // log-odds of "obstacle": every frame that saw the cell adds a hit (Obstacle_flag) or a miss (ground
 // seen, nothing on it); camera rays that pass through a remembered obstacle below its top clear it too
 // (something now seen behind it must have been seen through it). World frame, cells of cell_m.
+// Beyond that (issue 19 §1), per cell the height bands above it that frames saw free (clearance.hpp):
+// a cell is Passable only when its log-odds says free *and* every band of the body was seen free; a
+// cell with floor seen but its body band never seen (under a table top, or only ever in frames that
+// did not look that high) is Unknown.
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +27,9 @@ struct WorldGridOptions {
   float obstacle_threshold = 0.5f;  ///< above: Obstacle
   float free_threshold = -0.3f;     ///< below: Passable; between: Unknown
   bool clear_along_rays = true;
+  /// The bands (clearance.hpp, bodyBands) a Passable cell must have been seen free in; 0: none (the
+  /// log-odds alone decides, as when the frames carry no band observations).
+  std::uint16_t body_bands = 0;
   void validate() const;
 };
 
@@ -47,6 +54,9 @@ class WorldGrid {
   CellClass classAt(double x_m, double y_m) const;  ///< kUnknown outside the grid
   float logOddsAt(double x_m, double y_m) const;    ///< 0 (no evidence) outside the grid
   CellClass classOf(int i, int j) const { return classify(index(i, j)); }
+  /// The bands above the cell seen free (clearance.hpp), and the height up to which it is so.
+  std::uint16_t freeBands(int i, int j) const { return free_bands_[index(i, j)]; }
+  double freeClearanceM(int i, int j) const;
   float logOdds(int i, int j) const { return log_odds_[index(i, j)]; }
   int cols() const { return cols_; }
   int rows() const { return rows_; }
@@ -71,6 +81,7 @@ class WorldGrid {
   std::vector<float> top_m_;     ///< highest obstacle point seen in the cell, above its ground
   std::vector<float> ground_m_;  ///< last ground height seen (level frame of the robot that saw it)
   std::vector<ObstacleCause> cause_;
+  std::vector<std::uint16_t> free_bands_;  ///< seen free since the cell last held an obstacle
   std::vector<std::uint32_t> seen_obstacle_;  ///< the frame that last saw an obstacle over the cell
   std::uint32_t frame_stamp_ = 0;
 };

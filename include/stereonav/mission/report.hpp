@@ -4,6 +4,7 @@
 // an observer as the mission maps them.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,9 @@ std::string reportJson(const RunReport& report);
 std::string trajectoryCsv(const MissionOutcome& outcome);
 std::string reportMarkdown(const RunReport& report);
 /// The world's top view (where there is a world), the robot's world grid over it, the true (where
-/// known) and estimated tracks, the goal.
-cv::Mat missionMap(const sim::World* world, const MissionOutcome& outcome);
+/// known) and estimated tracks, the goal. With `clearance_m`, the world grid coloured by the free
+/// clearance seen above each cell up to that height (the body's) instead of by its classes.
+cv::Mat missionMap(const sim::World* world, const MissionOutcome& outcome, std::optional<double> clearance_m = std::nullopt);
 
 /// Writes DIR/report.json, trajectory.csv, map.png and report.md, each atomically.
 void writeRunReport(const std::filesystem::path& dir, const RunReport& report);

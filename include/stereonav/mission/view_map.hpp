@@ -17,7 +17,11 @@ struct ViewMapInput {
   SimView view;                         ///< where the robot stands, where its head points
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< world
   const sim::World* world = nullptr;    ///< rendered by the simulator when given (then also its extents)
-  std::vector<double> scan_pan_deg;     ///< with a world: head pans fused into the world grid first
+  std::vector<double> scan_pan_deg;     ///< with a world: head pans fused into the world grid first ...
+  /// ... with map.require_clearance each also at this tilt, as the mission's look-up frames, and the
+  /// view's own pan at it too (what hangs above the cells at the robot's height is out of view at 30
+  /// degrees: clearance.hpp).
+  std::optional<double> scan_look_up_tilt_rad = 0.20943951023931953;  // MissionOptions::look_up_tilt_rad
   std::uint64_t seed = 1;               ///< the renderer's noise
   ImageU8 left, right;                  ///< without a world: a recorded rectified pair
   RectifiedGeometry geometry;

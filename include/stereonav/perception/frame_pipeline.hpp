@@ -4,6 +4,7 @@
 // the robot-size mask (§III.C, §IV.A) -> the arc fan and the chosen arc (§IV.B). Every buffer is kept
 // from cycle to cycle; each stage is timed (wall clock, for reports only).
 #include <optional>
+#include <vector>
 
 #include "stereonav/core/image.hpp"
 #include "stereonav/core/stereo_geometry.hpp"
@@ -31,6 +32,14 @@ struct FramePipelineOptions {
   planning::ArcPlannerOptions planner;
   int pixel_stride = 1;             ///< every n-th pixel in u and v goes into the grid
   double disparity_sigma_px = 0.25; ///< the matcher's disparity noise, for the range-widened thresholds
+  /// Beyond the paper: which height bands above each cell the frame saw free (clearance.hpp), kept by
+  /// the world grid and drawn (off: every band is taken as free, as the paper does) ...
+  bool observe_clearance = true;
+  /// ... and required: the world grid makes a cell Passable only when the body's whole height above
+  /// it was seen free. Off by default: with the head's present schedule (30 degrees down, every other
+  /// frame 12 degrees, the calibration turn at 30) it costs missions more than it saves
+  /// (docs/mapping.md, "What hangs above a cell").
+  bool require_clearance = false;
   void validate() const;
 };
 
@@ -81,6 +90,7 @@ class FramePipeline {
   mapping::TerrainMap terrain_;
   planning::Plan plan_;
   StageTimes times_;
+  std::vector<float> clearance_scratch_;
 };
 
 }  // namespace stereonav::perception

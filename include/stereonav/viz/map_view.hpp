@@ -32,6 +32,10 @@ struct WorldPicture {
   double x0_m = 0, y0_m = 0;  ///< world point at the picture's lower left corner
 };
 WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture picture = {});
+/// The world grid coloured by the free clearance seen above each cell (clearance.hpp): red where
+/// floor was seen but nothing above it, through yellow, to green where the body's whole height was
+/// seen free; obstacles dark red; a legend in the upper right corner. Cells never seen leave the base.
+WorldPicture drawWorldClearance(const mapping::WorldGrid& grid, double body_height_m, WorldPicture picture = {});
 
 /// A polyline of world points (a track) in `colour`, and markers.
 void drawTrack(WorldPicture& picture, const std::vector<Eigen::Vector2d>& track_m, const cv::Scalar& colour, int thickness = 2);
