@@ -1,6 +1,8 @@
 // A stalled wheel seen by its encoder against its command (wheel_watch.hpp).
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -69,14 +71,40 @@ TEST(WheelWatch, RepeatedReadingsAreNotAStallAndFiveStallsInHalfAMinuteAreGiving
   wheels.drive({.v_mps = 0.3}, 2);
   wheels.repeat({.v_mps = 0.3}, 10);  // a dropout: the same reading, no motion measured, no stall
   EXPECT_EQ(watch.stalls(), 0);
+  wheels.drive({}, 1.0);  // the robot stands; then five tries from standing
   for (int i = 0; i < 5; ++i) {
     EXPECT_FALSE(watch.givenUp(wheels.time_s()));
-    wheels.drive({.v_mps = 0.3}, 0.3, false);  // each try stalls
+    // Each try stalls: a wheel that never starts is seen after the tolerated latency (0.3 s) and
+    // three intervals.
+    wheels.drive({.v_mps = 0.3}, 0.6, false);
     wheels.drive({}, 1.0);                     // and the robot stands
   }
   EXPECT_EQ(watch.stalls(), 5);
   EXPECT_TRUE(watch.givenUp(wheels.time_s()));
   EXPECT_FALSE(watch.givenUp(wheels.time_s() + 31));
+}
+
+TEST(WheelWatch, WheelsThatObeyTheirCommandsLateAreNotStalledUpToTheToleratedLatency) {
+  // The motors follow each command `late` cycles after it was sent (a slow link).
+  const auto stallsWith = [](int late) {
+    WheelWatch watch(WheelWatchOptions{}, positioning::OdometryGeometry{});
+    const positioning::OdometryGeometry g;
+    const double per_m = g.ticks_per_rev / (2 * std::numbers::pi * g.left_wheel_radius_m);
+    std::vector<MotorCommand> sent;
+    double v = 0, travel_m = 0, t = 0;
+    for (int k = 0; k < 120; ++k) {
+      sent.push_back(MotorCommand{.v_mps = (k / 30) % 2 == 0 ? 0.3 : 0.0});  // go 3 s, stand 3 s
+      const MotorCommand arrived = k >= late ? sent[static_cast<std::size_t>(k - late)] : MotorCommand{};
+      v += std::clamp(arrived.v_mps - v, -0.15, 0.15);
+      travel_m += v * 0.1, t += 0.1;
+      const auto ticks = static_cast<std::uint32_t>(std::llround(travel_m * per_m)) & 0xffffu;
+      watch.update(EncoderReading{t, ticks, ticks}, sent.back());
+    }
+    return watch.stalls();
+  };
+  EXPECT_EQ(stallsWith(0), 0);
+  EXPECT_EQ(stallsWith(3), 0);  // 0.3 s late: tolerated
+  EXPECT_GT(stallsWith(8), 0);  // 0.8 s late: the watch cannot tell it from a stall
 }
 
 }  // namespace

@@ -21,6 +21,11 @@ struct WheelWatchOptions {
   double stalled_share = 0.25;
   /// ... in this many encoder intervals in a row is stalled (0.3 s at 0.1 s a cycle).
   int confirm_intervals = 3;
+  /// A command may reach the motors this late (a board's queue, a slow link): each wheel is held to
+  /// the weakest of the commands applied over this last stretch (none, where they differ in sign),
+  /// so a robot that obeys late does not look stalled. A wheel that stops while the commands stay
+  /// the same is seen as soon as before; one that never starts, this much later.
+  double tolerated_latency_s = 0.3;
   /// After a stall the robot stands this long before it tries again, with a new plan.
   double hold_s = 1.0;
   /// This many stalls within `give_up_window_s` is a wheel that does not turn at all: the mission
@@ -54,6 +59,10 @@ class WheelWatch {
   int stalls_ = 0;
   double hold_until_s_ = 0;
   std::deque<double> stall_times_s_;  ///< the latest give_up_stalls stalls
+  struct Commanded {
+    double time_s, left_mps, right_mps;
+  };
+  std::deque<Commanded> commanded_;  ///< the wheels' commanded speeds over tolerated_latency_s
 };
 
 }  // namespace stereonav::behavior
