@@ -6,7 +6,6 @@
 
 #include "stereonav/core/angles.hpp"
 #include "stereonav/core/validate.hpp"
-#include "stereonav/mapping/clearance.hpp"
 #include "stereonav/perception/camera_health.hpp"
 
 namespace stereonav::behavior {
@@ -24,7 +23,7 @@ bool finitePose(const Pose3& p) {
 mapping::WorldGridOptions gridAround(const Pose2& start, double half_size, const perception::FramePipelineOptions& perception) {
   mapping::WorldGridOptions o;
   o.cell_m = perception.window.cell_m;
-  o.body_bands = perception.require_clearance ? mapping::bodyBands(perception.obstacles) : 0;
+  o.body_bands = perception.requiredBodyBands();
   o.x_min_m = start.x_m - half_size, o.x_max_m = start.x_m + half_size;
   o.y_min_m = start.y_m - half_size, o.y_max_m = start.y_m + half_size;
   return o;

@@ -142,6 +142,12 @@ struct Reference {
   double x_m = 0, ground_m = 0, sigma_m = 0;
 };
 
+/// eq. 13 with the noise widening: a rise of `dh_m` (absolute) over `run_m` that is above the
+/// climbable step and steeper than the slope limit, both by more than `noise_m`.
+bool tooSteep(double dh_m, double noise_m, double run_m, const ObstacleOptions& o, double tan_limit) {
+  return dh_m > o.step_limit_m + noise_m && std::max(dh_m - noise_m, 0.0) > tan_limit * run_m;
+}
+
 /// Beyond the paper: eq. 13's scan runs along the rows (X, away from the robot), so an edge parallel
 /// to them, such as a ramp's side seen from its foot, is crossed by no row, and the robot could drive
 /// off it. The same test across the rows: of two Passable cells side by side (j, j + 1) whose grounds
@@ -161,8 +167,7 @@ void markStepsAcrossRows(const LocalGrid& grid, const ObstacleOptions& o, Terrai
       const int a = g.index(i, j), b = g.index(i, j + 1);
       if (out.cls[a] != CellClass::kPassable || out.cls[b] != CellClass::kPassable) continue;
       const double dh = static_cast<double>(out.ground_m[a]) - out.ground_m[b];
-      const double noise = o.noise_k_sigma * std::hypot(sigmaAt(a), sigmaAt(b));
-      if (std::abs(dh) <= o.step_limit_m + noise || std::abs(dh) - noise <= tan_limit * g.cell_m) continue;
+      if (!tooSteep(std::abs(dh), o.noise_k_sigma * std::hypot(sigmaAt(a), sigmaAt(b)), g.cell_m, o, tan_limit)) continue;
       const int cell = dh > 0 ? a : b;
       higher.push_back(cell);
       out.top_m[cell] = std::max(out.top_m[cell], static_cast<float>(std::abs(dh)));
@@ -201,15 +206,14 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainM
         // eq. 13, slope = atan(dh / w), against the last drivable cell and the one before it: a
         // single step below the climbable height passes (a sill), a steady rise steeper than the
         // limit does not (a ramp too steep), and a rise above the step over one cell is a step.
-        auto tooSteep = [&](const Reference& ref, ObstacleCause& why) {
+        auto steeperThan = [&](const Reference& ref, ObstacleCause& why) {
           const double dh = std::abs(r.ground_m - ref.ground_m);
-          const double noise = o.noise_k_sigma * std::hypot(r.sigma_m, ref.sigma_m);
           const double run = std::max(std::abs(x - ref.x_m), 0.5 * g.cell_m);
-          if (dh <= o.step_limit_m + noise || std::max(dh - noise, 0.0) <= tan_limit * run) return false;
+          if (!tooSteep(dh, o.noise_k_sigma * std::hypot(r.sigma_m, ref.sigma_m), run, o, tan_limit)) return false;
           why = dh > run ? ObstacleCause::kStep : ObstacleCause::kSlope;  // steeper than 45 degrees: a step
           return true;
         };
-        if (!tooSteep(ref1, cause) && ref2) tooSteep(*ref2, cause);
+        if (!steeperThan(ref1, cause) && ref2) steeperThan(*ref2, cause);
         if (cause != ObstacleCause::kNone) out.top_m[cell] = static_cast<float>(std::abs(r.ground_m - ref1.ground_m));
       }
       if (cause != ObstacleCause::kNone) {

@@ -10,7 +10,6 @@
 #include "stereonav/io/atomic_file.hpp"
 #include "stereonav/io/colormap.hpp"
 #include "stereonav/io/image_io.hpp"
-#include "stereonav/mapping/clearance.hpp"
 #include "stereonav/sim/robot.hpp"
 #include "stereonav/sim/top_view.hpp"
 #include "stereonav/viz/map_view.hpp"
@@ -47,7 +46,7 @@ ViewMap mapView(const ViewMapInput& in, const perception::FramePipelineOptions& 
   perception::FramePipeline& pipe = *out.pipeline;
   // The world grid: the head's scan first (active sensing), then the frame itself.
   mapping::WorldGridOptions wo;
-  wo.body_bands = options.require_clearance ? mapping::bodyBands(options.obstacles) : 0;
+  wo.body_bands = options.requiredBodyBands();
   if (in.world) {
     wo.x_min_m = in.world->x_min_m - 0.5, wo.y_min_m = in.world->y_min_m - 0.5;
     wo.x_max_m = in.world->x_max_m + 0.5, wo.y_max_m = in.world->y_max_m + 0.5;

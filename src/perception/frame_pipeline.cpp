@@ -27,6 +27,10 @@ std::optional<Eigen::Vector3d> pixelToWorld(const DisparityImage& disparity, con
   return Eigen::Vector3d(w.x(), w.y(), robot.z_m - wheel_radius_m + p.z());
 }
 
+std::uint16_t FramePipelineOptions::requiredBodyBands() const {
+  return require_clearance ? mapping::bodyBands(obstacles) : 0;
+}
+
 void FramePipelineOptions::validate() const {
   matcher.validate();
   window.validate();

@@ -104,9 +104,12 @@ cv::Point toPicture(const WorldPicture& p, const Eigen::Vector2d& w) {
   return {static_cast<int>(std::lround((w.x() - p.x0_m) * p.px_per_m)),
           p.base.rows - 1 - static_cast<int>(std::lround((w.y() - p.y0_m) * p.px_per_m))};
 }
-}  // namespace
 
-namespace {
+/// World grid cell (i, j) filled in `colour` on `canvas` (pixels as `pic`'s).
+void fillCell(cv::Mat& canvas, const WorldPicture& pic, const mapping::WorldGridOptions& o, int i, int j, const cv::Scalar& colour) {
+  const double x = o.x_min_m + i * o.cell_m, y = o.y_min_m + j * o.cell_m;
+  cv::rectangle(canvas, cv::Rect(toPicture(pic, {x, y + o.cell_m}), toPicture(pic, {x + o.cell_m, y})), colour, cv::FILLED);
+}
 
 void ensureCanvas(const mapping::WorldGridOptions& o, WorldPicture& pic) {
   if (!pic.base.empty()) return;
@@ -139,8 +142,7 @@ WorldPicture drawWorldClearance(const mapping::WorldGrid& grid, double body_heig
       } else {
         continue;
       }
-      const double x = o.x_min_m + i * o.cell_m, y = o.y_min_m + j * o.cell_m;
-      cv::rectangle(overlay, cv::Rect(toPicture(pic, {x, y + o.cell_m}), toPicture(pic, {x + o.cell_m, y})), colour, cv::FILLED);
+      fillCell(overlay, pic, o, i, j, colour);
     }
   cv::addWeighted(overlay, 0.7, pic.base, 0.3, 0.0, pic.base);
   // The legend, top right: the scale from 0 to the body's height.
@@ -159,12 +161,9 @@ WorldPicture drawWorldGrid(const mapping::WorldGrid& grid, WorldPicture pic) {
   cv::Mat overlay = pic.base.clone();
   for (int j = 0; j < grid.rows(); ++j)
     for (int i = 0; i < grid.cols(); ++i) {
-      const double x = o.x_min_m + i * o.cell_m, y = o.y_min_m + j * o.cell_m;
-      const double l = grid.logOdds(i, j);
-      const CellClass c = grid.classAt(x + 0.5 * o.cell_m, y + 0.5 * o.cell_m);
-      if (c == CellClass::kUnknown && std::abs(l) < 1e-6) continue;  // never seen
-      cv::rectangle(overlay, cv::Rect(toPicture(pic, {x, y + o.cell_m}), toPicture(pic, {x + o.cell_m, y})), colourOf(c),
-                    cv::FILLED);
+      const CellClass c = grid.classOf(i, j);
+      if (c == CellClass::kUnknown && std::abs(grid.logOdds(i, j)) < 1e-6) continue;  // never seen
+      fillCell(overlay, pic, o, i, j, colourOf(c));
     }
   cv::addWeighted(overlay, 0.6, pic.base, 0.4, 0.0, pic.base);
   return pic;

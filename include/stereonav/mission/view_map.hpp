@@ -21,7 +21,7 @@ struct ViewMapInput {
   /// ... with map.require_clearance each also at this tilt, as the mission's look-up frames, and the
   /// view's own pan at it too (what hangs above the cells at the robot's height is out of view at 30
   /// degrees: clearance.hpp).
-  std::optional<double> scan_look_up_tilt_rad = 0.20943951023931953;  // MissionOptions::look_up_tilt_rad
+  std::optional<double> scan_look_up_tilt_rad = behavior::MissionOptions{}.look_up_tilt_rad;
   std::uint64_t seed = 1;               ///< the renderer's noise
   ImageU8 left, right;                  ///< without a world: a recorded rectified pair
   RectifiedGeometry geometry;

@@ -3,6 +3,7 @@
 // (eq. 9) -> 3D points in the level robot frame (eq. 10-12) -> local grid -> obstacle evaluation and
 // the robot-size mask (§III.C, §IV.A) -> the arc fan and the chosen arc (§IV.B). Every buffer is kept
 // from cycle to cycle; each stage is timed (wall clock, for reports only).
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -40,6 +41,8 @@ struct FramePipelineOptions {
   /// frame 12 degrees, the calibration turn at 30) it costs missions more than it saves
   /// (docs/mapping.md, "What hangs above a cell").
   bool require_clearance = false;
+  /// The bands a world grid fed by this pipeline requires (WorldGridOptions::body_bands).
+  std::uint16_t requiredBodyBands() const;
   void validate() const;
 };
 
