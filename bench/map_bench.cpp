@@ -2,6 +2,8 @@
 // matcher on a rendered pair, so with its real holes) to the chosen arc: reprojection and transform
 // (eq. 10-12), the local grid, obstacle evaluation and mask, 23 arcs. DESIGN.md budget: 2 ms.
 #include <algorithm>
+#include <cstdint>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -96,11 +98,10 @@ void BM_MapRegistration(benchmark::State& state) {
   state.counters["found"] = r.found ? 1 : 0;
 }
 
-/// The global planner on a world grid of 20 x 20 m (200 x 200 cells), all of it seen: floor with
-/// walls of rooms every 4 m (a doorway in each) and pillars 1 m apart, start and goal near opposite
-/// corners; one cell changes between plans (a from-scratch search does not care which, the counter
-/// says how many it expanded). The search every pace (issue 19: map + plan within 2 ms).
-void BM_GlobalPlan(benchmark::State& state) {
+/// A world grid of 20 x 20 m (200 x 200 cells), all of it seen: floor with walls of rooms every
+/// 4 m (a doorway in each) and pillars 1 m apart; `extra_obstacle` (a cell index, or -1) is one more
+/// obstacle cell.
+mapping::WorldGrid roomsGrid(int extra_obstacle = -1) {
   mapping::WorldGridOptions o;
   o.clear_along_rays = false;
   mapping::WorldGrid grid(o);
@@ -112,29 +113,79 @@ void BM_GlobalPlan(benchmark::State& state) {
       const int k = local.geometry.index(i, j);
       const bool wall = (i % 40 == 20 && j % 40 > 8) || (j % 40 == 20 && i % 40 > 8);
       const auto near_wall = [](int c) { return c % 40 >= 15 && c % 40 <= 25; };
-      const bool box = i % 10 == 5 && j % 10 == 5 && !near_wall(i) && !near_wall(j) && std::min(i, j) > 5 &&
-                       std::max(i, j) < n - 6;  // pillars 1 m apart, none at the walls, the start or the goal
+      const bool box = (i % 10 == 5 && j % 10 == 5 && !near_wall(i) && !near_wall(j) && std::min(i, j) > 5 &&
+                        std::max(i, j) < n - 6) ||  // pillars 1 m apart, none at the walls, the start or the goal
+                       k == extra_obstacle;
       local.cls[k] = wall || box ? mapping::CellClass::kObstacle : mapping::CellClass::kPassable;
       local.cause[k] = wall || box ? mapping::ObstacleCause::kObstacle : mapping::ObstacleCause::kNone;
       local.ground_m[k] = 0.0f;
       local.top_m[k] = wall || box ? 0.8f : 0.0f;
     }
   grid.integrate(local, Pose2{}, Eigen::Vector3d(0, 0, 0.5));
-  planning::GlobalPlanner planner;
-  const Eigen::Vector2d start(-9.45, -9.45), goal(7.55, 7.55);  // the corner room beyond is closed by the grid edge
-  planner.plan(grid, goal, start);
-  if (!planner.routeFrom(start).reachable) {
+  return grid;
+}
+
+const Eigen::Vector2d kPlanStart(-9.45, -9.45), kPlanGoal(7.55, 7.55);  // the corner room beyond the goal is closed by the grid edge
+
+/// The global planner searching from scratch on roomsGrid, start and goal near opposite corners.
+void BM_GlobalPlanFromScratch(benchmark::State& state) {
+  const mapping::WorldGrid grid = roomsGrid();
+  planning::GlobalPlannerOptions o;
+  o.incremental = false;
+  planning::GlobalPlanner planner(o);
+  planner.plan(grid, kPlanGoal, kPlanStart);
+  if (!planner.routeFrom(kPlanStart).reachable) {
     state.SkipWithError("the benchmark's grid has no route from start to goal");
     return;
   }
   double cost = 0;
   for (auto _ : state) {
-    planner.plan(grid, goal, start);
-    cost = planner.routeFrom(start).cost_m;
+    planner.plan(grid, kPlanGoal, kPlanStart);
+    cost = planner.routeFrom(kPlanStart).cost_m;
     benchmark::DoNotOptimize(cost);
   }
   state.counters["cells"] = planner.cellsSearched();
   state.counters["expanded"] = planner.cellsExpanded();
+  state.counters["route_m"] = cost;
+}
+
+/// The search every pace (issue 19: map + plan within 2 ms): the same grid with one cell changed
+/// between plans, as a pace's map changes. The cell is an obstacle appearing on the floor and
+/// going again, at 16 places spread over the grid (a fixed sequence), so the repair's cost is
+/// averaged over where a change falls: near the goal it reroutes much of the field, near the robot little.
+void BM_GlobalPlan(benchmark::State& state) {
+  const mapping::WorldGrid base = roomsGrid();
+  std::vector<mapping::WorldGrid> changed;
+  std::uint32_t lcg = 7u;
+  while (changed.size() < 16) {
+    lcg = lcg * 1664525u + 1013904223u;
+    const int i = static_cast<int>((lcg >> 8) % 200u), j = static_cast<int>((lcg >> 20) % 200u);
+    if (base.classOf(i, j) != mapping::CellClass::kPassable) continue;
+    changed.push_back(roomsGrid(j * base.cols() + i));
+    if (changed.back().classOf(i, j) != mapping::CellClass::kObstacle) {
+      state.SkipWithError("the benchmark's changed cell is not an obstacle");
+      return;
+    }
+  }
+  planning::GlobalPlanner planner;
+  planner.plan(base, kPlanGoal, kPlanStart);
+  if (!planner.routeFrom(kPlanStart).reachable) {
+    state.SkipWithError("the benchmark's grid has no route from start to goal");
+    return;
+  }
+  double cost = 0, expanded = 0, repairs = 0, plans = 0;
+  std::size_t pace = 0;
+  for (auto _ : state) {
+    const mapping::WorldGrid& grid = pace % 2 == 0 ? changed[(pace / 2) % changed.size()] : base;
+    ++pace;
+    planner.plan(grid, kPlanGoal, kPlanStart);
+    cost = planner.routeFrom(kPlanStart).cost_m;
+    benchmark::DoNotOptimize(cost);
+    expanded += planner.cellsExpanded(), repairs += planner.lastPlanWasRepair() ? 1 : 0, ++plans;
+  }
+  state.counters["cells"] = planner.cellsSearched();
+  state.counters["expanded"] = expanded / plans;
+  state.counters["repaired"] = repairs / plans;
   state.counters["route_m"] = cost;
 }
 
@@ -145,4 +196,5 @@ BENCHMARK(BM_MapAndPlan)->Args({640, 480, 1})->Args({640, 480, 2})->Unit(benchma
 BENCHMARK(BM_ObserveClearance)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcPlanning)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapRegistration)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GlobalPlanFromScratch)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMillisecond);

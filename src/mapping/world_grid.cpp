@@ -41,15 +41,6 @@ int WorldGrid::cellAt(double x_m, double y_m) const {
   return index(static_cast<int>(fi), static_cast<int>(fj));
 }
 
-CellClass WorldGrid::classify(int cell) const {
-  const float l = log_odds_[cell];
-  if (l > options_.obstacle_threshold) return CellClass::kObstacle;
-  if (l < options_.free_threshold && (free_bands_[cell] & options_.body_bands) == options_.body_bands) {
-    return CellClass::kPassable;
-  }
-  return CellClass::kUnknown;
-}
-
 double WorldGrid::freeClearanceM(int i, int j) const { return mapping::freeClearanceM(free_bands_[index(i, j)]); }
 
 float WorldGrid::logOddsAt(double x_m, double y_m) const {

@@ -28,6 +28,10 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kDiagonal = 1.41421356f;
+constexpr float kUnitsPerCell = 200.0f;  ///< the search's integer costs: 1/200 cell
+constexpr float kDiagonalUnits = kDiagonal * kUnitsPerCell;
+constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t kNoEdge = std::numeric_limits<std::uint32_t>::max();
 constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
@@ -66,6 +70,7 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
   if (!goal_m.allFinite()) requireThat(false, "global planner goal", fmt::format("({}, {})", goal_m.x(), goal_m.y()), "finite");
   if (!robot_m.allFinite()) requireThat(false, "global planner robot", fmt::format("({}, {})", robot_m.x(), robot_m.y()), "finite");
   const mapping::WorldGridOptions& g = grid.options();
+  const bool same_geometry = x_min_m_ == g.x_min_m && y_min_m_ == g.y_min_m && cell_m_ == g.cell_m;
   x_min_m_ = g.x_min_m, y_min_m_ = g.y_min_m, cell_m_ = g.cell_m;
   const int cols = grid.cols(), rows = grid.rows();
   // The box: every cell with evidence, the robot and the goal, and the margin around them.
@@ -82,12 +87,31 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
     lo_j = std::min(lo_j, j), hi_j = std::max(hi_j, j);
   }
   const int margin = static_cast<int>(std::ceil(options_.margin_m / cell_m_));
-  i0_ = std::max(0, lo_i - margin), j0_ = std::max(0, lo_j - margin);
-  box_cols_ = std::min(cols - 1, hi_i + margin) - i0_ + 1;
-  box_rows_ = std::min(rows - 1, hi_j + margin) - j0_ + 1;
-  const auto n = static_cast<std::size_t>(box_cols_) * static_cast<std::size_t>(box_rows_);
+  const int i0 = std::max(0, lo_i - margin), j0 = std::max(0, lo_j - margin);
+  const int box_cols = std::min(cols - 1, hi_i + margin) - i0 + 1, box_rows = std::min(rows - 1, hi_j + margin) - j0 + 1;
+  const bool same_box = options_.incremental && have_field_ && same_geometry && i0 == i0_ && j0 == j0_ && box_cols == box_cols_ &&
+                        box_rows == box_rows_ && goal_m == goal_m_;
+  i0_ = i0, j0_ = j0, box_cols_ = box_cols, box_rows_ = box_rows, goal_m_ = goal_m;
 
-  // The cost of crossing each cell, per metre.
+  computeStepCosts(grid, goal_m);
+  const int gi = clampedCell(goal_m.x(), x_min_m_, cell_m_, 0, cols - 1), gj = clampedCell(goal_m.y(), y_min_m_, cell_m_, 0, rows - 1);
+  const int goal = boxIndex(gi, gj);
+  expanded_ = 0;
+  repaired_ = same_box && repair(goal);
+  if (!repaired_) {
+    step_cost_.swap(next_step_cost_);
+    searchFromScratch(goal);
+  }
+  have_field_ = true;
+  const auto n = units_.size();
+  cost_to_go_.resize(n);
+  const float metres_per_unit = static_cast<float>(cell_m_) / kUnitsPerCell;
+  for (std::size_t k = 0; k < n; ++k)
+    cost_to_go_[k] = units_[k] == kUnreached ? kInf : static_cast<float>(units_[k]) * metres_per_unit;
+}
+
+void GlobalPlanner::computeStepCosts(const mapping::WorldGrid& grid, const Eigen::Vector2d& goal_m) {
+  const auto n = static_cast<std::size_t>(box_cols_) * static_cast<std::size_t>(box_rows_);
   classes_.resize(n);
   clearance_.assign(n, kInf);
   for (int j = 0; j < box_rows_; ++j)
@@ -97,50 +121,68 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
       if (classes_[k] == CellClass::kObstacle) clearance_[k] = 0.0f;
     }
   chamfer(clearance_, box_cols_, box_rows_, static_cast<float>(cell_m_));
-  step_cost_.assign(n, 1.0f);
-  float dearest = 1.0f;  // the dearest passable cell, for the bucket ring below
+  next_step_cost_.resize(n);
+  // Locals, so that the compiler keeps them in registers (the members could alias the stores).
+  const GlobalPlannerOptions o = options_;
+  const float* clearance = clearance_.data();
+  const CellClass* classes = classes_.data();
+  float* cost = next_step_cost_.data();
+  float dearest = 1.0f;
   const auto centre = [&](int i, int j) { return Eigen::Vector2d(x_min_m_ + (i + 0.5) * cell_m_, y_min_m_ + (j + 0.5) * cell_m_); };
-  for (int j = 0; j < box_rows_; ++j)
+  for (int j = 0; j < box_rows_; ++j) {
+    // Only rows within the goal's radius hold cells near it (the margin keeps the test below exact).
+    const bool row_near_goal = std::abs(centre(0, j0_ + j).y() - goal_m.y()) <= o.goal_radius_m + 1e-6;
     for (int i = 0; i < box_cols_; ++i) {
       const std::size_t k = static_cast<std::size_t>(j) * box_cols_ + i;
-      const double d = clearance_[k];
-      const bool near_goal = (centre(i0_ + i, j0_ + j) - goal_m).norm() <= options_.goal_radius_m;
-      if (d == 0.0 || (d < options_.inflation_m && !near_goal)) {
-        step_cost_[k] = kInf;
+      const double d = clearance[k];
+      const bool near_goal = row_near_goal && (centre(i0_ + i, j0_ + j) - goal_m).norm() <= o.goal_radius_m;
+      if (d == 0.0 || (d < o.inflation_m && !near_goal)) {
+        cost[k] = kInf;
         continue;
       }
       double c = 1.0;
-      if (d < options_.mask_reach_m && !near_goal) c += options_.mask_cost;
-      else if (options_.near_band_m > 0 && d < options_.mask_reach_m + options_.near_band_m) {
-        c += options_.near_weight * std::clamp(1.0 - (d - options_.mask_reach_m) / options_.near_band_m, 0.0, 1.0);
+      if (d < o.mask_reach_m && !near_goal) c += o.mask_cost;
+      else if (o.near_band_m > 0 && d < o.mask_reach_m + o.near_band_m) {
+        c += o.near_weight * std::clamp(1.0 - (d - o.mask_reach_m) / o.near_band_m, 0.0, 1.0);
       }
-      if (classes_[k] == CellClass::kUnknown) c += options_.unknown_cost;
-      step_cost_[k] = static_cast<float>(c);
-      dearest = std::max(dearest, step_cost_[k]);
+      if (classes[k] == CellClass::kUnknown) c += o.unknown_cost;
+      cost[k] = static_cast<float>(c);
+      dearest = std::max(dearest, cost[k]);
     }
+  }
+  dearest_ = dearest;
+}
 
-  // Dijkstra from the goal; an edge costs its length times the mean of its two cells' costs, and a
-  // diagonal step may not cut the corner of an impassable cell. The costs are counted in whole
-  // units of 1/200 cell (rounded up, so a route never costs less than its length), which lets a
-  // bucket queue (Dial's algorithm: a ring of buckets as long as the dearest edge) take the place of
-  // a binary heap: every cell is filed and taken in constant time.
-  cost_to_go_.assign(n, kInf);
-  expanded_ = 0;
-  const int gi = clampedCell(goal_m.x(), x_min_m_, cell_m_, 0, cols - 1), gj = clampedCell(goal_m.y(), y_min_m_, cell_m_, 0, rows - 1);
-  const int goal = boxIndex(gi, gj);
-  if (std::isinf(step_cost_[goal])) return;  // the goal is in an obstacle: nothing reaches it
-  constexpr float kUnitsPerCell = 200.0f;
-  const float straight = kUnitsPerCell, diagonal = kDiagonal * kUnitsPerCell;
-  const auto ring = static_cast<std::size_t>(std::ceil(diagonal * dearest)) + 1;
+// An edge costs its length times the mean of its two cells' costs, and a diagonal step may not cut
+// the corner of an impassable cell. The costs are counted in whole units of 1/200 cell (rounded up,
+// so a route never costs less than its length), which lets a bucket queue (Dial's algorithm: a ring
+// of buckets as long as the dearest edge) take the place of a binary heap: every cell is filed and
+// taken in constant time.
+std::uint32_t GlobalPlanner::edgeUnits(int k, int n8) const {
+  const int i = k % box_cols_, j = k / box_cols_;
+  const int ni = i + kDi[n8], nj = j + kDj[n8];
+  if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) return kNoEdge;
+  const int nk = nj * box_cols_ + ni;
+  if (std::isinf(step_cost_[k]) || std::isinf(step_cost_[nk])) return kNoEdge;
+  const bool is_diagonal = n8 >= 4;
+  if (is_diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) return kNoEdge;
+  return static_cast<std::uint32_t>(std::ceil((is_diagonal ? kDiagonalUnits : kUnitsPerCell) * 0.5f * (step_cost_[k] + step_cost_[nk])));
+}
+
+void GlobalPlanner::propagate() {
+  if (seeds_.empty()) return;
+  std::sort(seeds_.begin(), seeds_.end());
+  const auto ring = static_cast<std::uint32_t>(std::ceil(kDiagonalUnits * dearest_)) + 1;
   if (buckets_.size() < ring) buckets_.resize(ring);
   for (auto& b : buckets_) b.clear();
-  units_.assign(n, std::numeric_limits<std::uint32_t>::max());
-  units_[goal] = 0;
-  buckets_[0].push_back(goal);
-  std::size_t pending = 1;
-  // d's bucket is slot = d % ring, kept by counting (no division per edge: a step is < ring).
-  for (std::uint32_t d = 0, slot = 0; pending > 0; ++d, slot = slot + 1 == ring ? 0 : slot + 1) {
+  std::size_t pending = 0, next_seed = 0;
+  // d's bucket is slot = d % ring, kept by counting (no division per edge: a step is < ring); with
+  // nothing filed, d jumps to the next seed.
+  std::uint32_t d = seeds_.front().first, slot = d % ring;
+  while (pending > 0 || next_seed < seeds_.size()) {
+    if (pending == 0 && seeds_[next_seed].first > d) d = seeds_[next_seed].first, slot = d % ring;
     std::vector<int>& bucket = buckets_[slot];
+    for (; next_seed < seeds_.size() && seeds_[next_seed].first == d; ++next_seed, ++pending) bucket.push_back(seeds_[next_seed].second);
     for (std::size_t q = 0; q < bucket.size(); ++q) {  // edges cost >= 1 unit: nothing is filed here meanwhile
       const int k = bucket[q];
       --pending;
@@ -154,20 +196,93 @@ void GlobalPlanner::plan(const mapping::WorldGrid& grid, const Eigen::Vector2d& 
         if (std::isinf(step_cost_[nk])) continue;
         const bool is_diagonal = n8 >= 4;
         if (is_diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) continue;
-        const auto step = static_cast<std::uint32_t>(std::ceil((is_diagonal ? diagonal : straight) * 0.5f * (step_cost_[k] + step_cost_[nk])));
+        const auto step = static_cast<std::uint32_t>(std::ceil((is_diagonal ? kDiagonalUnits : kUnitsPerCell) * 0.5f * (step_cost_[k] + step_cost_[nk])));
         if (d + step < units_[nk]) {
           units_[nk] = d + step;
-          const std::size_t at = slot + step;
+          parent_[nk] = k;
+          const std::uint32_t at = slot + step;
           buckets_[at >= ring ? at - ring : at].push_back(nk);
           ++pending;
         }
       }
     }
     bucket.clear();
+    ++d, slot = slot + 1 == ring ? 0 : slot + 1;
   }
-  const float metres_per_unit = static_cast<float>(cell_m_) / kUnitsPerCell;
+}
+
+void GlobalPlanner::searchFromScratch(int goal) {
+  const std::size_t n = step_cost_.size();
+  units_.assign(n, kUnreached);
+  parent_.assign(n, -1);
+  changed_.clear();
+  seeds_.clear();
+  if (std::isinf(step_cost_[goal])) return;  // the goal is in an obstacle: nothing reaches it
+  units_[goal] = 0;
+  seeds_.emplace_back(0, goal);
+  propagate();
+}
+
+bool GlobalPlanner::repair(int goal) {
+  const std::size_t n = next_step_cost_.size();
+  changed_.clear();
   for (std::size_t k = 0; k < n; ++k)
-    if (units_[k] != std::numeric_limits<std::uint32_t>::max()) cost_to_go_[k] = static_cast<float>(units_[k]) * metres_per_unit;
+    if (next_step_cost_[k] != step_cost_[k]) changed_.push_back(static_cast<int>(k));
+  if (changed_.empty()) return true;
+  // The cells to search again: those whose cost changed, the cells around them (a diagonal edge
+  // past a changed cell's corner changed too), and every cell whose route ran through one of these.
+  const std::size_t limit = n / 2;  // beyond this, a search from scratch is cheaper
+  invalid_.resize(n, 0);
+  invalid_cells_.clear();
+  const auto invalidate = [&](int k) {
+    if (invalid_[k]) return;
+    invalid_[k] = 1;
+    invalid_cells_.push_back(k);
+  };
+  for (const int k : changed_) {
+    const int i = k % box_cols_, j = k / box_cols_;
+    invalidate(k);
+    for (int n8 = 0; n8 < 8; ++n8) {
+      const int ni = i + kDi[n8], nj = j + kDj[n8];
+      if (ni >= 0 && nj >= 0 && ni < box_cols_ && nj < box_rows_) invalidate(nj * box_cols_ + ni);
+    }
+  }
+  for (std::size_t q = 0; q < invalid_cells_.size() && invalid_cells_.size() <= limit; ++q) {
+    const int k = invalid_cells_[q], i = k % box_cols_, j = k / box_cols_;
+    for (int n8 = 0; n8 < 8; ++n8) {
+      const int ni = i + kDi[n8], nj = j + kDj[n8];
+      if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) continue;
+      const int nk = nj * box_cols_ + ni;
+      if (parent_[nk] == k) invalidate(nk);
+    }
+  }
+  const bool goal_changed = invalid_[goal] != 0;
+  if (goal_changed || invalid_cells_.size() > limit) {
+    for (const int k : invalid_cells_) invalid_[k] = 0;
+    return false;
+  }
+  step_cost_.swap(next_step_cost_);
+  for (const int k : invalid_cells_) units_[k] = kUnreached, parent_[k] = -1;
+  // Each cell searched again starts from its cheapest neighbour that kept its route.
+  seeds_.clear();
+  for (const int k : invalid_cells_) {
+    if (std::isinf(step_cost_[k])) continue;
+    std::uint32_t best = kUnreached;
+    int from = -1;
+    for (int n8 = 0; n8 < 8; ++n8) {
+      const std::uint32_t e = edgeUnits(k, n8);  // edges are symmetric
+      if (e == kNoEdge) continue;
+      const int nk = k + kDj[n8] * box_cols_ + kDi[n8];
+      if (invalid_[nk] || units_[nk] == kUnreached) continue;
+      if (units_[nk] + e < best) best = units_[nk] + e, from = nk;
+    }
+    if (from < 0) continue;
+    units_[k] = best, parent_[k] = from;
+    seeds_.emplace_back(best, k);
+  }
+  for (const int k : invalid_cells_) invalid_[k] = 0;
+  propagate();
+  return true;
 }
 
 double GlobalPlanner::cellCost(int i, int j) const {

@@ -1,6 +1,7 @@
 // The global planner: cost-to-go over a hand-made world grid, routes around a U-shaped pen, a goal
 // walled in, unknown space as optimistic but dearer than seen floor, and the arcs ranked by it.
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -141,6 +142,72 @@ TEST(GlobalPlanner, TheSearchIsRepeatableAndAChangedCellChangesOnlyWhatItShould)
   EXPECT_EQ(a.costAt({0.55, 1.55}), b.costAt({0.55, 1.55}));
   EXPECT_GT(c.costAt({0.55, 1.55}), a.costAt({0.55, 1.55}) + 0.5);
   EXPECT_NEAR(c.costAt({4.0, 1.55}), a.costAt({4.0, 1.55}), 1e-6);
+}
+
+/// A room of walls and unknown patches, changed between plans as a robot's map changes: a few
+/// cells at a time, a wall across the way appearing and going again, a whole block, a cell beside
+/// the goal. The planner that repairs its field must agree to the unit with one that searches from
+/// scratch every time, at every cell, and repair instead of searching where it can.
+void expectRepairsEqualSearchesFromScratch(const GlobalPlannerOptions& options) {
+  std::vector<std::string> p = open(60, 40);
+  for (int y = 5; y < 40; ++y) p[y][20] = '#';
+  for (int y = 0; y < 30; ++y) p[y][40] = '#';
+  for (int y = 10; y < 16; ++y)
+    for (int x = 45; x < 52; ++x) p[y][x] = '?';
+  const Eigen::Vector2d goal(5.55, 0.55), robot(0.55, 3.55);
+  GlobalPlanner repairing(options);
+  std::uint32_t state = 12345u;
+  const auto next = [&state](int n) {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<int>((state >> 8) % static_cast<std::uint32_t>(n));
+  };
+  int repairs = 0;
+  for (int step = 0; step < 40; ++step) {
+    if (step % 10 == 3) {
+      for (int y = 0; y < 35; ++y) p[y][30] = '#';  // a wall across the way ...
+    } else if (step % 10 == 6) {
+      for (int y = 0; y < 35; ++y) p[y][30] = '.';  // ... and gone again
+    } else if (step == 25) {
+      for (int y = 20; y < 30; ++y)
+        for (int x = 5; x < 15; ++x) p[y][x] = '#';
+    } else if (step == 33) {
+      p[39 - 5][54] = '#';  // beside the goal, (5.45, 0.55)
+    } else {
+      for (int c = 0; c < 3; ++c) p[next(40)][next(60)] = "#.?"[next(3)];
+    }
+    const mapping::WorldGrid grid = handMade(p);
+    repairing.plan(grid, goal, robot);
+    GlobalPlanner fresh(options);
+    fresh.plan(grid, goal, robot);
+    repairs += repairing.lastPlanWasRepair() ? 1 : 0;
+    int differing = 0;
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 60; ++i) {
+        const Eigen::Vector2d c((i + 0.5) * kCellM, (j + 0.5) * kCellM);
+        if (repairing.costAt(c) != fresh.costAt(c)) ++differing;
+      }
+    EXPECT_EQ(differing, 0) << "step " << step << ", " << repairing.cellsChanged() << " cells changed";
+    const Route a = repairing.routeFrom(robot), b = fresh.routeFrom(robot);
+    EXPECT_EQ(a.cost_m, b.cost_m) << "step " << step;
+    EXPECT_EQ(a.points_m.size(), b.points_m.size()) << "step " << step;
+    if (repairing.lastPlanWasRepair()) {
+      EXPECT_LT(repairing.cellsExpanded(), fresh.cellsExpanded()) << "step " << step;
+    }
+  }
+  EXPECT_GE(repairs, 20) << "of 39";  // the first plan, and where most routes changed, from scratch
+  // A new goal is a new field.
+  const mapping::WorldGrid grid = handMade(p);
+  repairing.plan(grid, {1.55, 0.55}, robot);
+  EXPECT_FALSE(repairing.lastPlanWasRepair());
+}
+
+TEST(GlobalPlanner, RepairingTheFieldWhereCellsChangedEqualsSearchingFromScratch) {
+  expectRepairsEqualSearchesFromScratch({});
+  // Without inflation or costs near walls a new obstacle changes no other cell's cost, only the
+  // diagonal steps past its corners.
+  GlobalPlannerOptions bare;
+  bare.inflation_m = 0, bare.mask_reach_m = 0, bare.mask_cost = 0, bare.near_weight = 0, bare.goal_radius_m = 0;
+  expectRepairsEqualSearchesFromScratch(bare);
 }
 
 TEST(GlobalPlanner, ArcsAreRankedByTheCostToGoOfTheirEnds) {

@@ -71,7 +71,14 @@ class WorldGrid {
     int i0, j0, i1, j1;
   };
   CellRange cellsUnder(const Eigen::AlignedBox2d& box) const;
-  CellClass classify(int cell) const;
+  CellClass classify(int cell) const {  // inline: the planner reads every cell's class every pace
+    const float l = log_odds_[cell];
+    if (l > options_.obstacle_threshold) return CellClass::kObstacle;
+    if (l < options_.free_threshold && (free_bands_[cell] & options_.body_bands) == options_.body_bands) {
+      return CellClass::kPassable;
+    }
+    return CellClass::kUnknown;
+  }
   /// Stamps the world cells this frame's obstacle cells overlap (seen_obstacle_ = frame_stamp_).
   void markSeenObstacles(const TerrainMap& local, const PlanarFrame& frame);
 

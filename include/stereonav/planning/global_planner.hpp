@@ -12,11 +12,15 @@
 //    (optimistic exploration: the robot goes to look, and prefers what it has seen free);
 //  - the goal's own neighbourhood (`goal_radius_m`) is never inflated, so a goal near a wall stays
 //    reachable.
-// The search (Dijkstra with a bucket queue) runs from scratch every pace, over the box of the cells
-// the grid has seen plus the robot and the goal, `margin_m` around (unknown space beyond that box
-// costs the same everywhere, so a route never needs to go farther out). docs/planning.md gives its time on a 20 x 20 m grid.
+// The search (Dijkstra with a bucket queue) covers the box of the cells the grid has seen plus the
+// robot and the goal, `margin_m` around (unknown space beyond that box costs the same everywhere,
+// so a route never needs to go farther out). It is incremental: when the box and the goal are the
+// plan before's, only the cells whose cost changed and the cells whose routes led through them (or
+// past the corner of one) are searched again, from the cells around them; the field equals a
+// search from scratch to the unit. docs/planning.md gives its time on a 20 x 20 m grid.
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +39,7 @@ struct GlobalPlannerOptions {
   double unknown_cost = 0.25;   ///< extra per metre of Unknown cells
   double margin_m = 1.5;        ///< the search box around what was seen, the robot and the goal
   double goal_radius_m = 0.3;   ///< never inflated around the goal
+  bool incremental = true;      ///< repair the field of the plan before; false: search from scratch every pace
   void validate() const;
 };
 
@@ -64,11 +69,25 @@ class GlobalPlanner {
 
   int cellsExpanded() const { return expanded_; }  ///< by the last plan
   int cellsSearched() const { return box_cols_ * box_rows_; }
+  /// Whether the last plan repaired the field of the plan before (same box and goal) rather than
+  /// searching from scratch, and how many cells whose cost changed it started from.
+  bool lastPlanWasRepair() const { return repaired_; }
+  int cellsChanged() const { return static_cast<int>(changed_.size()); }
 
  private:
   int boxIndex(int i, int j) const { return (j - j0_) * box_cols_ + (i - i0_); }
   bool inBox(int i, int j) const { return i >= i0_ && j >= j0_ && i < i0_ + box_cols_ && j < j0_ + box_rows_; }
   double cellCost(int i, int j) const;  ///< infinity outside the box
+  /// The step costs of the box's cells into `next_step_cost_` (and `dearest_`).
+  void computeStepCosts(const mapping::WorldGrid& grid, const Eigen::Vector2d& goal_m);
+  /// The integer cost of the edge from box cell k to its neighbour n8 (kDi/kDj), or kNoEdge.
+  std::uint32_t edgeUnits(int k, int n8) const;
+  /// Dijkstra from `seeds_` (units, cell; their `units_` already set), with the bucket ring.
+  void propagate();
+  void searchFromScratch(int goal);
+  /// The field of the plan before repaired for the cells whose cost changed; false (nothing kept)
+  /// where a search from scratch is the cheaper or the only way (the goal's own cell changed).
+  bool repair(int goal);
 
   GlobalPlannerOptions options_;
   // The grid's geometry at the last plan.
@@ -76,10 +95,19 @@ class GlobalPlanner {
   int i0_ = 0, j0_ = 0, box_cols_ = 0, box_rows_ = 0;
   std::vector<mapping::CellClass> classes_;  ///< per box cell: the grid's class at the last plan
   std::vector<float> step_cost_;   ///< per box cell: cost per metre crossed; infinity = impassable
+  std::vector<float> next_step_cost_;  ///< the same for the plan under way
+  float dearest_ = 1.0f;           ///< the dearest passable cell's cost, for the bucket ring
   std::vector<float> clearance_;   ///< per box cell: chamfer distance to the nearest Obstacle cell [m]
   std::vector<float> cost_to_go_;  ///< per box cell [m]
   std::vector<std::uint32_t> units_;       ///< the search's integer costs (1/200 cell)
+  std::vector<std::int32_t> parent_;       ///< per box cell: the next cell of its route; -1 none
   std::vector<std::vector<int>> buckets_;  ///< its ring of buckets, kept between plans
+  std::vector<std::pair<std::uint32_t, int>> seeds_;
+  std::vector<int> changed_, invalid_cells_;
+  std::vector<std::uint8_t> invalid_;
+  bool have_field_ = false;  ///< units_ and parent_ hold a finished search of the box below
+  Eigen::Vector2d goal_m_ = Eigen::Vector2d::Zero();
+  bool repaired_ = false;
   int expanded_ = 0;
 };
 
