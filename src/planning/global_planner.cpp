@@ -158,8 +158,7 @@ void GlobalPlanner::computeStepCosts(const mapping::WorldGrid& grid, const Eigen
 // so a route never costs less than its length), which lets a bucket queue (Dial's algorithm: a ring
 // of buckets as long as the dearest edge) take the place of a binary heap: every cell is filed and
 // taken in constant time.
-std::uint32_t GlobalPlanner::edgeUnits(int k, int n8) const {
-  const int i = k % box_cols_, j = k / box_cols_;
+std::uint32_t GlobalPlanner::edgeUnits(int k, int i, int j, int n8) const {
   const int ni = i + kDi[n8], nj = j + kDj[n8];
   if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) return kNoEdge;
   const int nk = nj * box_cols_ + ni;
@@ -190,13 +189,9 @@ void GlobalPlanner::propagate() {
       ++expanded_;
       const int i = k % box_cols_, j = k / box_cols_;
       for (int n8 = 0; n8 < 8; ++n8) {
-        const int ni = i + kDi[n8], nj = j + kDj[n8];
-        if (ni < 0 || nj < 0 || ni >= box_cols_ || nj >= box_rows_) continue;
-        const int nk = nj * box_cols_ + ni;
-        if (std::isinf(step_cost_[nk])) continue;
-        const bool is_diagonal = n8 >= 4;
-        if (is_diagonal && (std::isinf(step_cost_[j * box_cols_ + ni]) || std::isinf(step_cost_[nj * box_cols_ + i]))) continue;
-        const auto step = static_cast<std::uint32_t>(std::ceil((is_diagonal ? kDiagonalUnits : kUnitsPerCell) * 0.5f * (step_cost_[k] + step_cost_[nk])));
+        const std::uint32_t step = edgeUnits(k, i, j, n8);
+        if (step == kNoEdge) continue;
+        const int nk = k + kDj[n8] * box_cols_ + kDi[n8];
         if (d + step < units_[nk]) {
           units_[nk] = d + step;
           parent_[nk] = k;
@@ -267,10 +262,11 @@ bool GlobalPlanner::repair(int goal) {
   seeds_.clear();
   for (const int k : invalid_cells_) {
     if (std::isinf(step_cost_[k])) continue;
+    const int i = k % box_cols_, j = k / box_cols_;
     std::uint32_t best = kUnreached;
     int from = -1;
     for (int n8 = 0; n8 < 8; ++n8) {
-      const std::uint32_t e = edgeUnits(k, n8);  // edges are symmetric
+      const std::uint32_t e = edgeUnits(k, i, j, n8);  // edges are symmetric
       if (e == kNoEdge) continue;
       const int nk = k + kDj[n8] * box_cols_ + kDi[n8];
       if (invalid_[nk] || units_[nk] == kUnreached) continue;

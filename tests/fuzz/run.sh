@@ -21,11 +21,19 @@ names=("$@")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$build/fuzz-findings"
+# FUZZ_JOBS harnesses at a time (default 1; CI runs two, one a core). Reports in the names' order.
+jobs=${FUZZ_JOBS:-1}
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz: FUZZ_JOBS=$jobs: give a whole number of harnesses to run at a time, 1 or more"; exit 2; }
+# The seed folders of harness NAME, into the caller's array `seeds`.
+seeds_of() {
+  seeds=("$root/tests/fuzz/corpus/$1")
+  if [ "$1" = world ]; then seeds+=("$root/worlds"); fi
+}
 # One harness: its summary line (or its finding's report) goes to $work/NAME.report; the status says
 # whether it found something.
 fuzz_one() {
-  local name=$1 harness="$build/tests/fuzz/fuzz_$1" seeds=("$root/tests/fuzz/corpus/$1")
-  [ "$name" = world ] && seeds+=("$root/worlds")
+  local name=$1 harness="$build/tests/fuzz/fuzz_$1" seeds
+  seeds_of "$name"
   mkdir -p "$work/$name"
   touch "$work/$name.start"  # findings newer than this are this run's
   if "$harness" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -close_fd_mask=2 \
@@ -52,16 +60,12 @@ fuzz_one() {
 for name in "${names[@]}"; do
   harness="$build/tests/fuzz/fuzz_$name"
   [ -x "$harness" ] || { echo "fuzz: $harness is missing: build the target fuzz_all (-DSTEREONAV_FUZZ=ON)"; exit 2; }
-  seeds=("$root/tests/fuzz/corpus/$name")
-  [ "$name" = world ] && seeds+=("$root/worlds")
+  seeds_of "$name"
   for dir in "${seeds[@]}"; do
     [ -n "$(ls -A "$dir" 2>/dev/null)" ] || { echo "fuzz: the seed corpus $dir is missing or empty: add a seed file there"; exit 2; }
   done
 done
 
-# FUZZ_JOBS harnesses at a time (default 1; CI runs two, one a core). Reports in the names' order.
-jobs=${FUZZ_JOBS:-1}
-[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz: FUZZ_JOBS=$jobs: give a whole number of harnesses to run at a time, 1 or more"; exit 2; }
 status=0
 for ((at = 0; at < ${#names[@]}; at += jobs)); do
   batch=("${names[@]:at:jobs}")

@@ -80,8 +80,9 @@ class GlobalPlanner {
   double cellCost(int i, int j) const;  ///< infinity outside the box
   /// The step costs of the box's cells into `next_step_cost_` (and `dearest_`).
   void computeStepCosts(const mapping::WorldGrid& grid, const Eigen::Vector2d& goal_m);
-  /// The integer cost of the edge from box cell k to its neighbour n8 (kDi/kDj), or kNoEdge.
-  std::uint32_t edgeUnits(int k, int n8) const;
+  /// The integer cost of the edge from box cell k (column i, row j of the box) to its neighbour n8
+  /// (kDi/kDj), or kNoEdge: the search's and the repair's one edge rule.
+  std::uint32_t edgeUnits(int k, int i, int j, int n8) const;
   /// Dijkstra from `seeds_` (units, cell; their `units_` already set), with the bucket ring.
   void propagate();
   void searchFromScratch(int goal);
