@@ -47,13 +47,14 @@ stereonav_add_module(stereo
     stereo/sad_matcher.cpp
     stereo/reference_sgm.cpp
     stereo/sgm_kernel_avx512.cpp
+    stereo/sgm_kernel_avx512_u8.cpp
     stereo/sgm_matcher.cpp
     stereo/stereo_products.cpp
   PUBLIC_DEPS stereonav::core opencv_core Threads::Threads
   PRIVATE_DEPS opencv_calib3d opencv_imgproc)
 # The hot loops rely on auto-vectorisation.
 set_source_files_properties(stereo/sad_matcher.cpp stereo/sad_kernel_avx512.cpp stereo/sgm_matcher.cpp
-                            stereo/sgm_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+                            stereo/sgm_kernel_avx512.cpp stereo/sgm_kernel_avx512_u8.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 stereonav_add_module(geometry
   SOURCES

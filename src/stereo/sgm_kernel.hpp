@@ -45,6 +45,7 @@ struct PassBuffers {
 struct WinnerBuffers {
   std::vector<std::uint16_t> right_cost;
   std::vector<std::int16_t> right_k;
+  RowWinners row;  ///< the AVX-512 kernels' winners, finished by finishSgmRow
 };
 
 struct PassInput {
@@ -78,5 +79,53 @@ void winnersRowAvx512(const SgmMatcherOptions& o, int w, int lanes, const std::u
                       std::int16_t* out_int, float* out);
 /// True when this build has the AVX-512 kernel.
 bool sgmAvx512Usable(const SgmMatcherOptions& o);
+
+/// Lanes of the 8-bit AVX-512 kernel's vectors.
+constexpr int kSgmU8Lanes = 64;
+
+/// The census words of an image as bytes: plane p of row v holds 8 of each pixel's m^2 - 1 bits (the
+/// window's pixels in the 8-bit kernel's own order, which left and right share; the Hamming distance
+/// does not depend on it). Mirrored: column x holds the image's column w - 1 - x. Rows padded by pad_px.
+struct CensusPlanes {
+  int width = 0, height = 0, planes = 0;
+  std::size_t stride = 0;
+  std::vector<std::uint8_t> data;
+  const std::uint8_t* row(int v, int p) const {
+    return data.data() + (static_cast<std::size_t>(v) * planes + p) * stride;
+  }
+};
+void censusPlanesU8(const ImageU8& image, int block_size, bool mirrored, int pad_px, CensusPlanes& out);
+
+struct PassInputU8 {
+  const SgmMatcherOptions* options;
+  const ImageU8* left;
+  const CensusPlanes *left_planes, *right_planes;  ///< right: mirrored, padded by d_min + lanes
+  int lanes;  ///< per pixel: the range, rounded up to kSgmU8Lanes
+};
+
+/// The 8-bit kernel's scratch of one pass, kept from call to call.
+struct PassBuffersU8 {
+  std::vector<std::uint8_t> cost;          ///< kRows rows' costs [row][u][lane]
+  std::vector<std::uint8_t> vertical;      ///< [parity][u][lane]: L of the path from the previous row
+  std::vector<std::uint8_t> vertical_min;  ///< [parity][u]: its min_k
+  std::size_t bytes() const;
+};
+
+/// Where the 8-bit pass puts each row's sum of its two paths (target: valid until done(v) returns, four
+/// rows in flight at once), and what follows once the row is complete (done; may be empty).
+struct RowSinkU8 {
+  std::function<std::uint8_t*(int v)> target;
+  std::function<void(int v, const std::uint8_t* sums)> done;
+};
+
+/// True when the 8-bit kernel serves these options in this build (AVX-512 BW, VBMI and BITALG): census
+/// cost, 4 paths, and Cmax + P2 <= 127, so that every L and a pass's sum of two paths fit in 8 bits.
+bool sgmU8Usable(const SgmMatcherOptions& o);
+/// One pass with 8-bit path costs (in.lanes: the range rounded up to kSgmU8Lanes); the same sums as
+/// the other kernels, a pass's two paths summed in 8 bits.
+void aggregatePassAvx512U8(const PassInputU8& in, bool forward, PassBuffersU8& b, const RowSinkU8& sink);
+/// winnersRowAvx512 on the sums forward + backward of the 8-bit kernel's two passes (lanes: its own).
+void winnersRowAvx512U8(const SgmMatcherOptions& o, int w, int lanes, const std::uint8_t* forward,
+                        const std::uint8_t* backward, WinnerBuffers& b, std::int16_t* out_int, float* out);
 
 }  // namespace stereonav::stereo::detail

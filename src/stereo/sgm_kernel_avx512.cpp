@@ -196,9 +196,80 @@ void passT(const PassInput& in, bool forward, PassBuffers& b, const RowSink& sin
   }
 }
 
-template <int NV>
-void winnersT(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t* sums, WinnerBuffers& b,
-              std::int16_t* out_int, float* out) {
+/// A row's sums S[u][lane] in 16 bits.
+struct Sums16 {
+  const std::uint16_t* s;
+  int lanes;
+  template <int NV>
+  void load(int u, __m512i (&x)[NV]) const {
+    for (int t = 0; t < NV; ++t) x[t] = _mm512_loadu_si512(s + static_cast<std::size_t>(u) * lanes + 32 * t);
+  }
+  long at(int u, int k) const { return s[static_cast<std::size_t>(u) * lanes + k]; }
+};
+
+/// A row's sums as the 8-bit kernel's two passes left them: S = forward + backward, widened here.
+struct SumsU8 {
+  const std::uint8_t *forward, *backward;
+  int lanes;
+  template <int NV>
+  void load(int u, __m512i (&x)[NV]) const {
+    const std::uint8_t* f = forward + static_cast<std::size_t>(u) * lanes;
+    const std::uint8_t* g = backward + static_cast<std::size_t>(u) * lanes;
+    for (int t = 0; t < NV; ++t) {
+      const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(f + 32 * t));
+      const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(g + 32 * t));
+      x[t] = _mm512_add_epi16(_mm512_cvtepu8_epi16(a), _mm512_cvtepu8_epi16(c));
+    }
+  }
+  long at(int u, int k) const {
+    const std::size_t i = static_cast<std::size_t>(u) * lanes + k;
+    return forward[i] + backward[i];
+  }
+};
+
+/// finishSgmRow in vectors of 16 columns: the same operations in the same order, so the same results.
+void finishRow(const SgmMatcherOptions& o, int w, const RowWinners& r, std::int16_t* out_int, float* out) {
+  const int nd = o.num_disparities, d_min = o.min_disparity_px;
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi32(1), minus_one = _mm512_set1_epi32(-1);
+  const __m512i last = _mm512_set1_epi32(nd - 1), hundred = _mm512_set1_epi32(100);
+  const __m512i ratio = _mm512_set1_epi32(100 + o.uniqueness_ratio_pct), d_min_v = _mm512_set1_epi32(d_min);
+  const __m512i lr_max = _mm512_set1_epi32(o.lr_max_diff_px);
+  const __m512 nan = _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN());
+  for (int u0 = 0; u0 < w; u0 += 16) {
+    const __mmask16 in = static_cast<__mmask16>(w - u0 >= 16 ? 0xFFFF : (1u << (w - u0)) - 1u);
+    const auto load = [&](const std::vector<std::int32_t>& v) { return _mm512_maskz_loadu_epi32(in, v.data() + u0); };
+    const __m512i k = load(r.k), best = load(r.best), minus = load(r.minus), plus = load(r.plus);
+    const __m512i u = _mm512_add_epi32(_mm512_set1_epi32(u0), lane);
+    const __m512i k_max = _mm512_min_epi32(last, _mm512_sub_epi32(u, d_min_v));
+    __mmask16 ok = _mm512_cmpge_epi32_mask(k_max, zero);
+    if (o.uniqueness_ratio_pct > 0) {
+      const __m512i second = load(r.second);
+      const __mmask16 has = _mm512_cmpge_epi32_mask(second, zero);
+      const __mmask16 beats = _mm512_cmpgt_epi32_mask(_mm512_mullo_epi32(hundred, second), _mm512_mullo_epi32(best, ratio));
+      ok &= static_cast<__mmask16>(~(has & ~beats));
+    }
+    if (o.lr_max_diff_px >= 0) {
+      const __m512i diff = _mm512_abs_epi32(_mm512_sub_epi32(load(r.right_k), k));
+      ok &= _mm512_cmple_epi32_mask(diff, lr_max);
+    }
+    const __m512i denom = _mm512_sub_epi32(_mm512_add_epi32(minus, plus), _mm512_add_epi32(best, best));
+    __mmask16 fit = o.subpixel ? _mm512_cmpgt_epi32_mask(k, zero) & _mm512_cmplt_epi32_mask(k, k_max) &
+                                     _mm512_cmpgt_epi32_mask(denom, zero)
+                               : __mmask16{0};
+    const __m512 d = _mm512_cvtepi32_ps(_mm512_add_epi32(d_min_v, k));
+    const __m512 fraction = _mm512_div_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(minus, plus)),
+                                          _mm512_cvtepi32_ps(_mm512_mask_mov_epi32(one, fit, _mm512_add_epi32(denom, denom))));
+    const __m512 value = _mm512_mask_add_ps(d, fit, d, fraction);
+    _mm512_mask_storeu_ps(out + u0, in, _mm512_mask_mov_ps(nan, ok, value));
+    const __m512i integer = _mm512_mask_mov_epi32(minus_one, ok, _mm512_add_epi32(d_min_v, k));
+    _mm256_mask_storeu_epi16(out_int + u0, in, _mm512_cvtepi32_epi16(integer));
+  }
+}
+
+template <int NV, typename Sums>
+void winnersT(const SgmMatcherOptions& o, int w, const Sums& sums, WinnerBuffers& b, std::int16_t* out_int,
+              float* out) {
   const int nd = o.num_disparities, d_min = o.min_disparity_px;
   const __m512i none = _mm512_set1_epi16(-1);
   __m512i index[NV];
@@ -210,36 +281,39 @@ void winnersT(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t*
   const bool lr = o.lr_max_diff_px >= 0;
   if (lr) {
     // The right view's winners, indexed by w - 1 - j (see winnersRowPortable).
-    b.right_cost.assign(static_cast<std::size_t>(w + lanes + 32), std::numeric_limits<std::uint16_t>::max());
-    b.right_k.assign(static_cast<std::size_t>(w + lanes + 32), 0);
+    b.right_cost.assign(static_cast<std::size_t>(w + 32 * NV + 32), std::numeric_limits<std::uint16_t>::max());
+    b.right_k.assign(static_cast<std::size_t>(w + 32 * NV + 32), 0);
     for (int u = d_min; u < w; ++u) {
-      const std::uint16_t* s = sums + static_cast<std::size_t>(u) * lanes;
+      __m512i s[NV];
+      sums.load(u, s);
       std::uint16_t* rc = b.right_cost.data() + (w - 1 - u + d_min);
       std::int16_t* rk = b.right_k.data() + (w - 1 - u + d_min);
       const int valid = std::min(u - d_min + 1, nd);
       for (int t = 0; t < NV && valid - 32 * t > 0; ++t) {
-        const __m512i x = _mm512_loadu_si512(s + 32 * t), c = _mm512_loadu_si512(rc + 32 * t);
+        const __m512i x = s[t], c = _mm512_loadu_si512(rc + 32 * t);
         const __mmask32 better = _mm512_mask_cmplt_epu16_mask(firstLanes(valid - 32 * t), x, c);
         _mm512_storeu_si512(rc + 32 * t, _mm512_mask_mov_epi16(c, better, x));
         _mm512_storeu_si512(rk + 32 * t, _mm512_mask_mov_epi16(_mm512_loadu_si512(rk + 32 * t), better, index[t]));
       }
     }
   }
+  RowWinners& row = b.row;
+  row.resize(w);
   for (int u = 0; u < w; ++u) {
-    const std::uint16_t* s = sums + static_cast<std::size_t>(u) * lanes;
-    const auto sum = [s](int kk) { return static_cast<long>(s[kk]); };
     const int k_max = std::min(nd - 1, u - d_min);
     if (k_max < 0) {
-      storeSgmPixel(o, k_max, 0, sum, -1, -1, out_int[u], out[u]);
+      row.k[u] = row.best[u] = row.minus[u] = row.plus[u] = 0;
+      row.second[u] = row.right_k[u] = -1;
       continue;
     }
     __m512i x[NV];
+    sums.load(u, x);
     __m512i lowest = none;
     for (int t = 0; t < NV; ++t) {
-      x[t] = _mm512_mask_mov_epi16(none, firstLanes(k_max + 1 - 32 * t), _mm512_loadu_si512(s + 32 * t));
+      x[t] = _mm512_mask_mov_epi16(none, firstLanes(k_max + 1 - 32 * t), x[t]);
       lowest = _mm512_min_epu16(lowest, x[t]);
     }
-    const std::uint16_t best = horizontalMin(lowest);
+    const int best = horizontalMin(lowest);
     const __m512i best_v = _mm512_set1_epi16(static_cast<short>(best));
     int k_best = 0;
     for (int t = 0; t < NV; ++t) {
@@ -257,12 +331,17 @@ void winnersT(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t*
         const __mmask32 around = firstLanes(first + 3) & ~firstLanes(first);
         rest = _mm512_min_epu16(rest, _mm512_mask_mov_epi16(x[t], around, none));
       }
-      const std::uint16_t m = horizontalMin(rest);
+      const int m = horizontalMin(rest);
       second = m == 0xFFFF ? -1 : m;
     }
-    const int rk = lr ? b.right_k[static_cast<std::size_t>(w - 1 - (u - d_min - k_best))] : -1;
-    storeSgmPixel(o, k_max, k_best, sum, second, rk, out_int[u], out[u]);
+    row.k[u] = k_best;
+    row.best[u] = best;
+    row.minus[u] = static_cast<std::int32_t>(sums.at(u, std::max(k_best - 1, 0)));
+    row.plus[u] = static_cast<std::int32_t>(sums.at(u, std::min(k_best + 1, k_max)));
+    row.second[u] = second;
+    row.right_k[u] = lr ? b.right_k[static_cast<std::size_t>(w - 1 - (u - d_min - k_best))] : -1;
   }
+  finishRow(o, w, row, out_int, out);
 }
 
 }  // namespace
@@ -289,7 +368,14 @@ void aggregatePassAvx512(const PassInput& in, bool forward, PassBuffers& b, cons
 
 void winnersRowAvx512(const SgmMatcherOptions& o, int w, int lanes, const std::uint16_t* sums, WinnerBuffers& b,
                       std::int16_t* out_int, float* out) {
-  STEREONAV_SGM_DISPATCH(winnersT, o, w, lanes, sums, b, out_int, out)
+  const Sums16 s{sums, lanes};
+  STEREONAV_SGM_DISPATCH(winnersT, o, w, s, b, out_int, out)
+}
+
+void winnersRowAvx512U8(const SgmMatcherOptions& o, int w, int lanes, const std::uint8_t* forward,
+                        const std::uint8_t* backward, WinnerBuffers& b, std::int16_t* out_int, float* out) {
+  const SumsU8 s{forward, backward, lanes};
+  STEREONAV_SGM_DISPATCH(winnersT, o, w, s, b, out_int, out)
 }
 
 #else  // no AVX-512 in this build: the portable kernel serves every case
@@ -297,6 +383,10 @@ void winnersRowAvx512(const SgmMatcherOptions& o, int w, int lanes, const std::u
 bool sgmAvx512Usable(const SgmMatcherOptions&) { return false; }
 void aggregatePassAvx512(const PassInput&, bool, PassBuffers&, const RowSink&) { std::abort(); }
 void winnersRowAvx512(const SgmMatcherOptions&, int, int, const std::uint16_t*, WinnerBuffers&, std::int16_t*, float*) {
+  std::abort();
+}
+void winnersRowAvx512U8(const SgmMatcherOptions&, int, int, const std::uint8_t*, const std::uint8_t*, WinnerBuffers&,
+                        std::int16_t*, float*) {
   std::abort();
 }
 

@@ -277,6 +277,10 @@ struct SgmWorkspace {
   std::vector<std::uint8_t> forward_sums_narrow;           ///< the forward sums in 8 bits, where they fit
   std::vector<std::uint16_t> forward_row;                  ///< one row of them widened again
   PassBuffers pass[2];
+  std::vector<std::uint8_t> forward_u8, backward_u8;  ///< the 8-bit kernel's sums [v][u][k]; backward only with threads
+  std::vector<std::uint8_t> backward_rows_u8;         ///< the 8-bit kernel's rows in flight, single-threaded
+  CensusPlanes census_planes_left, census_planes_right;  ///< the 8-bit kernel's census
+  PassBuffersU8 pass_u8[2];
   std::vector<WinnerBuffers> winners;
   std::vector<std::int16_t> disp_int;
   cv::Mat speckle_buffer;
@@ -305,9 +309,56 @@ std::size_t SgmMatcher::workspaceBytes() const {
                           sizeof(std::uint16_t) +
                       ws.forward_sums_narrow.capacity() +
                       ws.disp_int.capacity() * sizeof(std::int16_t);
+  bytes += ws.forward_u8.capacity() + ws.backward_u8.capacity() + ws.backward_rows_u8.capacity() +
+           ws.census_planes_left.data.capacity() + ws.census_planes_right.data.capacity();
   for (const auto& p : ws.pass) bytes += p.bytes();
-  for (const auto& b : ws.winners) bytes += (b.right_cost.capacity() + b.right_k.capacity()) * 2;
+  for (const auto& p : ws.pass_u8) bytes += p.bytes();
+  for (const auto& b : ws.winners) bytes += (b.right_cost.capacity() + b.right_k.capacity()) * 2 + b.row.bytes();
   return bytes;
+}
+
+void SgmMatcher::aggregateU8(const ImageU8& left, DisparityImage& disparity) {
+  using namespace detail;
+  const SgmMatcherOptions& o = options_;
+  SgmWorkspace& ws = *workspace_;
+  const int w = left.width(), h = left.height();
+  const PassInputU8 in{&o, &left, &ws.census_planes_left, &ws.census_planes_right,
+                       roundUp(o.num_disparities, kSgmU8Lanes)};
+  const std::size_t row_len = static_cast<std::size_t>(w) * static_cast<std::size_t>(in.lanes);
+  const auto volume_row = [row_len](std::vector<std::uint8_t>& volume, int v) {
+    return volume.data() + static_cast<std::size_t>(v) * row_len;
+  };
+  const int threads = bandThreads(o.threads, h);
+  ws.winners.resize(static_cast<std::size_t>(threads));
+  const auto winners = [&](int v, const std::uint8_t* backward, int t) {
+    winnersRowAvx512U8(o, w, in.lanes, volume_row(ws.forward_u8, v), backward, ws.winners[static_cast<std::size_t>(t)],
+                       ws.disp_int.data() + static_cast<std::size_t>(v) * w, disparity.row(v));
+  };
+  ws.forward_u8.resize(row_len * static_cast<std::size_t>(h));
+  const RowSinkU8 into_forward{[&](int v) { return volume_row(ws.forward_u8, v); }, {}};
+  if (threads == 1) {
+    ws.backward_u8 = {};
+    ws.backward_rows_u8.resize(4 * row_len);  // the pass's rows in flight
+    aggregatePassAvx512U8(in, true, ws.pass_u8[0], into_forward);
+    const RowSinkU8 finish{[&](int v) { return ws.backward_rows_u8.data() + static_cast<std::size_t>(v % 4) * row_len; },
+                           [&](int v, const std::uint8_t* backward) { winners(v, backward, 0); }};
+    aggregatePassAvx512U8(in, false, ws.pass_u8[1], finish);
+    return;
+  }
+  // The two passes at once, each into its own volume; then the winners in bands of rows.
+  ws.backward_rows_u8 = {};
+  ws.backward_u8.resize(row_len * static_cast<std::size_t>(h));
+  const RowSinkU8 into_backward{[&](int v) { return volume_row(ws.backward_u8, v); }, {}};
+  {
+    std::jthread forward([&] { aggregatePassAvx512U8(in, true, ws.pass_u8[0], into_forward); });
+    aggregatePassAvx512U8(in, false, ws.pass_u8[1], into_backward);
+  }
+  const auto band = [&](int t) {
+    for (int v = h * t / threads; v < h * (t + 1) / threads; ++v) winners(v, volume_row(ws.backward_u8, v), t);
+  };
+  std::vector<std::jthread> workers;
+  for (int t = 1; t < threads; ++t) workers.emplace_back(band, t);
+  band(0);
 }
 
 void SgmMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityImage& disparity,
@@ -318,15 +369,41 @@ void SgmMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
   o.validateFor(left.width(), left.height());
   SgmWorkspace& ws = *workspace_;
   const int w = left.width(), h = left.height();
+  const bool u8 = o.kernel == MatcherKernel::kAuto && sgmU8Usable(o);
 
   auto t0 = std::chrono::steady_clock::now();
-  if (o.cost == MatchingCost::kCensus) {
+  if (u8) {  // the kernel follows from the options alone: a matcher uses one
+    censusPlanesU8(left, o.block_size, false, 0, ws.census_planes_left);
+    censusPlanesU8(right, o.block_size, true, o.min_disparity_px + roundUp(o.num_disparities, kSgmU8Lanes),
+                   ws.census_planes_right);
+  } else if (o.cost == MatchingCost::kCensus) {
     censusTransform(left, o.block_size, ws.census_left);
     censusTransform(right, o.block_size, ws.census_right);
   }
   if (timings) timings->prefilter_ms = msSince(t0);
 
   t0 = std::chrono::steady_clock::now();
+  ws.disp_int.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  if (!sameSize(disparity, left)) disparity = DisparityImage(w, h);
+  if (u8) {
+    aggregateU8(left, disparity);
+  } else {
+    aggregateWide(left, right, disparity);
+  }
+  if (timings) timings->matching_ms = msSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  if (o.speckle_window_px > 0) {
+    removeSpeckles(ws.disp_int, w, h, o.speckle_window_px, o.speckle_range_px, ws.speckle_buffer, disparity);
+  }
+  if (timings) timings->speckle_ms = msSince(t0);
+}
+
+void SgmMatcher::aggregateWide(const ImageU8& left, const ImageU8& right, DisparityImage& disparity) {
+  using namespace detail;
+  const SgmMatcherOptions& o = options_;
+  SgmWorkspace& ws = *workspace_;
+  const int w = left.width(), h = left.height();
   const bool avx512 = o.kernel == MatcherKernel::kAuto && sgmAvx512Usable(o);
   PassInput in{&o, &left, &right, &ws.census_left, &ws.census_right,
                avx512 ? roundUp(o.num_disparities, kSgmAvx512Lanes) : o.num_disparities};
@@ -334,8 +411,6 @@ void SgmMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
   const auto winners_row = avx512 ? &winnersRowAvx512 : &winnersRowPortable;
   const auto lanes = static_cast<std::size_t>(in.lanes);
   const std::size_t row_len = static_cast<std::size_t>(w) * lanes;
-  ws.disp_int.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  if (!sameSize(disparity, left)) disparity = DisparityImage(w, h);
   const int threads = bandThreads(o.threads, h);
   ws.winners.resize(static_cast<std::size_t>(threads));
   const auto winners = [&](int v, const std::uint16_t* sums, WinnerBuffers& b) {
@@ -395,13 +470,6 @@ void SgmMatcher::compute(const ImageU8& left, const ImageU8& right, DisparityIma
     for (int t = 1; t < threads; ++t) workers.emplace_back(band, t);
     band(0);
   }
-  if (timings) timings->matching_ms = msSince(t0);
-
-  t0 = std::chrono::steady_clock::now();
-  if (o.speckle_window_px > 0) {
-    removeSpeckles(ws.disp_int, w, h, o.speckle_window_px, o.speckle_range_px, ws.speckle_buffer, disparity);
-  }
-  if (timings) timings->speckle_ms = msSince(t0);
 }
 
 }  // namespace stereonav::stereo

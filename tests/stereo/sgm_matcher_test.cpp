@@ -23,12 +23,19 @@ struct Case {
   int w, h, min_disp, num_disp, block, paths;
   MatchingCost cost;
   int lr, uniqueness, p2_step;
+  int p1 = 0, p2 = 0;  ///< 0: the default
 };
 
 TEST(SgmMatcher, BothKernelsEqualThePlainLoopReference) {
-  // Ranges below, at and between whole vectors (the AVX-512 kernel's padded lanes), both costs, both
-  // path sets, every winner rule, a shifted range and P2 adapted to the intensity step.
+  // Ranges below, at and between whole vectors (the AVX-512 kernels' padded lanes), both costs, both
+  // path sets, every winner rule, a shifted range and P2 adapted to the intensity step. The census
+  // cases with 4 paths and Cmax + P2 <= 127 are the 8-bit kernel's (1 to 3 vectors of 64 lanes, one
+  // to six census bytes), the others the 16-bit kernel's.
   const Case cases[] = {
+      {70, 19, 0, 64, 5, 4, MatchingCost::kCensus, 1, 0, 8},
+      {150, 18, 5, 100, 5, 4, MatchingCost::kCensus, 0, 10, 8},
+      {200, 13, 0, 130, 7, 4, MatchingCost::kCensus, 1, 5, 16, 6, 70},
+      {45, 21, 1, 30, 3, 4, MatchingCost::kCensus, -1, 0, 0, 3, 40},
       {48, 20, 0, 16, 5, 8, MatchingCost::kCensus, -1, 0, 0},
       {57, 23, 3, 20, 3, 4, MatchingCost::kCensus, 1, 5, 0},
       {90, 21, 0, 40, 7, 8, MatchingCost::kCensus, 0, 10, 16},
@@ -49,6 +56,7 @@ TEST(SgmMatcher, BothKernelsEqualThePlainLoopReference) {
     o.uniqueness_ratio_pct = c.uniqueness;
     o.p2_intensity_step = c.p2_step;
     if (c.cost == MatchingCost::kBirchfieldTomasi) o.p1 = 10, o.p2 = 120;
+    if (c.p2 > 0) o.p1 = c.p1, o.p2 = c.p2;
     const DisparityImage ref = referenceSgm(left, right, o);
     for (const MatcherKernel kernel : {MatcherKernel::kAuto, MatcherKernel::kPortable}) {
       for (const int threads : {1, 2}) {

@@ -10,8 +10,9 @@
 //   winners     winner takes all, uniqueness, parabola sub-pixel fit, the right view's winners from the
 //               same aggregated volume for the left-right check, then speckle removal.
 // Memory: two passes over the image (top-down with the paths from the left and above, bottom-up with
-// the others); the first keeps its sums for every pixel, 16 bits a disparity (w h D 2 bytes, D the range
-// rounded up to the kernel's vector), the second only row buffers (docs/matcher.md states the figures).
+// the others); the first keeps its sums for every pixel (w h D bytes with the defaults, 2 w h D with
+// 8 paths, D the range rounded up to the kernel's vector), the second only row buffers (docs/sgm.md
+// states the figures).
 // Disparities whose match would leave the right image (u - d < 0) are not candidates, as in SadMatcher.
 #include <cstddef>
 #include <memory>
@@ -85,6 +86,11 @@ class SgmMatcher {
   std::size_t workspaceBytes() const;
 
  private:
+  /// The aggregation and the winners into `disparity` (sized), census ready in the workspace: by the
+  /// 8-bit kernel, or by the 16-bit or portable one.
+  void aggregateU8(const ImageU8& left, DisparityImage& disparity);
+  void aggregateWide(const ImageU8& left, const ImageU8& right, DisparityImage& disparity);
+
   SgmMatcherOptions options_;
   std::unique_ptr<detail::SgmWorkspace> workspace_;
 };
