@@ -170,11 +170,23 @@ int Mission::appearedCells(const mapping::TerrainMap& local, const Pose2& robot)
   return appeared;
 }
 
-void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
+void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double view_yaw_rad) {
   const StereoFrame& stereo = *frame.stereo;
-  Pose3 pose = estimator_->pose();
-  const mapping::FrameTransform level =
+  // The local grid lies ahead of the body; a frame mapped with view_yaw_rad is mapped as if the body
+  // were turned by that much about its centre (the camera's place and view turned back by it).
+  const auto view_pose = [&] {
+    Pose3 p = estimator_->pose();
+    p.yaw_rad = wrapAngle(p.yaw_rad + view_yaw_rad);
+    return p;
+  };
+  Pose3 pose = view_pose();
+  mapping::FrameTransform level =
       mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
+  if (view_yaw_rad != 0) {
+    const Eigen::Isometry3d turn(Eigen::AngleAxisd(-view_yaw_rad, Eigen::Vector3d::UnitZ()));
+    level.camera_to_level = turn * level.camera_to_level;
+    level.camera_level_m = turn * level.camera_level_m;
+  }
   pipeline_.process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
   const auto t0 = WallClock::now();
   if (o_.map_registration.enabled) {
@@ -184,7 +196,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result) {
     if (fix.found) {
       estimator_->updatePosition(positioning::PositionReading{
           frame.time_s, Eigen::Vector2d(pose.x_m, pose.y_m) + fix.offset_m, fix.covariance_m2});
-      pose = estimator_->pose();
+      pose = view_pose();
     }
   }
   const Eigen::Vector2d goal_level = PlanarFrame(pose.planar()).toLocal(goal_);
@@ -350,6 +362,39 @@ bool Mission::calibrationTurn(MissionResult& result) {
   return true;
 }
 
+bool Mission::lookAround(MissionResult& result) {
+  const double dt = o_.control_dt_s;
+  constexpr double kPansDeg[] = {0, 45, 90, 135, 170, -45, -90, -135, -170};
+  const auto stand_cycle = [&](const MotorCommand& c, bool want_stereo) {
+    io_.command(c);
+    const SensorFrame f = sense(dt, want_stereo);
+    feedPositioning(f, false);
+    result.time_s = clock_s_ = f.time_s;
+    ++result.cycles;
+    notifyCycle(f.time_s, estimator_->pose(), c, "look around", 0);
+    return f;
+  };
+  for (const double pan_deg : kPansDeg) {
+    const MotorCommand c{.pan_target_rad = pan_deg * std::numbers::pi / 180.0, .tilt_target_rad = o_.look_up_tilt_rad};
+    // The head slews there (at most 4 s), then one pair is mapped; a hold waits, standing.
+    for (int i = 0; i < 40;) {
+      const MissionControl::Pending request = takeRequests(clock_s_);
+      if (request.stop) return false;
+      const SensorFrame f = stand_cycle(request.hold ? MotorCommand{.tilt_target_rad = o_.tilt_rad} : c, false);
+      if (request.hold) continue;
+      ++i;
+      if (std::abs(f.pan_rad - c.pan_target_rad) < 0.01 && std::abs(f.tilt_rad - c.tilt_target_rad) < 0.01) break;
+    }
+    const SensorFrame f = stand_cycle(c, true);
+    if (f.stereo && pairState(f, result) == PairState::kUsable) mapFrame(f, result, f.pan_rad);
+  }
+  // The visual odometry measures from the next pair on (the head moved, the body did not), and the
+  // first cycle that drives maps and plans afresh, looking ahead.
+  if (visual_) visual_->reset();
+  have_plan_ = false;
+  return true;
+}
+
 double Mission::tiltForNextFrame() const {
   return o_.look_up_every > 0 && (frames_taken_ + 1) % o_.look_up_every == 0 ? o_.look_up_tilt_rad : o_.tilt_rad;
 }
@@ -363,7 +408,8 @@ MissionResult Mission::run() {
   io_.command(MotorCommand{.tilt_target_rad = o_.tilt_rad});
   feedPositioning(sense(o_.control_dt_s, false), false);
   ++result.cycles;
-  const bool turned = !o_.calibrate_compass || calibrationTurn(result);
+  bool turned = !o_.calibrate_compass || calibrationTurn(result);
+  if (turned && o_.look_around && o_.perception.require_clearance) turned = lookAround(result);
   double cycle_ms_sum = 0;
   int driving_cycles = 0;
   while (turned) {

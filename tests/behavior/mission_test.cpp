@@ -1,5 +1,6 @@
 // Whole missions in the simulator: the stack sees only RobotIO; the test reads the ground truth.
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -152,6 +153,40 @@ TEST(Mission, SilentEncodersEndTheMissionAsASensorFaultWithinTheTimeout) {
     EXPECT_LE(r.time_s, silent_from_s + o.survive.sensor_timeout_s + 0.25) << "stopped within the time-out";
     EXPECT_TRUE(std::isfinite(r.final_estimate.x_m) && std::isfinite(r.final_estimate.yaw_rad));
   }
+}
+
+TEST(Mission, WithTheClearanceRuleTheHeadLooksRoundBeforeTheRobotDrives) {
+  // The calibration turn looks 30 degrees down, which does not see the body's height 1.5 m away: with
+  // the clearance rule those cells stay Unknown until the head looks round at the look-up tilt.
+  const sim::World w = sim::parseWorld("bounds: [0, 0, 8, 8]\nstart: {x: 4, y: 4, yaw_deg: 0}\ngoal: {x: 6, y: 4}\n", "t");
+  const auto passable_round_start = [&w](bool look_around) {
+    sim::SimulationOptions so;
+    so.seed = 5;
+    sim::SimulatedRobotIO io(w, so);
+    MissionOptions o;
+    o.perception.require_clearance = true;
+    o.look_around = look_around;
+    Mission mission(io, o, w.start, w.goal);
+    int passable = -1, look_around_cycles = 0;
+    CallbackObserver observer;
+    observer.cycle = [&](const CycleRecord& c) {
+      look_around_cycles += c.layer == "look around";
+      if (passable >= 0 || c.layer == "calibrate" || c.layer == "look around") return;
+      passable = 0;  // the first cycle that drives: what the robot knows then, 16 directions 1.5 m out
+      for (int k = 0; k < 16; ++k) {
+        const double a = k * std::numbers::pi / 8;
+        passable += mission.worldGrid().classAt(4 + 1.5 * std::cos(a), 4 + 1.5 * std::sin(a)) == mapping::CellClass::kPassable;
+      }
+    };
+    mission.addObserver(observer);
+    const MissionResult r = mission.run();
+    EXPECT_EQ(r.status, MissionStatus::kReached) << r.reason;
+    EXPECT_EQ(look_around_cycles > 0, look_around);
+    return passable;
+  };
+  const int without = passable_round_start(false), with = passable_round_start(true);
+  EXPECT_GE(with, 15) << "passable all round";
+  EXPECT_LE(without, 4) << "only ahead, where the turn's last frames looked up close";
 }
 
 TEST(Mission, BadOptionsAreErrorsBeforeAnythingMoves) {

@@ -64,6 +64,10 @@ struct MissionOptions {
   /// only when it is almost too late). 0 = never.
   double look_up_tilt_rad = 0.20943951023931953;  ///< 12 degrees
   int look_up_every = 2;
+  /// With perception.require_clearance: after the calibration turn (which looks at tilt_rad all
+  /// round) the head alone looks round at look_up_tilt_rad, a frame every 45 degrees of pan, so that
+  /// the bands up to the body's height are seen before the robot drives.
+  bool look_around = true;
   /// complex_vo: a stereo pair every this many control cycles for visual odometry (mapped only at
   /// the pace, as for the other estimators).
   int visual_every_cycles = 2;
@@ -147,7 +151,11 @@ class Mission {
  private:
   /// The start's turn in place; false when a stop through the control ended it.
   bool calibrationTurn(MissionResult& result);
-  void mapFrame(const SensorFrame& frame, MissionResult& result);
+  /// MissionOptions::look_around; false when stopped.
+  bool lookAround(MissionResult& result);
+  /// Maps one pair and plans on it; view_yaw_rad: mapped as if the body were turned by that much (the
+  /// look-around's frames, whose view lies outside the local grid ahead of the body).
+  void mapFrame(const SensorFrame& frame, MissionResult& result, double view_yaw_rad = 0);
   /// This frame's obstacle cells in the corridor ahead (MissionOptions::moving_ahead_m) where the world
   /// grid remembers free floor.
   int appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const;

@@ -25,8 +25,9 @@ struct CycleRecord {
   double time_s = 0;
   Pose3 estimated;
   MotorCommand command;
-  std::string layer;  ///< which behaviour commanded ("hold" while an emergency stop holds the robot,
-                      ///< "wait" while waiting for a goal)
+  std::string layer;  ///< which behaviour commanded ("calibrate" in the calibration turn, "look around"
+                      ///< in the head's look-around after it, "hold" while an emergency stop holds the
+                      ///< robot, "wait" while waiting for a goal)
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  ///< the goal being driven to (world)
   bool has_goal = true;
   int goals_reached = 0;
