@@ -290,13 +290,7 @@ bool Mission::calibrationTurn(MissionResult& result) {
     const MissionControl::Pending request = takeRequests(clock_s_);
     if (request.stop) return false;
     if (request.hold) {  // the turn waits, standing, and goes on where it was after a resume
-      const MotorCommand stand{.tilt_target_rad = o_.tilt_rad};
-      io_.command(stand);
-      const SensorFrame f = sense(dt, false);
-      feedPositioning(f, false);
-      result.time_s = clock_s_ = f.time_s;
-      ++result.cycles;
-      notifyCycle(f.time_s, estimator_->pose(), stand, "hold", 0);
+      standCycle(MotorCommand{.tilt_target_rad = o_.tilt_rad}, false, "hold", result);
       continue;
     }
     io_.command(c);
@@ -362,30 +356,33 @@ bool Mission::calibrationTurn(MissionResult& result) {
   return true;
 }
 
+SensorFrame Mission::standCycle(const MotorCommand& c, bool want_stereo, const char* layer, MissionResult& result) {
+  io_.command(c);
+  const SensorFrame f = sense(o_.control_dt_s, want_stereo);
+  feedPositioning(f, false);
+  result.time_s = clock_s_ = f.time_s;
+  ++result.cycles;
+  notifyCycle(f.time_s, estimator_->pose(), c, layer, 0);
+  return f;
+}
+
 bool Mission::lookAround(MissionResult& result) {
-  const double dt = o_.control_dt_s;
   constexpr double kPansDeg[] = {0, 45, 90, 135, 170, -45, -90, -135, -170};
-  const auto stand_cycle = [&](const MotorCommand& c, bool want_stereo) {
-    io_.command(c);
-    const SensorFrame f = sense(dt, want_stereo);
-    feedPositioning(f, false);
-    result.time_s = clock_s_ = f.time_s;
-    ++result.cycles;
-    notifyCycle(f.time_s, estimator_->pose(), c, "look around", 0);
-    return f;
-  };
   for (const double pan_deg : kPansDeg) {
     const MotorCommand c{.pan_target_rad = pan_deg * std::numbers::pi / 180.0, .tilt_target_rad = o_.look_up_tilt_rad};
     // The head slews there (at most 4 s), then one pair is mapped; a hold waits, standing.
     for (int i = 0; i < 40;) {
       const MissionControl::Pending request = takeRequests(clock_s_);
       if (request.stop) return false;
-      const SensorFrame f = stand_cycle(request.hold ? MotorCommand{.tilt_target_rad = o_.tilt_rad} : c, false);
-      if (request.hold) continue;
+      if (request.hold) {
+        standCycle(MotorCommand{.tilt_target_rad = o_.tilt_rad}, false, "hold", result);
+        continue;
+      }
+      const SensorFrame f = standCycle(c, false, "look around", result);
       ++i;
       if (std::abs(f.pan_rad - c.pan_target_rad) < 0.01 && std::abs(f.tilt_rad - c.tilt_target_rad) < 0.01) break;
     }
-    const SensorFrame f = stand_cycle(c, true);
+    const SensorFrame f = standCycle(c, true, "look around", result);
     if (f.stereo && pairState(f, result) == PairState::kUsable) mapFrame(f, result, f.pan_rad);
   }
   // The visual odometry measures from the next pair on (the head moved, the body did not), and the

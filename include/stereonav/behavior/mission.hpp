@@ -153,6 +153,8 @@ class Mission {
   bool calibrationTurn(MissionResult& result);
   /// MissionOptions::look_around; false when stopped.
   bool lookAround(MissionResult& result);
+  /// One cycle standing (no mapping, no plan): the command, sensing, positioning, the observers.
+  SensorFrame standCycle(const MotorCommand& c, bool want_stereo, const char* layer, MissionResult& result);
   /// Maps one pair and plans on it; view_yaw_rad: mapped as if the body were turned by that much (the
   /// look-around's frames, whose view lies outside the local grid ahead of the body).
   void mapFrame(const SensorFrame& frame, MissionResult& result, double view_yaw_rad = 0);
