@@ -4,6 +4,9 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace stereonav {
 
@@ -13,5 +16,18 @@ void retainFreedMemory() {
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
 }
+
+void* allocateHugePages(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t size = (bytes + kHuge - 1) / kHuge * kHuge;
+  void* p = std::aligned_alloc(kHuge, size == 0 ? kHuge : size);
+  if (p == nullptr) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  madvise(p, size, MADV_HUGEPAGE);  // advice: without THP the pages stay 4 kB, which is no error
+#endif
+  return p;
+}
+
+void releaseHugePages(void* p) noexcept { std::free(p); }
 
 }  // namespace stereonav

@@ -20,6 +20,7 @@
 #include "sgm_detail.hpp"
 #include "sgm_kernel.hpp"
 #include "stereonav/core/error.hpp"
+#include "stereonav/core/memory.hpp"
 #include "stereonav/core/validate.hpp"
 
 namespace stereonav::stereo {
@@ -273,11 +274,15 @@ void winnersRowPortable(const SgmMatcherOptions& o, int w, int lanes, const std:
 
 struct SgmWorkspace {
   Image<std::uint64_t> census_left, census_right;
-  std::vector<std::uint16_t> forward_sums, backward_sums;  ///< [v][u][k]; backward only with threads
-  std::vector<std::uint8_t> forward_sums_narrow;           ///< the forward sums in 8 bits, where they fit
+  template <typename T>
+  using Volume = std::vector<T, HugePageAllocator<T>>;
+  Volume<std::uint16_t> forward_sums, backward_sums;  ///< [v][u][k]; backward only with threads
+  Volume<std::uint8_t> forward_sums_narrow;           ///< the forward sums in 8 bits, where they fit
   std::vector<std::uint16_t> forward_row;                  ///< one row of them widened again
   PassBuffers pass[2];
-  std::vector<std::uint8_t> forward_u8, backward_u8;  ///< the 8-bit kernel's sums [v][u][k]; backward only with threads
+  /// The 8-bit kernel's sums [v][u][k]; backward only with threads. The volumes are in huge pages:
+  /// a first call touches w h D bytes each, which in 4 kB pages costs more than the matching itself.
+  Volume<std::uint8_t> forward_u8, backward_u8;
   std::vector<std::uint8_t> backward_rows_u8;         ///< the 8-bit kernel's rows in flight, single-threaded
   CensusPlanes census_planes_left, census_planes_right;  ///< the 8-bit kernel's census
   PassBuffersU8 pass_u8[2];
@@ -325,7 +330,7 @@ void SgmMatcher::aggregateU8(const ImageU8& left, DisparityImage& disparity) {
   const PassInputU8 in{&o, &left, &ws.census_planes_left, &ws.census_planes_right,
                        roundUp(o.num_disparities, kSgmU8Lanes)};
   const std::size_t row_len = static_cast<std::size_t>(w) * static_cast<std::size_t>(in.lanes);
-  const auto volume_row = [row_len](std::vector<std::uint8_t>& volume, int v) {
+  const auto volume_row = [row_len](auto& volume, int v) {
     return volume.data() + static_cast<std::size_t>(v) * row_len;
   };
   const int threads = bandThreads(o.threads, h);
