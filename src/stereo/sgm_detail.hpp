@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
-#include <vector>
 
 #include "stereonav/stereo/sgm_matcher.hpp"
 
@@ -52,7 +51,7 @@ inline int adaptedP2(const SgmMatcherOptions& o, int intensity_step) {
 /// none). `sum(k)` reads S; `right_winner` is the right view's winner k at column u - d (or -1 when
 /// the left-right check is off). Returns the disparity or NaN.
 template <typename Sum>
-[[gnu::always_inline]] inline float finishSgmPixel(const SgmMatcherOptions& o, int k_max, int k_best, Sum sum, int second_best, int right_k) {
+float finishSgmPixel(const SgmMatcherOptions& o, int k_max, int k_best, Sum sum, int second_best, int right_k) {
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   if (k_max < 0) return kNaN;
   const long best = sum(k_best);
@@ -73,21 +72,10 @@ template <typename Sum>
 /// Writes one pixel's result by finishSgmPixel's rules: the disparity or NaN, and the integer winner
 /// for the speckle filter (-1 = invalid). k_max < 0: no candidate, invalid.
 template <typename Sum>
-[[gnu::always_inline]] inline void storeSgmPixel(const SgmMatcherOptions& o, int k_max, int k_best, Sum sum, int second_best, int right_k,
+void storeSgmPixel(const SgmMatcherOptions& o, int k_max, int k_best, Sum sum, int second_best, int right_k,
                    std::int16_t& out_int, float& out) {
   out = finishSgmPixel(o, k_max, k_best, sum, second_best, right_k);
   out_int = std::isnan(out) ? std::int16_t{-1} : static_cast<std::int16_t>(o.min_disparity_px + k_best);
 }
-
-/// One row's winners before the rules: per column the winner k, its sum, the sums at k - 1 and k + 1
-/// (any value where those are not candidates), the runner-up outside k - 1..k + 1 (-1: none) and
-/// the right view's winner at u - d (-1 when the check is off); storeSgmPixel's rules finish them.
-struct RowWinners {
-  std::vector<std::int32_t> k, best, minus, plus, second, right_k;
-  void resize(int w) {
-    for (auto* v : {&k, &best, &minus, &plus, &second, &right_k}) v->resize(static_cast<std::size_t>(w));
-  }
-  std::size_t bytes() const { return 6 * k.capacity() * sizeof(std::int32_t); }
-};
 
 }  // namespace stereonav::stereo::detail

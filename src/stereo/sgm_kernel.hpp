@@ -41,11 +41,23 @@ struct PassBuffers {
   }
 };
 
+/// One row's winners before the rules: per column the winner k, its sum, the sums at k - 1 and k + 1
+/// (any value where those are not candidates), the runner-up outside k - 1..k + 1 (-1: none) and
+/// the right view's winner at u - d (-1 when the check is off); finishSgmPixel's rules finish them (16
+/// columns a vector).
+struct RowWinners {
+  std::vector<std::int32_t> k, best, minus, plus, second, right_k;
+  void resize(int w) {
+    for (auto* v : {&k, &best, &minus, &plus, &second, &right_k}) v->resize(static_cast<std::size_t>(w));
+  }
+  std::size_t bytes() const { return 6 * k.capacity() * sizeof(std::int32_t); }
+};
+
 /// Scratch of the winners of one row.
 struct WinnerBuffers {
   std::vector<std::uint16_t> right_cost;
   std::vector<std::int16_t> right_k;
-  RowWinners row;  ///< the AVX-512 kernels' winners, finished by finishSgmRow
+  RowWinners row;  ///< the AVX-512 kernels' winners before the rules
 };
 
 struct PassInput {
@@ -82,14 +94,17 @@ bool sgmAvx512Usable(const SgmMatcherOptions& o);
 
 /// Lanes of the 8-bit AVX-512 kernel's vectors.
 constexpr int kSgmU8Lanes = 64;
+/// Rows the 8-bit kernel has in flight: their paths along the row run interleaved.
+constexpr int kSgmU8Rows = 4;
 
 /// The census words of an image as bytes: plane p of row v holds 8 of each pixel's m^2 - 1 bits (the
 /// window's pixels in the 8-bit kernel's own order, which left and right share; the Hamming distance
 /// does not depend on it). Mirrored: column x holds the image's column w - 1 - x. Rows padded by pad_px.
 struct CensusPlanes {
-  int width = 0, height = 0, planes = 0;
+  int planes = 0;
   std::size_t stride = 0;
   std::vector<std::uint8_t> data;
+  std::vector<std::uint8_t> padded;  ///< censusPlanesU8's scratch: the image's rows, borders replicated
   const std::uint8_t* row(int v, int p) const {
     return data.data() + (static_cast<std::size_t>(v) * planes + p) * stride;
   }
@@ -105,14 +120,14 @@ struct PassInputU8 {
 
 /// The 8-bit kernel's scratch of one pass, kept from call to call.
 struct PassBuffersU8 {
-  std::vector<std::uint8_t> cost;          ///< kRows rows' costs [row][u][lane]
+  std::vector<std::uint8_t> cost;          ///< kSgmU8Rows rows' costs [row][u][lane]
   std::vector<std::uint8_t> vertical;      ///< [parity][u][lane]: L of the path from the previous row
   std::vector<std::uint8_t> vertical_min;  ///< [parity][u]: its min_k
   std::size_t bytes() const;
 };
 
-/// Where the 8-bit pass puts each row's sum of its two paths (target: valid until done(v) returns, four
-/// rows in flight at once), and what follows once the row is complete (done; may be empty).
+/// Where the 8-bit pass puts each row's sum of its two paths (target: valid until done(v) returns,
+/// kSgmU8Rows rows in flight at once), and what follows once the row is complete (done; may be empty).
 struct RowSinkU8 {
   std::function<std::uint8_t*(int v)> target;
   std::function<void(int v, const std::uint8_t* sums)> done;

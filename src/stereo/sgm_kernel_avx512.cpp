@@ -227,7 +227,8 @@ struct SumsU8 {
   }
 };
 
-/// finishSgmRow in vectors of 16 columns: the same operations in the same order, so the same results.
+/// finishSgmPixel's rules (and storeSgmPixel's integer winner) in vectors of 16 columns: the same
+/// operations in the same order, so the same results.
 void finishRow(const SgmMatcherOptions& o, int w, const RowWinners& r, std::int16_t* out_int, float* out) {
   const int nd = o.num_disparities, d_min = o.min_disparity_px;
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);

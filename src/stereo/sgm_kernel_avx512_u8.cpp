@@ -39,7 +39,7 @@ std::size_t PassBuffersU8::bytes() const {
 
 namespace {
 
-constexpr int kRows = 4;  ///< rows whose paths along the row run interleaved
+constexpr int kRows = kSgmU8Rows;
 
 /// The minima of four vectors' lanes at once: byte 16 i of the result is the minimum of vector i.
 inline __m512i horizontalMin4(__m512i a, __m512i b, __m512i c, __m512i d) {
@@ -212,14 +212,13 @@ void passT(const PassInputU8& in, bool forward, PassBuffersU8& b, const RowSinkU
 void censusPlanesU8(const ImageU8& image, int block_size, bool mirrored, int pad_px, CensusPlanes& out) {
   const int w = image.width(), h = image.height(), r = block_size / 2;
   const int planes = (block_size * block_size - 1 + 7) / 8;
-  out.width = w;
-  out.height = h;
   out.planes = planes;
   out.stride = static_cast<std::size_t>(w + std::max(pad_px, 64));
   out.data.resize(static_cast<std::size_t>(h) * planes * out.stride);
   // The image's rows, mirrored if asked, with replicated borders and room for whole vectors.
   const std::size_t padded_len = static_cast<std::size_t>(w + 2 * r + 64);
-  std::vector<std::uint8_t> padded(static_cast<std::size_t>(h) * padded_len);
+  std::vector<std::uint8_t>& padded = out.padded;
+  padded.resize(static_cast<std::size_t>(h) * padded_len);
   for (int v = 0; v < h; ++v) {
     const std::uint8_t* __restrict src = image.row(v);
     std::uint8_t* __restrict dst = padded.data() + static_cast<std::size_t>(v) * padded_len + r;

@@ -315,7 +315,8 @@ std::size_t SgmMatcher::workspaceBytes() const {
                       ws.forward_sums_narrow.capacity() +
                       ws.disp_int.capacity() * sizeof(std::int16_t);
   bytes += ws.forward_u8.capacity() + ws.backward_u8.capacity() + ws.backward_rows_u8.capacity() +
-           ws.census_planes_left.data.capacity() + ws.census_planes_right.data.capacity();
+           ws.census_planes_left.data.capacity() + ws.census_planes_right.data.capacity() +
+           ws.census_planes_left.padded.capacity() + ws.census_planes_right.padded.capacity();
   for (const auto& p : ws.pass) bytes += p.bytes();
   for (const auto& p : ws.pass_u8) bytes += p.bytes();
   for (const auto& b : ws.winners) bytes += (b.right_cost.capacity() + b.right_k.capacity()) * 2 + b.row.bytes();
@@ -343,9 +344,9 @@ void SgmMatcher::aggregateU8(const ImageU8& left, DisparityImage& disparity) {
   const RowSinkU8 into_forward{[&](int v) { return volume_row(ws.forward_u8, v); }, {}};
   if (threads == 1) {
     ws.backward_u8 = {};
-    ws.backward_rows_u8.resize(4 * row_len);  // the pass's rows in flight
+    ws.backward_rows_u8.resize(kSgmU8Rows * row_len);  // the pass's rows in flight
     aggregatePassAvx512U8(in, true, ws.pass_u8[0], into_forward);
-    const RowSinkU8 finish{[&](int v) { return ws.backward_rows_u8.data() + static_cast<std::size_t>(v % 4) * row_len; },
+    const RowSinkU8 finish{[&](int v) { return ws.backward_rows_u8.data() + static_cast<std::size_t>(v % kSgmU8Rows) * row_len; },
                            [&](int v, const std::uint8_t* backward) { winners(v, backward, 0); }};
     aggregatePassAvx512U8(in, false, ws.pass_u8[1], finish);
     return;
