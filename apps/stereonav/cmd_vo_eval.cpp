@@ -29,8 +29,13 @@ void runVoEvalCommand(VoEvalArgs& args) {
              : args.options.visual.constant_velocity_prior
                  ? std::string("unseeded (its own motion prior: the last measured motion)")
                  : std::string("unseeded, no motion prior"));
-  fmt::print("placed {} of {} frames ({} keyframes), {:.0f} corners tracked and {:.0f} inliers a frame on average\n",
-             s.placed, s.frames, s.keyframes, s.mean_tracked, s.mean_inliers);
+  fmt::print(
+      "placed {} of {} frames ({} keyframes, {} tracked a second time from their first pose), {:.0f} corners tracked and {:.0f} "
+      "inliers a frame on average\n",
+      s.placed, s.frames, s.keyframes, s.recovered, s.mean_tracked, s.mean_inliers);
+  if (s.disparity_offset_px != 0.0)
+    fmt::print("disparity offset estimated from the motion: {:+.2f} px (the stereo matches are taken that much larger)\n",
+               s.disparity_offset_px);
   fmt::print(
       "end: translation {:.3f} m = {:.2f} % of distance, heading {:+.3f} deg, rotation {:.3f} deg = {:.4f} deg/m\n",
       s.end_translation_error_m, s.end_translation_pct, s.end_heading_error_deg, s.end_rotation_error_deg,
@@ -79,19 +84,17 @@ void registerVoEval(CLI::App& app) {
                 "the images and the ground truth part");
   vo::VisualOdometryOptions& v = a->options.visual;
   cmd->add_option("--max-corners", v.max_corners, "corners a keyframe")->capture_default_str();
-  cmd->add_option("--max-depth", v.max_depth_m, "farther corners are not used for translation [m]")
+  cmd->add_option("--max-depth", v.max_depth_m, "farther corners are dropped [m]")
       ->capture_default_str();
   cmd->add_option("--bucket", v.bucket_px,
                   "pick corners per cell of this size, over the whole image (0: no cells) [px]")
       ->capture_default_str();
-  cmd->add_option(
-         "--no-motion-prior",
-         [&v](const CLI::results_t&) {
-           v.constant_velocity_prior = false;
-           return true;
-         },
-         "unseeded: start each frame from no motion instead of the last measured one")
-      ->expected(0);
+  cmd->add_flag("!--no-motion-prior", v.constant_velocity_prior,
+                "unseeded: start each frame from no motion instead of the last measured one");
+  cmd->add_flag("!--no-recovery", v.ransac_recovery,
+                "a frame whose prior was wrong is not tracked again from the pose its first tracks give");
+  cmd->add_flag("!--no-offset-estimate", v.estimate_disparity_offset,
+                "do not estimate a disparity offset from the motion (take the calibration's disparities as they are)");
   cmd->add_option("--max-disparity", v.max_disparity_px, "the sparse stereo match's range [px]")->capture_default_str();
   cmd->add_option("--keyframe-min-tracks", v.keyframe_min_tracks, "fewer inliers left: a new keyframe")
       ->capture_default_str();

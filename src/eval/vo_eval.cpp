@@ -174,7 +174,8 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
   std::vector<bool> placed(n, false);
   io::CsvWriter csv({"frame", "time_s", "placed", "new_keyframe", "tracked", "inliers", "est_x_m", "est_y_m", "est_z_m",
                      "est_heading_deg", "true_x_m", "true_y_m", "true_z_m", "true_heading_deg",
-                     "heading_change_error_deg", "process_ms", "essential_heading_change_error_deg"});
+                     "heading_change_error_deg", "process_ms", "disparity_offset_px",
+                     "essential_heading_change_error_deg"});
   cv::Mat previous_left;
   double essential_heading_rad = 0;
   VoEvalSummary s;
@@ -216,6 +217,8 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
     }
     s.placed += placed[i];
     s.keyframes += r.new_keyframe;
+    s.recovered += r.measured && r.recovered;
+    s.disparity_offset_px = r.disparity_offset_px;
     sum_tracked += r.tracked;
     sum_inliers += r.inliers;
     std::optional<double> change_error;
@@ -243,7 +246,7 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
     csv.addRow({static_cast<double>(k), frame.time_s, placed[i] ? 1.0 : 0.0, r.new_keyframe ? 1.0 : 0.0,
                 static_cast<double>(r.tracked), static_cast<double>(r.inliers), pe.x(), pe.y(), pe.z(),
                 radToDeg(yawOf(est[i])), pt.x(), pt.y(), pt.z(), radToDeg(yawOf(truth[i])), change_error, ms,
-                essential_error});
+                r.disparity_offset_px, essential_error});
     if (progress) progress(static_cast<int>(i + 1), static_cast<int>(n));
   }
   s.mean_ms = sum_ms / static_cast<double>(n);
@@ -282,13 +285,13 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
   std::string json = fmt::format(
       "{{\n  \"sequence\": {},\n  \"first_frame\": {},\n  \"seeded\": {},\n  \"encoder_noise\": {},\n  \"frames\": "
       "{},\n  \"placed\": {},\n"
-      "  \"keyframes\": {},\n  \"distance_m\": {:.3f},\n  \"end_translation_error_m\": {:.4f},\n"
+      "  \"keyframes\": {},\n  \"recovered\": {},\n  \"disparity_offset_px\": {:.3f},\n  \"distance_m\": {:.3f},\n  \"end_translation_error_m\": {:.4f},\n"
       "  \"end_translation_pct\": {:.4f},\n  \"end_heading_error_deg\": {:.4f},\n  \"end_rotation_error_deg\": "
       "{:.4f},\n"
       "  \"end_rotation_deg_per_m\": {:.6f},\n  \"heading_change_rms_deg\": {:.4f},\n  \"windows\": [",
       io::jsonString(sequence.string()), first, options.encoder_noise ? "true" : "false",
       options.encoder_noise ? fmt::format("{}", *options.encoder_noise) : std::string("null"), s.frames, s.placed,
-      s.keyframes, s.distance_m, s.end_translation_error_m, s.end_translation_pct, s.end_heading_error_deg,
+      s.keyframes, s.recovered, s.disparity_offset_px, s.distance_m, s.end_translation_error_m, s.end_translation_pct, s.end_heading_error_deg,
       s.end_rotation_error_deg, s.end_rotation_deg_per_m, s.heading_change_rms_deg);
   for (std::size_t k = 0; k < s.windows.size(); ++k) {
     const VoWindowError& w = s.windows[k];

@@ -124,6 +124,74 @@ TEST(VisualOdometry, WhenTheKeyframesCornersAreLostTheFrameIsMeasuredAgainstTheP
   }
 }
 
+TEST(VisualOdometry, AWrongPriorIsRecoveredFromTheTracksThatFollowed) {
+  // The first frame pair of a drive that starts in a turn: no prior (no encoders, nothing measured
+  // yet). The tracker, started from no motion, follows only some of the corners; a RANSAC solve over
+  // those and a second tracking pass from its pose place the frame with most of them.
+  const Camera cam("room");
+  for (const double turn_deg : {16.0, 24.0, 32.0}) {
+    for (const bool recovery : {true, false}) {
+      SCOPED_TRACE(::testing::Message() << turn_deg << " degrees, recovery " << recovery);
+      VisualOdometryOptions o;
+      o.ransac_recovery = recovery;
+      VisualOdometry vo(o);
+      const Pose2 a = cam.w.start;
+      const Pose2 b{a.x_m + 0.1 * std::cos(a.yaw_rad), a.y_m + 0.1 * std::sin(a.yaw_rad), a.yaw_rad + degToRad(turn_deg)};
+      vo.process(cam.frame(a, 0.0, 1), Camera::mount());
+      const VisualOdometryResult r = vo.process(cam.frame(b, 0.2, 2), Camera::mount());
+      if (recovery) {
+        ASSERT_TRUE(r.measured);
+        EXPECT_TRUE(r.recovered);
+        EXPECT_GE(r.inliers, 80);  // (154, 131, 90)
+        EXPECT_NEAR(radToDeg(r.reading.yaw_change_rad), turn_deg, 0.05);
+      } else if (turn_deg < 20) {
+        EXPECT_LT(r.inliers, 50);  // (35: measured, but on a third of the corners)
+      } else {
+        EXPECT_FALSE(r.measured);  // (23 and 12 corners followed)
+      }
+    }
+  }
+}
+
+/// `image` moved `shift_px` columns to the right (the left columns repeat the first).
+ImageU8 shiftedRight(const ImageU8& image, int shift_px) {
+  ImageU8 out(image.width(), image.height());
+  for (int v = 0; v < image.height(); ++v)
+    for (int u = 0; u < image.width(); ++u) out.row(v)[u] = image.row(v)[std::max(0, u - shift_px)];
+  return out;
+}
+
+TEST(VisualOdometry, ARectificationOffByAPixelIsFoundFromTheMotion) {
+  // The right image a pixel to the right: every disparity a pixel short, the far points too far and
+  // the steps too long. The motion shows it (near and far points disagree on the step), and the
+  // estimate takes the disparities a pixel larger. 1.5 m straight ahead in 5 cm frames.
+  const Camera cam("room");
+  const auto drive = [&](int shift_px, bool estimate, double& forward_m, double& offset_px) {
+    VisualOdometryOptions o;
+    o.estimate_disparity_offset = estimate;
+    VisualOdometry vo(o);
+    Pose2 p = cam.w.start;
+    forward_m = 0;
+    for (int i = 0; i <= 30; ++i) {
+      StereoFrame f = cam.frame(p, 0.2 * i, 1 + i);
+      f.right = shiftedRight(f.right, shift_px);
+      const VisualOdometryResult r = vo.process(f, Camera::mount(), Pose2{0.05, 0, 0});
+      if (r.measured) forward_m += r.motion.translation().x();
+      offset_px = r.disparity_offset_px;
+      p.x_m += 0.05 * std::cos(p.yaw_rad);
+      p.y_m += 0.05 * std::sin(p.yaw_rad);
+    }
+  };
+  double forward_m = 0, offset_px = 0, unestimated_m = 0, unused = 0;
+  drive(1, true, forward_m, offset_px);
+  drive(1, false, unestimated_m, unused);
+  EXPECT_NEAR(offset_px, 1.0, 0.2);                                     // (0.91)
+  EXPECT_LT(std::abs(forward_m - 1.5), 0.6 * std::abs(unestimated_m - 1.5));  // (+1.0 % against +2.6 %)
+  drive(0, true, forward_m, offset_px);  // a true rectification: nothing to find
+  EXPECT_NEAR(offset_px, 0.0, 0.1);      // (0.008)
+  EXPECT_NEAR(forward_m, 1.5, 0.01);     // (1.498)
+}
+
 TEST(VisualOdometry, TheHeadsPanIsNotTakenForARobotTurn) {
   const Camera cam("room");
   VisualOdometry vo;

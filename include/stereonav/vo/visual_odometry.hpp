@@ -8,7 +8,10 @@
 // Each frame's motion is measured against the keyframe, not chained frame to frame, so the error does
 // not grow with the frame rate; a new keyframe is taken when too few corners survive, and when the
 // keyframe's corners are lost at once (a sharp turn) the previous frame becomes the keyframe and the
-// frame is measured against it. Without an encoder prediction, the last measured motion is the prior.
+// frame is measured against it. Without an encoder prediction, the last measured motion is the prior;
+// when the prior is off (the first frames, a sudden turn), RANSAC over the tracks that followed gives
+// a pose to track again from. A disparity offset common to all stereo matches (a rectification off
+// by a pixel) is estimated from the motion and taken into the depths.
 #include <memory>
 #include <optional>
 
@@ -24,7 +27,7 @@ struct VisualOdometryOptions {
   int stereo_window_px = 11;          ///< odd: the correlation window of the sparse stereo match
   double max_disparity_px = 128.0;
   double min_stereo_score = 0.85;     ///< normalised cross-correlation a stereo match must reach
-  double max_depth_m = 60.0;          ///< farther corners are dropped (far ones fix the rotation best)
+  double max_depth_m = 400.0;         ///< farther corners are dropped (far ones fix the rotation best)
   double bucket_px = 0.0;             ///< > 0: corners picked per cell of this size, spread over the image
   int track_window_px = 21;           ///< Lucas-Kanade window
   int pyramid_levels = 3;
@@ -38,6 +41,13 @@ struct VisualOdometryOptions {
   /// When the keyframe's corners are lost, measure the frame against the previous frame's corners
   /// (false: the frame is not placed and starts a keyframe).
   bool reanchor_on_loss = true;
+  /// When the solve from the prior fails, find the pose by RANSAC among the tracks that followed and
+  /// track again from it (false: the frame is not measured against this keyframe).
+  bool ransac_recovery = true;
+  /// Estimate, from the frames' motion, a disparity offset that every stereo match is taken larger by
+  /// (a rectification off by a pixel makes far points too far), and use it for later keyframes.
+  bool estimate_disparity_offset = true;
+  double max_disparity_offset_px = 3.0;  ///< the estimate is kept within +- this
   void validate() const;
 };
 
@@ -51,6 +61,8 @@ struct VisualOdometryResult {
   int tracked = 0, inliers = 0;
   bool new_keyframe = false;  ///< this frame is the keyframe the next are measured against
   bool reanchored = false;    ///< the keyframe's corners were lost: measured against the previous frame
+  bool recovered = false;     ///< the prior was off: tracked again from the pose the first tracks gave
+  double disparity_offset_px = 0;  ///< the disparity offset in use after this frame
 };
 
 class VisualOdometry {
