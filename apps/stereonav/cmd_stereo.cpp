@@ -65,6 +65,16 @@ void runStereoCommand(const StereoArgs& a) {
   for (float d : products.disparity.pixels()) valid += std::isfinite(d);
   fmt::print("stereo: {}x{}, {}: {:.1f}% of pixels matched\n", left.width(), left.height(), a.matcher.describe(),
              100.0 * static_cast<double>(valid) / static_cast<double>(products.disparity.size()));
+  // 1 %: the Middlebury 2001 scenes, in range at 64, give at most 0.04 %; the aloe pair (its plant
+  // nearer than 128 disparities) gives 6.6 % at 64, 1.0 % at 128 and none at 256.
+  const double at_end = stereo::rangeEndShare(products.disparity, a.matcher.minDisparity(), a.matcher.numDisparities());
+  if (at_end >= 0.01) {
+    fmt::print(
+        "warning: {:.1f}% of the matched pixels lie at the range's end (disparity {}..{}): nearer surfaces are "
+        "beyond the range and their disparities are wrong; try --num-disp {}\n",
+        100.0 * at_end, a.matcher.minDisparity() + a.matcher.numDisparities() - 2,
+        a.matcher.minDisparity() + a.matcher.numDisparities() - 1, 2 * a.matcher.numDisparities());
+  }
   printTimings(products.timings);
   fmt::print("wrote {}/{{{}}}\n", a.out, fmt::join(files, ","));
   if (!geometry) fmt::print("(no --calib: depth.pfm and points.ply need the camera geometry)\n");

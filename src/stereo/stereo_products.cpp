@@ -1,6 +1,7 @@
 #include "stereonav/stereo/stereo_products.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "stereonav/stereo/reprojection.hpp"
 
@@ -39,6 +40,17 @@ StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageR
     out.timings.push_back({"depth + 3D points (eq. 10-11)", msSince(t0)});
   }
   return out;
+}
+
+double rangeEndShare(const DisparityImage& disparity, int min_disparity_px, int num_disparities) {
+  const float end_from = static_cast<float>(min_disparity_px + num_disparities - 2);
+  long long matched = 0, at_end = 0;
+  for (const float d : disparity.pixels()) {
+    if (!std::isfinite(d)) continue;
+    ++matched;
+    at_end += d >= end_from;
+  }
+  return matched ? static_cast<double>(at_end) / static_cast<double>(matched) : 0.0;
 }
 
 }  // namespace stereonav::stereo

@@ -15,4 +15,9 @@ StereoProducts runStereo(const ImageU8& left, const ImageU8& right, const ImageR
                          const MatcherOptions& options, const std::optional<RectifiedGeometry>& geometry,
                          bool warm_up = false);
 
+/// The share of the matched pixels whose disparity lies in the range's last two values. A surface
+/// nearer than the range allows has its costs falling towards the range's end, so its winners pile
+/// up there: a large share says the range is too small for the scene.
+double rangeEndShare(const DisparityImage& disparity, int min_disparity_px, int num_disparities);
+
 }  // namespace stereonav::stereo
