@@ -69,11 +69,11 @@ void runStereoCommand(const StereoArgs& a) {
   // nearer than 128 disparities) gives 6.6 % at 64, 1.0 % at 128 and none at 256.
   const double at_end = stereo::rangeEndShare(products.disparity, a.matcher.minDisparity(), a.matcher.numDisparities());
   if (at_end >= 0.01) {
+    const int last = a.matcher.minDisparity() + a.matcher.numDisparities() - 1;
     fmt::print(
         "warning: {:.1f}% of the matched pixels lie at the range's end (disparity {}..{}): nearer surfaces are "
         "beyond the range and their disparities are wrong; try --num-disp {}\n",
-        100.0 * at_end, a.matcher.minDisparity() + a.matcher.numDisparities() - 2,
-        a.matcher.minDisparity() + a.matcher.numDisparities() - 1, 2 * a.matcher.numDisparities());
+        100.0 * at_end, last - 1, last, 2 * a.matcher.numDisparities());
   }
   printTimings(products.timings);
   fmt::print("wrote {}/{{{}}}\n", a.out, fmt::join(files, ","));

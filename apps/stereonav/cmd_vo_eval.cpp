@@ -30,8 +30,8 @@ void runVoEvalCommand(VoEvalArgs& args) {
                  ? std::string("unseeded (its own motion prior: the last measured motion)")
                  : std::string("unseeded, no motion prior"));
   fmt::print(
-      "placed {} of {} frames ({} keyframes, {} tracked a second time from their first pose), {:.0f} corners tracked and {:.0f} "
-      "inliers a frame on average\n",
+      "placed {} of {} frames ({} keyframes, {} tracked a second time from their first pose), {:.0f} corners "
+      "tracked and {:.0f} inliers a frame on average\n",
       s.placed, s.frames, s.keyframes, s.recovered, s.mean_tracked, s.mean_inliers);
   if (s.disparity_offset_px != 0.0)
     fmt::print("disparity offset estimated from the motion: {:+.2f} px (the stereo matches are taken that much larger)\n",

@@ -369,7 +369,7 @@ SensorFrame Mission::standCycle(const MotorCommand& c, bool want_stereo, const c
 bool Mission::lookAround(MissionResult& result) {
   constexpr double kPansDeg[] = {0, 45, 90, 135, 170, -45, -90, -135, -170};
   for (const double pan_deg : kPansDeg) {
-    const MotorCommand c{.pan_target_rad = pan_deg * std::numbers::pi / 180.0, .tilt_target_rad = o_.look_up_tilt_rad};
+    const MotorCommand c{.pan_target_rad = degToRad(pan_deg), .tilt_target_rad = o_.look_up_tilt_rad};
     // The head slews there (at most 4 s), then one pair is mapped; a hold waits, standing.
     for (int i = 0; i < 40;) {
       const MissionControl::Pending request = takeRequests(clock_s_);

@@ -1,5 +1,6 @@
 #include "stereonav/core/memory.hpp"
 
+#include <algorithm>
 #include <cstdlib>  // defines __GLIBC__ where it is glibc
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -19,8 +20,8 @@ void retainFreedMemory() {
 
 void* allocateHugePages(std::size_t bytes) {
   constexpr std::size_t kHuge = std::size_t{2} << 20;
-  const std::size_t size = (bytes + kHuge - 1) / kHuge * kHuge;
-  void* p = std::aligned_alloc(kHuge, size == 0 ? kHuge : size);
+  const std::size_t size = std::max(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+  void* p = std::aligned_alloc(kHuge, size);
   if (p == nullptr) throw std::bad_alloc();
 #if defined(MADV_HUGEPAGE)
   madvise(p, size, MADV_HUGEPAGE);  // advice: without THP the pages stay 4 kB, which is no error

@@ -170,11 +170,9 @@ void keyframeCorners(const StereoFrame& f, const geometry::Transform& left_to_ro
       if (den < 0) sub = std::clamp(0.5 * (a - cc) / den, -0.5, 0.5);
     }
     const double x_right = x_lo + h + best + sub, d = c.x - x_right;
-    const double z = g.depthFromDisparity(d + offset_px);
-    if (!(d + offset_px > 0.5) || !(z > 0.0 && z <= o.max_depth_m)) continue;
     const cv::Point3f match(c.x, c.y, static_cast<float>(d));
     const std::optional<cv::Point3f> p = pointFromStereo(match, offset_px, g, left_to_robot);
-    if (!p) continue;
+    if (!p || !(g.depthFromDisparity(d + offset_px) <= o.max_depth_m)) continue;
     pixels.push_back(c);
     points_robot.push_back(*p);
     stereo.push_back(match);
@@ -208,8 +206,9 @@ CameraPose cameraPoseOf(const geometry::Transform& now_in_keyframe, const geomet
 /// Tracks the keyframe's corners from the previous image (`previous_pixels`) into this one, starting
 /// where the camera pose `guess` puts them; forward-backward checked.
 Tracks track(const std::vector<cv::Point3f>& key_points_robot, const std::vector<cv::Point3f>& key_stereo,
-             const std::vector<cv::Point2f>& previous_pixels, const std::vector<cv::Mat>& previous_pyramid, const std::vector<cv::Mat>& pyramid, const CameraPose& guess,
-             const cv::Matx33d& K, const VisualOdometryOptions& o) {
+             const std::vector<cv::Point2f>& previous_pixels, const std::vector<cv::Mat>& previous_pyramid,
+             const std::vector<cv::Mat>& pyramid, const CameraPose& guess, const cv::Matx33d& K,
+             const VisualOdometryOptions& o) {
   Tracks tracks;
   if (previous_pixels.empty()) return tracks;
   std::vector<cv::Point2f> next;
@@ -301,12 +300,22 @@ struct Solution {
   bool solved = false;
   int tracked = 0;
   geometry::Transform now_in_keyframe = geometry::Transform::Identity();  ///< robot pose, keyframe frame
-  std::vector<cv::Point3f> points_robot;  ///< the inliers: keyframe points [m, keyframe's robot frame]
-  std::vector<cv::Point3f> stereo;        ///< their stereo matches in the keyframe [px]
-  std::vector<cv::Point2f> pixels;        ///< and where they are in this frame
-  Tracks tracks;                          ///< all the tracks the solve chose from
-  bool recovered = false;                 ///< the guess was wrong: found by RANSAC and tracked again
+  Tracks tracks;             ///< all the tracks the solve chose from
+  std::vector<int> inliers;  ///< which of them agree with the pose
+  bool recovered = false;    ///< the guess was off: solved on a second pass from the first tracks' pose
 };
+
+/// The tracks at `indices`.
+Tracks subset(const Tracks& t, const std::vector<int>& indices) {
+  Tracks out;
+  for (const int i : indices) {
+    const auto k = static_cast<std::size_t>(i);
+    out.object.push_back(t.object[k]);
+    out.image.push_back(t.image[k]);
+    out.stereo.push_back(t.stereo[k]);
+  }
+  return out;
+}
 
 /// Tracks the keyframe's corners into this frame from `guess_in_keyframe` and solves its pose. When
 /// the guess is too far off for the refinement (no prior yet, a sudden turn), a RANSAC solve over
@@ -365,12 +374,8 @@ Solution trackAndSolve(const std::vector<cv::Point3f>& key_points_robot, const s
   result.now_in_keyframe = keyframe_to_cam_solved.inverse() * left_to_robot.inverse();
   if (!result.now_in_keyframe.matrix().allFinite()) return result;
   result.solved = true;
-  for (const int i : inliers) {
-    result.points_robot.push_back(tracks.object[static_cast<std::size_t>(i)]);
-    result.stereo.push_back(tracks.stereo[static_cast<std::size_t>(i)]);
-    result.pixels.push_back(tracks.image[static_cast<std::size_t>(i)]);
-  }
   result.tracks = std::move(tracks);
+  result.inliers = std::move(inliers);
   return result;
 }
 
@@ -511,7 +516,7 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
     return result;
   }
   result.measured = true;
-  result.inliers = static_cast<int>(s.points_robot.size());
+  result.inliers = static_cast<int>(s.inliers.size());
   result.robot_now_in_keyframe = s.now_in_keyframe;
   result.motion = previous_in_keyframe.inverse() * s.now_in_keyframe;
   result.reading.time_s = frame.time_s;
@@ -543,11 +548,12 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
   if (result.inliers < o_.keyframe_min_tracks) {
     startKeyframe();
   } else {
-    st.key_points_robot = std::move(s.points_robot);
-    st.key_stereo = std::move(s.stereo);
+    Tracks inlier_tracks = subset(s.tracks, s.inliers);
+    st.key_points_robot = std::move(inlier_tracks.object);
+    st.key_stereo = std::move(inlier_tracks.stereo);
+    st.previous_pixels = std::move(inlier_tracks.image);
     st.key_left_to_robot = key_left_to_robot;
     st.key_offset_px = key_offset_px;
-    st.previous_pixels = std::move(s.pixels);
     if (std::abs(st.disparity_offset_px - st.key_offset_px) > 0.05) {
       // The offset moved: the keyframe's points again from their matches, so the frames still to be
       // measured against it (and their sum since it) take the new depths.

@@ -38,8 +38,8 @@ struct VoWindowError {
 
 struct VoEvalSummary {
   int frames = 0, placed = 0, keyframes = 0;  ///< the first frame counts as placed (it is the origin)
-  int recovered = 0;
-  double disparity_offset_px = 0;  ///< the visual odometry's estimate at the end  ///< placed after the prior proved wrong (tracked again from the first tracks' pose)
+  int recovered = 0;               ///< placed by a second tracking pass from their first pose
+  double disparity_offset_px = 0;  ///< the visual odometry's estimate at the end
   double distance_m = 0;
   double end_translation_error_m = 0, end_translation_pct = 0;
   double end_heading_error_deg = 0;   ///< estimated minus true heading (yaw about the vertical)

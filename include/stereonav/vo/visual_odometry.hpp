@@ -41,8 +41,9 @@ struct VisualOdometryOptions {
   /// When the keyframe's corners are lost, measure the frame against the previous frame's corners
   /// (false: the frame is not placed and starts a keyframe).
   bool reanchor_on_loss = true;
-  /// When the solve from the prior fails, find the pose by RANSAC among the tracks that followed and
-  /// track again from it (false: the frame is not measured against this keyframe).
+  /// When the solve from the prior keeps fewer than keyframe_min_tracks inliers, track again from a
+  /// pose the first tracks agree on (the solve's, or RANSAC's among them when it failed) and keep the
+  /// pass with more inliers (false: one pass only).
   bool ransac_recovery = true;
   /// Estimate, from the frames' motion, a disparity offset that every stereo match is taken larger by
   /// (a rectification off by a pixel makes far points too far), and use it for later keyframes.
@@ -61,7 +62,7 @@ struct VisualOdometryResult {
   int tracked = 0, inliers = 0;
   bool new_keyframe = false;  ///< this frame is the keyframe the next are measured against
   bool reanchored = false;    ///< the keyframe's corners were lost: measured against the previous frame
-  bool recovered = false;     ///< the prior was off: tracked again from the pose the first tracks gave
+  bool recovered = false;     ///< the prior was off: measured by a second pass from the first tracks' pose
   double disparity_offset_px = 0;  ///< the disparity offset in use after this frame
 };
 
