@@ -10,6 +10,7 @@
 #include "stereonav/core/angles.hpp"
 #include "stereonav/mapping/clearance.hpp"
 #include "stereonav/mapping/map_registration.hpp"
+#include "stereonav/mapping/moving_tracker.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/planning/global_planner.hpp"
 #include "stereonav/sim/robot.hpp"
@@ -78,16 +79,58 @@ void BM_ArcPlanning(benchmark::State& state) {
   }
 }
 
+/// A frame of the default world (pipe's terrain) and a world grid that has fused it five times from
+/// the room's start.
+struct RememberedFrame {
+  Scene scene = makeScene(640, 480);
+  perception::FramePipeline pipe;
+  Pose2 robot = sim::loadWorld("room").start;
+  mapping::WorldGrid grid;
+  RememberedFrame() {
+    pipe.mapAndPlan(scene.disparity, scene.geometry, scene.level, Eigen::Vector2d(3.0, 0.5));
+    for (int k = 0; k < 5; ++k) grid.integrate(pipe.terrain(), robot, scene.level.camera_level_m);
+  }
+};
+
+/// The moving-obstacle tracker's work per mapped frame (moving_tracker.hpp): a frame of the default
+/// world over a world grid that has seen it free five times, with two people (0.4 m blobs) standing
+/// on the floor, tracked from frame to frame and stamped into the window.
+void BM_MovingTracker(benchmark::State& state) {
+  const RememberedFrame f;
+  const Pose2 robot = f.robot;
+  const mapping::WorldGrid& grid = f.grid;
+  mapping::TerrainMap local = f.pipe.terrain();
+  int people_cells = 0;
+  for (int cell = 0; cell < local.geometry.size(); ++cell) {
+    const Eigen::Vector2d c = local.geometry.centre(cell);
+    const bool person = (c - Eigen::Vector2d(1.5, 0.4)).norm() < 0.2 || (c - Eigen::Vector2d(2.2, -0.6)).norm() < 0.2;
+    if (!person || local.cls[cell] != mapping::CellClass::kPassable) continue;
+    local.cls[cell] = mapping::CellClass::kObstacle;
+    local.cause[cell] = mapping::ObstacleCause::kObstacle;
+    ++people_cells;
+  }
+  mapping::MovingTrackerOptions on;
+  on.enabled = true;
+  mapping::MovingTracker tracker(on);
+  mapping::TerrainMap window = local;
+  double time_s = 0;
+  for (auto _ : state) {
+    time_s += 0.5;
+    tracker.update(time_s, local, robot, grid);
+    tracker.stampInto(time_s, robot, 0.35, window);
+    benchmark::DoNotOptimize(window.cls.data());
+  }
+  state.counters["tracks"] = static_cast<double>(tracker.tracks().size());
+  state.counters["people_cells"] = people_cells;
+}
+
 /// One frame of the default world matched against a world grid that remembers it (fused five times
 /// from the true pose), from an estimate 0.15 m off: the search the mission makes every mapped frame.
 void BM_MapRegistration(benchmark::State& state) {
-  const Scene s = makeScene(640, 480);
-  perception::FramePipeline pipe;
-  pipe.mapAndPlan(s.disparity, s.geometry, s.level, Eigen::Vector2d(3.0, 0.5));
-  const sim::World world = sim::loadWorld("room");
-  const Pose2 truth = world.start;
-  mapping::WorldGrid grid;
-  for (int k = 0; k < 5; ++k) grid.integrate(pipe.terrain(), truth, s.level.camera_level_m);
+  const RememberedFrame f;
+  const Pose2 truth = f.robot;
+  const mapping::WorldGrid& grid = f.grid;
+  const perception::FramePipeline& pipe = f.pipe;
   const Pose2 estimate{truth.x_m + 0.1, truth.y_m - 0.11, truth.yaw_rad};
   mapping::MapRegistration r;
   for (auto _ : state) {
@@ -195,6 +238,7 @@ void BM_GlobalPlan(benchmark::State& state) {
 BENCHMARK(BM_MapAndPlan)->Args({640, 480, 1})->Args({640, 480, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObserveClearance)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcPlanning)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MovingTracker)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MapRegistration)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GlobalPlanFromScratch)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GlobalPlan)->Unit(benchmark::kMillisecond);

@@ -90,6 +90,7 @@ stereonav_add_module(mapping
     mapping/terrain_map.cpp
     mapping/world_grid.cpp
     mapping/map_registration.cpp
+    mapping/moving_tracker.cpp
   PUBLIC_DEPS stereonav::core stereonav::geometry)
 # The per-pixel binning of a disparity image is the mapping hot loop.
 set_source_files_properties(mapping/local_grid.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -212,9 +212,11 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
     fmt::print("{:<22} {} stopped at the robot while it stood, {} while it moved; the nearest came {:.2f} m from the body\n",
                "people", people.stops_robot_standing, people.stops_robot_moving, people.closest_m);
   }
-  if (r.pairs_out_of_sync > 0 || r.moving_seen > 0 || r.wheel_stalls > 0) {
-    fmt::print("{:<22} {} stereo pairs out of sync (left out), {} frames saw something come into the way, {} wheel stalls\n",
-               "camera and wheels", r.pairs_out_of_sync, r.moving_seen, r.wheel_stalls);
+  if (r.pairs_out_of_sync > 0 || r.moving_seen > 0 || r.wheel_stalls > 0 || r.moving_tracks > 0) {
+    fmt::print("{:<22} {} stereo pairs out of sync (left out), {} frames saw something come into the way, {} moving "
+               "thing{} tracked, {} wheel stalls\n",
+               "camera and wheels", r.pairs_out_of_sync, r.moving_seen, r.moving_tracks, r.moving_tracks == 1 ? "" : "s",
+               r.wheel_stalls);
   }
   fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.has_truth ? "" : " (estimated)",

@@ -77,6 +77,7 @@ void MissionOptions::validate() const {
   requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
   visual.validate();
   map_registration.validate();
+  moving_tracker.validate();
 }
 
 Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start, const std::optional<Eigen::Vector2d>& goal)
@@ -87,6 +88,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
       world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception)),
+      moving_(options.moving_tracker),
       global_(options.global_planner),
       survive_(options.survive),
       goal_seek_(options.goal),
@@ -204,11 +206,15 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
     moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
     ++result.moving_seen;
   }
+  moving_.update(frame.time_s, pipeline_.terrain(), pose.planar(), world_grid_);
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
-  // Plan on the remembered window around the robot: what left the view is still there.
+  // Plan on the remembered window around the robot: what left the view is still there, and so is
+  // what moved where the camera cannot see it.
+  const double keep_clear_m = o_.body_radius_m + (o_.perception.obstacles.mask_cells / 2) * world_grid_.options().cell_m;
+  const auto stamp_moving = [&](mapping::TerrainMap& w) { moving_.stampInto(frame.time_s, pose.planar(), keep_clear_m, w); };
   mapping::plannableWindow(world_grid_, pose.planar(), pipeline_.terrain().geometry, level, o_.perception.obstacles,
-                           o_.body_radius_m, window_);
+                           o_.body_radius_m, window_, stamp_moving);
   const double fuse_ms = msSince(t0);
   const PlanarFrame robot_frame(pose.planar());
   planning::EndCost end_cost;
@@ -526,6 +532,8 @@ MissionResult Mission::run() {
   }
   result.final_estimate = estimator_->pose();
   result.recoveries = avoid_.recoveries();
+  result.moving_tracks = moving_.tracksStarted();
+  result.moving_traces.assign(moving_.traces().begin(), moving_.traces().end());
   result.compass_used = estimator_->stats().compass_used;
   result.compass_rejected = estimator_->stats().compass_rejected;
   result.visual_used = estimator_->stats().visual_used;

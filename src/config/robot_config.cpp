@@ -124,7 +124,8 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
     const YAML::Node root = rd.load(text);
     RobotConfig c = defaults;
     if (!root || root.IsNull()) return c;  // an empty file: all defaults
-    rd.allowKeys(root, "config", {"estimator", "matcher", "odometry", "complex", "ekf", "field", "robot"});
+    rd.allowKeys(root, "config", {"estimator", "matcher", "moving_tracker", "odometry", "complex", "ekf", "field", "robot"});
+    c.moving_tracker = rd.boolean(root, "config", "moving_tracker", c.moving_tracker);
     if (const YAML::Node r = root["robot"]) {
       rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
       c.robot.port = rd.text(r, "robot", "port", c.robot.port);
@@ -195,6 +196,10 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
   if (want("matcher")) {
     out += fmt::format("matcher: {}   # sad (block matching, eq. 9) or sgm (semi-global matching; docs/sgm.md)\n",
                        stereo::toString(c.matcher));
+  }
+  if (want("moving_tracker")) {
+    out += fmt::format("moving_tracker: {}   # track what moves and plan round it (docs/planning.md)\n",
+                       c.moving_tracker ? "true" : "false");
   }
   for (const Section& s : sections()) {
     if (!want(s.name)) continue;

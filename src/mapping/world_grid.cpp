@@ -206,8 +206,10 @@ void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& ou
 }
 
 void plannableWindow(const WorldGrid& grid, const Pose2& robot, const GridGeometry& geometry, const FrameTransform& level,
-                     const ObstacleOptions& options, double body_radius_m, TerrainMap& out) {
+                     const ObstacleOptions& options, double body_radius_m, TerrainMap& out,
+                     const std::function<void(TerrainMap&)>& before_mask) {
   grid.window(robot, geometry, out);
+  if (before_mask) before_mask(out);
   applyRobotMask(options.mask_cells, out);
   if (options.frontiers) {
     markFrontiers(options.frontier_cells, level.camera_level_m.head<2>(),

@@ -94,14 +94,14 @@ std::string reportJson(const RunReport& rep) {
       "  \"path_length_m\": {:.4f},\n  \"shortest_path_m\": {},\n  \"spl\": {:.4f},\n  \"time_s\": {:.2f},\n  \"cycles\": {},\n"
       "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"compass_used\": {},\n"
       "  \"compass_rejected\": {},\n  \"visual_used\": {},\n  \"visual_rejected\": {},\n  \"slip_corrections\": {},\n  \"slip_corrected_m\": {:.4f},\n  \"map_fixes_used\": {},\n"
-      "  \"map_fixes_rejected\": {},\n  \"clock_resets\": {},\n  \"wheel_stalls\": {},\n  \"pairs_out_of_sync\": {},\n  \"moving_seen\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
+      "  \"map_fixes_rejected\": {},\n  \"clock_resets\": {},\n  \"wheel_stalls\": {},\n  \"pairs_out_of_sync\": {},\n  \"moving_seen\": {},\n  \"moving_tracks\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"route\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
       io::jsonString(rep.title), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason),
       truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m,
       num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames, r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
-      r.visual_rejected, r.slip_corrections, r.slip_corrected_m, r.map_fixes_used, r.map_fixes_rejected, r.clock_resets, r.wheel_stalls, r.pairs_out_of_sync, r.moving_seen, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
+      r.visual_rejected, r.slip_corrections, r.slip_corrected_m, r.map_fixes_used, r.map_fixes_rejected, r.clock_resets, r.wheel_stalls, r.pairs_out_of_sync, r.moving_seen, r.moving_tracks, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_route_ms, r.mean_frame.plan_ms, m.wall_s);
 }
 
@@ -153,13 +153,19 @@ cv::Mat missionMap(const sim::World* w, const MissionOutcome& m, std::optional<d
   viz::drawTrack(pic, estimate, {0, 140, 255}, 1);
   // Where the global planner last meant to go (only the way on when the mission did not arrive).
   if (m.result.last_route.reachable) viz::drawTrack(pic, m.result.last_route.points_m, {180, 0, 180}, 1);
+  // What the robot tracked as moving (moving_tracker.hpp): a dot at each sighting, joined.
+  for (const mapping::MovingTrace& t : m.result.moving_traces) {
+    viz::drawTrack(pic, t.seen_m, {120, 140, 0}, 1);
+    for (const Eigen::Vector2d& p : t.seen_m) viz::drawDot(pic, p, {120, 140, 0}, 3);
+  }
   viz::drawMarker(pic, goal, {255, 0, 255}, 16);
   if (m.collision) viz::drawMarker(pic, m.collision->where, {0, 0, 0}, 20);
   // With a route the legend grows by its colour and says "world grid" short, to fit the picture.
   const bool routed = m.result.last_route.reachable;
-  const std::string legend = fmt::format("{}{}; cells: {}", m.has_truth ? "blue: true track, orange: estimated" : "orange: estimated track",
-                                         routed ? ", violet: last route" : "",
-                                         clearance_m ? "clearance" : routed ? "world grid" : "the robot's world grid");
+  const bool tracked = !m.result.moving_traces.empty();
+  const std::string legend = fmt::format("{}{}{}; cells: {}", m.has_truth ? "blue: true track, orange: estimated" : "orange: estimated track",
+                                         routed ? ", violet: last route" : "", tracked ? ", teal: tracked" : "",
+                                         clearance_m ? "clearance" : routed && tracked ? "grid" : routed ? "world grid" : "the robot's world grid");
   cv::putText(pic.base, legend, {10, 18},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   return pic.base;

@@ -55,7 +55,8 @@ namespace {
 /// What the command's flags say of positioning, before a config overlays it.
 config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
                                      const positioning::ComplexOptions& complex) {
-  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}, options.perception.matcher.kind};
+  return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}, options.perception.matcher.kind,
+          options.moving_tracker.enabled};
 }
 
 void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {
@@ -64,6 +65,7 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
   options.complex = robot.complex;
   options.ekf = robot.ekf;
   options.perception.matcher.kind = robot.matcher;
+  options.moving_tracker.enabled = robot.moving_tracker;
   options.validate();
 }
 

@@ -180,4 +180,8 @@ void drawMarker(WorldPicture& picture, const Eigen::Vector2d& where, const cv::S
   cv::drawMarker(picture.base, toPicture(picture, where), colour, cv::MARKER_TILTED_CROSS, size_px, 2, cv::LINE_AA);
 }
 
+void drawDot(WorldPicture& picture, const Eigen::Vector2d& where, const cv::Scalar& colour, int radius_px) {
+  cv::circle(picture.base, toPicture(picture, where), radius_px, colour, cv::FILLED, cv::LINE_AA);
+}
+
 }  // namespace stereonav::viz

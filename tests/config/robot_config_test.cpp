@@ -129,6 +129,14 @@ TEST(RobotConfig, TheMatcherKeyChoosesTheStereoMatcherAndWritesBack) {
   EXPECT_NE(errorOf("matcher: bm\n").find("line 1: matcher: 'bm': use sad or sgm"), std::string::npos) << errorOf("matcher: bm\n");
 }
 
+TEST(RobotConfig, TheMovingTrackerKeyTurnsItOnAndWritesBack) {
+  EXPECT_FALSE(parseRobotConfig("", "empty.yaml", {}).moving_tracker);
+  const RobotConfig c = parseRobotConfig("moving_tracker: true\n", "robot.yaml", {});
+  EXPECT_TRUE(c.moving_tracker);
+  EXPECT_TRUE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).moving_tracker);
+  EXPECT_NE(errorOf("moving_tracker: maybe\n").find("moving_tracker"), std::string::npos) << errorOf("moving_tracker: maybe\n");
+}
+
 TEST(RobotConfig, AMissingFileIsAnErrorNamingIt) {
   try {
     loadRobotConfig("/nonexistent/robot.yaml", {});

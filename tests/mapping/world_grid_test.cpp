@@ -5,6 +5,7 @@
 
 #include "stereonav/core/error.hpp"
 #include "stereonav/mapping/world_grid.hpp"
+#include "seen_floor.hpp"
 
 namespace stereonav::mapping {
 namespace {
@@ -14,13 +15,7 @@ const GridGeometry kGrid = WindowOptions{}.geometry();
 /// A local map whose observed cells are the ones ahead from x_seen_from, with an obstacle at one cell.
 TerrainMap frame(std::optional<Eigen::Vector2d> obstacle_local, double x_seen_from = 0.5,
                  ObstacleCause cause = ObstacleCause::kObstacle, float top_m = 0.4f) {
-  TerrainMap m;
-  m.reset(kGrid);
-  for (int cell = 0; cell < kGrid.size(); ++cell) {
-    if (kGrid.centre(cell).x() < x_seen_from) continue;
-    m.cls[cell] = CellClass::kPassable;
-    m.ground_m[cell] = 0.0f;
-  }
+  TerrainMap m = floorSeenFrom(kGrid, x_seen_from);
   if (obstacle_local) {
     const int cell = *kGrid.cellAt(obstacle_local->x(), obstacle_local->y());
     m.cls[cell] = CellClass::kObstacle;

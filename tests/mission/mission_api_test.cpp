@@ -452,5 +452,26 @@ TEST(MissionApi, APersonPacingAcrossTheWayMakesTheRobotGoRoundOrWaitNotCollide) 
   EXPECT_TRUE(off_line_m > 0.45 || waited_s > 1.0) << off_line_m << " m off the line, waited " << waited_s << " s";
 }
 
+// Issue 19: a person walking slowly towards the robot, a little to the left of its way, stops at
+// the robot (0.3 m from its body), nearer than the camera's 0.46 m limit. The robot had seen them
+// coming: with the tracker on it keeps them as an obstacle (moving_tracker.hpp) and goes round;
+// with it off (the default) this mission ends in a collision.
+TEST(MissionApi, APersonWhoStopsWhereTheCameraCannotSeeIsNotDrivenInto) {
+  const sim::World world = sim::parseWorld(
+      "bounds: [0, 0, 9, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 8, y: 3}\n"
+      "objects:\n  - person: {name: walker, path: [[8.5, 3.25], [0.5, 3.25]], speed: 0.5}\n",
+      "oncoming");
+  behavior::MissionOptions options = defaultMissionOptions();
+  options.estimator = positioning::EstimatorKind::kComplexVisual;  // as run and bench-nav by default
+  options.moving_tracker.enabled = true;
+  const MissionOutcome m = simulateMission(world, world.goal, options,
+                                           {.seed = 2, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
+                                            .wrap_io = {}, .faults = {}});
+  EXPECT_FALSE(m.collision) << m.collision->what << " at " << m.collision->time_s << " s";
+  EXPECT_TRUE(m.success()) << behavior::toString(m.result.status) << ": " << m.result.reason;
+  EXPECT_GE(m.people.stops_robot_standing + m.people.stops_robot_moving, 1);  // the person did come up to it
+  EXPECT_GE(m.result.moving_tracks, 1);
+}
+
 }  // namespace
 }  // namespace stereonav::mission

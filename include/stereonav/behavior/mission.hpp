@@ -18,6 +18,7 @@
 #include "stereonav/behavior/wheel_watch.hpp"
 #include "stereonav/core/robot_io.hpp"
 #include "stereonav/mapping/map_registration.hpp"
+#include "stereonav/mapping/moving_tracker.hpp"
 #include "stereonav/mapping/world_grid.hpp"
 #include "stereonav/perception/frame_pipeline.hpp"
 #include "stereonav/perception/pair_sync.hpp"
@@ -100,6 +101,9 @@ struct MissionOptions {
   double moving_ahead_m = 1.5;
   double moving_half_width_m = 0.45;
   double moving_wait_s = 1.0;
+  /// What moves, tracked over the frames and kept as an obstacle where it was last seen going
+  /// (moving_tracker.hpp): a person who walked into the camera's blind zone is still there.
+  mapping::MovingTrackerOptions moving_tracker;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -126,6 +130,8 @@ struct MissionResult {
   int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
   int pairs_out_of_sync = 0;  ///< stereo pairs not used because their images were of two moments
   int moving_seen = 0;   ///< mapped frames that saw something come into the way (MissionOptions::moving_min_cells)
+  int moving_tracks = 0;  ///< things tracked as moving (MissionOptions::moving_tracker)
+  std::vector<mapping::MovingTrace> moving_traces;  ///< where they were seen (of the last kMaxTraces tracks)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
   double mean_fuse_ms = 0;                       ///< registration on the world grid, fusion and window, per frame
@@ -190,6 +196,7 @@ class Mission {
   std::optional<positioning::CompassCalibration> calibration_;
   perception::FramePipeline pipeline_;
   mapping::WorldGrid world_grid_;
+  mapping::MovingTracker moving_;
   mapping::TerrainMap window_;
   bool have_plan_ = false, direct_clear_ = false;
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;

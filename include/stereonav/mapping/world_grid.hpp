@@ -9,6 +9,7 @@
 // cell with floor seen but its body band never seen (under a table top, or only ever in frames that
 // did not look that high) is Unknown.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -96,8 +97,10 @@ class WorldGrid {
 /// The window the robot plans on: the remembered cells around `robot` (WorldGrid::window, `geometry`
 /// in the robot's level frame), the robot mask re-applied and, with options.frontiers, the frontiers
 /// seen from this frame's camera (`level`), none within the body's own place (`body_radius_m` and
-/// half a cell).
+/// half a cell). `before_mask`, when given, edits the window before the mask grows its obstacles
+/// (MovingTracker::stampInto adds what moves).
 void plannableWindow(const WorldGrid& grid, const Pose2& robot, const GridGeometry& geometry, const FrameTransform& level,
-                     const ObstacleOptions& options, double body_radius_m, TerrainMap& out);
+                     const ObstacleOptions& options, double body_radius_m, TerrainMap& out,
+                     const std::function<void(TerrainMap&)>& before_mask = {});
 
 }  // namespace stereonav::mapping

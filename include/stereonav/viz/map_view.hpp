@@ -40,5 +40,6 @@ WorldPicture drawWorldClearance(const mapping::WorldGrid& grid, double body_heig
 /// A polyline of world points (a track) in `colour`, and markers.
 void drawTrack(WorldPicture& picture, const std::vector<Eigen::Vector2d>& track_m, const cv::Scalar& colour, int thickness = 2);
 void drawMarker(WorldPicture& picture, const Eigen::Vector2d& where_m, const cv::Scalar& colour, int size_px = 8);
+void drawDot(WorldPicture& picture, const Eigen::Vector2d& where_m, const cv::Scalar& colour, int radius_px = 3);
 
 }  // namespace stereonav::viz

@@ -1,0 +1,106 @@
+#pragma once
+// Beyond the paper (issue 19 §3): what moves, tracked over the mapped frames, so the robot keeps
+// out of a person's way after the person has walked where the camera cannot see it.
+//
+// A frame's "appeared" cells are its obstacle cells of something standing (ObstacleCause kObstacle
+// or kHidden; not a slope, a sill or an overhang) where the world grid had seen free floor in
+// several frames (a person walks where the robot has looked; a wall first seen is not one of them).
+// They are grouped into blobs (8-connected cells, gaps of one cell bridged), and each blob is
+// associated with the nearest track's predicted place (constant velocity) within a gate, or starts a
+// track. A track that is not seen again is kept, not forgotten: a person who came within the
+// camera's near limit (0.46 m at 128 disparities), or walked out of its 66 degree view, is still there.
+// It ends when a frame sees free floor over most of its disc, or some seconds after its last
+// sighting (more when it is near the robot).
+//
+// The planner gets each track as an obstacle: a capsule from the track's last seen place to where
+// its velocity takes it over `horizon_s` (a person walking on, or stopped short of the robot: both
+// are covered), stamped into the world grid's window before the robot mask grows it by the body.
+#include <deque>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "stereonav/core/pose.hpp"
+#include "stereonav/mapping/terrain_map.hpp"
+
+namespace stereonav::mapping {
+
+class WorldGrid;
+
+struct MovingTrackerOptions {
+  bool enabled = false;  ///< off by default: see docs/planning.md for what it costs in static worlds
+  float seen_free_log_odds = -1.5f;  ///< "seen free": world-grid log-odds at most this (four misses of -0.4)
+  double max_range_m = 4.0;          ///< appeared cells farther from the robot are not tracked
+  int min_cells = 3;                 ///< a smaller blob is noise
+  double gate_m = 0.8;               ///< a blob this near a track's predicted place is that track
+  double radius_m = 0.35;            ///< the least disc about a track's centre (a person's 0.25 m and a margin)
+  double horizon_s = 0.6;            ///< how far ahead a track's velocity is followed
+  double max_speed_mps = 2.0;        ///< a faster estimate is clamped (two blobs of different things)
+  /// A track not seen for this long ends: `forget_near_s` while it lies within `near_m` of the robot
+  /// (where the camera cannot see it and the body would hit it), `forget_s` farther off (in view it
+  /// is seen gone; out of view it has walked on).
+  double forget_s = 3.0;
+  double forget_near_s = 10.0;
+  double near_m = 1.0;
+  double cleared_share = 0.6;        ///< a track ends when a frame sees this share of its disc as floor
+  void validate() const;
+};
+
+struct MovingTrack {
+  int id = 0;
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  ///< world frame, where last seen (blob centre)
+  Eigen::Vector2d velocity_mps = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;      ///< the blob's extent about its centre, at least options.radius_m
+  double first_seen_s = 0.0;
+  double last_seen_s = 0.0;
+  int sightings = 0;
+  /// Where the track is predicted `dt_s` after its last sighting (its velocity followed at most horizon_s).
+  Eigen::Vector2d predicted(double dt_s, double horizon_s) const;
+};
+
+/// Where a track was seen, sighting by sighting (for pictures; at most kMaxTraces of them, each of at
+/// most kMaxTracePoints, the oldest dropped first).
+struct MovingTrace {
+  int id = 0;
+  std::vector<Eigen::Vector2d> seen_m;
+};
+inline constexpr std::size_t kMaxTraces = 256, kMaxTracePoints = 256;
+
+/// One blob of a frame's appeared cells, in the world frame.
+struct MovingBlob {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  double extent_m = 0.0;  ///< the farthest cell centre from centre_m
+  int cells = 0;
+};
+
+class MovingTracker {
+ public:
+  explicit MovingTracker(const MovingTrackerOptions& options = {});
+
+  /// One mapped frame, before it is fused into `grid`: `local` is the frame's terrain map in the
+  /// level frame of `robot`. Returns the blobs it found (for observers and tests).
+  const std::vector<MovingBlob>& update(double time_s, const TerrainMap& local, const Pose2& robot, const WorldGrid& grid);
+
+  /// Stamps every track, as predicted at `time_s`, into `window` (the level frame of `robot`) as
+  /// obstacle cells. Cells within `keep_clear_m` of the robot are left as they are: the body and the
+  /// mask's reach about it (a stamp there, grown by the mask, would block every arc where it starts).
+  void stampInto(double time_s, const Pose2& robot, double keep_clear_m, TerrainMap& window) const;
+
+  const std::vector<MovingTrack>& tracks() const { return tracks_; }
+  const std::deque<MovingTrace>& traces() const { return traces_; }
+  int tracksStarted() const { return next_id_; }
+
+ private:
+  void findBlobs(const TerrainMap& local, const Pose2& robot, const WorldGrid& grid);
+  bool seenCleared(const MovingTrack& t, double time_s, const TerrainMap& local, const Pose2& robot) const;
+  void trace(const MovingTrack& t);
+
+  MovingTrackerOptions options_;
+  std::vector<MovingTrack> tracks_;
+  std::vector<MovingBlob> blobs_;
+  std::deque<MovingTrace> traces_;
+  std::vector<int> label_;  ///< per local cell: its blob, -1 none (scratch)
+  int next_id_ = 0;
+};
+
+}  // namespace stereonav::mapping

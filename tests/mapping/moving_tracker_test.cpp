@@ -1,0 +1,163 @@
+// The moving-obstacle tracker: blobs on floor seen free start tracks, their velocity is followed, and
+// a track is kept while its place is out of sight and ended when that place is seen free.
+#include <gtest/gtest.h>
+
+#include "stereonav/core/error.hpp"
+#include "stereonav/mapping/moving_tracker.hpp"
+#include "stereonav/mapping/world_grid.hpp"
+#include "seen_floor.hpp"
+
+namespace stereonav::mapping {
+namespace {
+
+const GridGeometry kGrid = WindowOptions{}.geometry();
+const Eigen::Vector3d kCamera(0.1, 0.06, 0.5);
+const Pose2 kRobot{0.0, 0.0, 0.0};
+
+/// A local map that sees the floor from x_seen_from on, with obstacle cells in a 0.3 m square about `at`.
+TerrainMap frame(std::optional<Eigen::Vector2d> at, double x_seen_from = 0.5) {
+  TerrainMap m = floorSeenFrom(kGrid, x_seen_from);
+  if (at)
+    for (int cell = 0; cell < kGrid.size(); ++cell) {
+      if ((kGrid.centre(cell) - *at).cwiseAbs().maxCoeff() > 0.15) continue;
+      m.cls[cell] = CellClass::kObstacle;
+      m.cause[cell] = ObstacleCause::kObstacle;
+      m.top_m[cell] = 1.7f;
+    }
+  return m;
+}
+
+/// The tracker on (it is off by default), with its default options.
+MovingTrackerOptions on() {
+  MovingTrackerOptions o;
+  o.enabled = true;
+  return o;
+}
+
+/// Forgotten after 2 s, or 5 s within a metre of the robot.
+MovingTrackerOptions quickToForget() {
+  MovingTrackerOptions o = on();
+  o.forget_s = 2.0;
+  o.forget_near_s = 5.0;
+  return o;
+}
+
+/// A world grid that has seen the floor ahead free in five frames.
+WorldGrid seenFree() {
+  WorldGrid grid;
+  for (int k = 0; k < 5; ++k) grid.integrate(frame(std::nullopt), kRobot, kCamera);
+  return grid;
+}
+
+TEST(MovingTracker, SomethingOnFloorSeenFreeStartsATrackAndAFirstSeenWallDoesNot) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(on());
+  const auto& blobs = tracker.update(1.0, frame(Eigen::Vector2d(1.5, 0.0)), kRobot, grid);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_NEAR(blobs[0].centre_m.x(), 1.5, 0.06);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  // The same beyond what the grid has seen (x > 3.0 m is outside the window, so never seen free).
+  WorldGrid unseen;
+  MovingTracker other(on());
+  EXPECT_TRUE(other.update(1.0, frame(Eigen::Vector2d(1.5, 0.0)), kRobot, unseen).empty());
+  EXPECT_TRUE(other.tracks().empty());
+}
+
+TEST(MovingTracker, FollowsTheVelocityOfWhatWalksTowardsTheRobot) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(on());
+  tracker.update(1.0, frame(Eigen::Vector2d(2.6, 0.5)), kRobot, grid);
+  tracker.update(1.5, frame(Eigen::Vector2d(2.0, 0.5)), kRobot, grid);
+  tracker.update(2.0, frame(Eigen::Vector2d(1.5, 0.5)), kRobot, grid);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const MovingTrack& t = tracker.tracks()[0];
+  EXPECT_EQ(t.sightings, 3);
+  EXPECT_NEAR(t.velocity_mps.x(), -1.1, 0.05);  // the mean of -1.2 and -1.0 m/s
+  EXPECT_NEAR(t.velocity_mps.y(), 0.0, 0.05);
+  EXPECT_NEAR(t.position_m.x(), 1.5, 0.06);
+  EXPECT_NEAR(t.predicted(0.5, 0.6).x(), 0.95, 0.1);
+  EXPECT_EQ(t.predicted(5.0, 0.6), t.predicted(0.6, 0.6));  // followed at most horizon_s
+}
+
+TEST(MovingTracker, ATrackGoneIntoTheBlindZoneIsKeptAndStampedUntilForgotten) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(quickToForget());
+  tracker.update(1.0, frame(Eigen::Vector2d(1.6, 0.3)), kRobot, grid);
+  tracker.update(1.5, frame(Eigen::Vector2d(1.1, 0.3)), kRobot, grid);
+  // The next frames see the floor only from 1.6 m on: the person is nearer, unseen.
+  tracker.update(2.5, frame(std::nullopt, 1.6), kRobot, grid);
+  tracker.update(4.0, frame(std::nullopt, 1.6), kRobot, grid);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  // Stamped from where it was last seen (1.1 m) to 0.6 s of its 1 m/s on (0.5 m), outside 0.35 m.
+  TerrainMap window;
+  window.reset(kGrid);
+  tracker.stampInto(4.0, kRobot, 0.35, window);
+  const auto cls = [&](double x, double y) { return window.cls[*kGrid.cellAt(x, y)]; };
+  EXPECT_EQ(cls(1.15, 0.35), CellClass::kObstacle);
+  EXPECT_EQ(cls(0.55, 0.35), CellClass::kObstacle);
+  EXPECT_EQ(cls(0.15, 0.05), CellClass::kUnknown);  // the body's own place
+  EXPECT_EQ(cls(2.05, 0.35), CellClass::kUnknown);
+  EXPECT_EQ(cls(1.15, -0.45), CellClass::kUnknown);
+  tracker.update(6.6, frame(std::nullopt, 1.6), kRobot, grid);
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(MovingTracker, ATrackOutOfSightFartherOffIsForgottenSooner) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(quickToForget());
+  tracker.update(1.0, frame(Eigen::Vector2d(2.6, 1.1)), kRobot, grid);
+  tracker.update(2.5, frame(std::nullopt, 2.95), kRobot, grid);  // it is not seen, nor its place
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  tracker.update(3.5, frame(std::nullopt, 2.95), kRobot, grid);
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(MovingTracker, ASlopeOrATableTopAppearingIsNotSomethingWalking) {
+  const WorldGrid grid = seenFree();
+  for (const ObstacleCause cause : {ObstacleCause::kSlope, ObstacleCause::kStep, ObstacleCause::kOverhang}) {
+    TerrainMap m = frame(Eigen::Vector2d(1.2, 0.2));
+    for (int cell = 0; cell < kGrid.size(); ++cell)
+      if (m.cls[cell] == CellClass::kObstacle) m.cause[cell] = cause;
+    MovingTracker tracker(on());
+    EXPECT_TRUE(tracker.update(1.0, m, kRobot, grid).empty()) << toString(cause);
+  }
+}
+
+TEST(MovingTracker, ATrackWhosePlaceIsSeenFreeEnds) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(on());
+  tracker.update(1.0, frame(Eigen::Vector2d(2.0, -0.5)), kRobot, grid);
+  tracker.update(1.5, frame(std::nullopt), kRobot, grid);
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(MovingTracker, TwoThingsAreTwoTracks) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(on());
+  TerrainMap m = frame(Eigen::Vector2d(1.5, 1.0));
+  const TerrainMap b = frame(Eigen::Vector2d(1.5, -1.0));
+  for (int cell = 0; cell < kGrid.size(); ++cell)
+    if (b.cls[cell] == CellClass::kObstacle) m.cls[cell] = CellClass::kObstacle, m.cause[cell] = b.cause[cell];
+  EXPECT_EQ(tracker.update(1.0, m, kRobot, grid).size(), 2u);
+  EXPECT_EQ(tracker.tracks().size(), 2u);
+  EXPECT_EQ(tracker.tracksStarted(), 2);
+}
+
+TEST(MovingTracker, OffByDefaultItTracksNothing) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker;
+  EXPECT_TRUE(tracker.update(1.0, frame(Eigen::Vector2d(1.5, 0.0)), kRobot, grid).empty());
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(MovingTracker, RejectsOptionsOutOfRange) {
+  MovingTrackerOptions o;
+  o.gate_m = 0;
+  EXPECT_THROW(MovingTracker{o}, Error);
+  o = {};
+  o.cleared_share = 1.5;
+  EXPECT_THROW(MovingTracker{o}, Error);
+}
+
+}  // namespace
+}  // namespace stereonav::mapping
