@@ -153,10 +153,6 @@ void Mission::feedCamera(const SensorFrame& frame) {
   else if (first) ++visual_measured_;  // the first frame has nothing to be measured against
 }
 
-namespace {
-constexpr float kSeenFreeLogOdds = -1.5f;  ///< four misses (world_grid.miss -0.4)
-}  // namespace
-
 int Mission::appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const {
   const PlanarFrame frame(robot);
   int appeared = 0;
@@ -167,7 +163,7 @@ int Mission::appearedCells(const mapping::TerrainMap& local, const Pose2& robot)
     const Eigen::Vector2d w = frame.toWorld(c);
     // Floor seen free in several frames (not just once, nor an edge of what was seen): a person
     // walks where the robot has looked; a wall first matched where its foot was guessed free does not count.
-    appeared += world_grid_.logOddsAt(w.x(), w.y()) <= kSeenFreeLogOdds;
+    appeared += world_grid_.logOddsAt(w.x(), w.y()) <= mapping::kSeenFreeLogOdds;
   }
   return appeared;
 }

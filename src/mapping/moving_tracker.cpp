@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "stereonav/core/validate.hpp"
-#include "stereonav/mapping/world_grid.hpp"
 
 namespace stereonav::mapping {
 namespace {
@@ -25,6 +24,29 @@ struct Capsule {
 
 Capsule capsuleOf(const MovingTrack& t, double time_s, double horizon_s) {
   return {t.position_m, t.predicted(time_s - t.last_seen_s, horizon_s), t.radius_m};
+}
+
+/// Whether `local` (a frame seen from `robot`) saw floor over `share` of the capsule.
+bool seenCleared(const Capsule& k, const TerrainMap& local, const Pose2& robot, double share) {
+  const GridGeometry& g = local.geometry;
+  const PlanarFrame frame(robot);
+  // Sample the capsule at the cells' spacing in the world frame: a point outside the frame's window,
+  // or in a cell it did not see, is not seen free.
+  const double step = g.cell_m;
+  const Eigen::Vector2d lo = k.a.cwiseMin(k.b).array() - k.radius_m, hi = k.a.cwiseMax(k.b).array() + k.radius_m;
+  int inside = 0, free = 0;
+  for (double y = lo.y(); y <= hi.y(); y += step)
+    for (double x = lo.x(); x <= hi.x(); x += step) {
+      const Eigen::Vector2d p(x, y);
+      if (distanceToSegment(p, k.a, k.b) > k.radius_m) continue;
+      ++inside;
+      const Eigen::Vector2d l = frame.toLocal(p);
+      const std::optional<int> cell = g.cellAt(l.x(), l.y());
+      if (!cell) continue;
+      const CellClass c = local.cls[*cell];
+      free += c == CellClass::kPassable || c == CellClass::kFrontier;
+    }
+  return inside > 0 && free >= share * inside;
 }
 
 }  // namespace
@@ -103,29 +125,6 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
   std::erase_if(blobs_, [&](const MovingBlob& b) { return b.cells < options_.min_cells; });
 }
 
-bool MovingTracker::seenCleared(const MovingTrack& t, double time_s, const TerrainMap& local, const Pose2& robot) const {
-  const Capsule k = capsuleOf(t, time_s, options_.horizon_s);
-  const GridGeometry& g = local.geometry;
-  const PlanarFrame frame(robot);
-  // Sample the capsule at the cells' spacing in the world frame: a point outside the frame's window,
-  // or in a cell it did not see, is not seen free.
-  const double step = g.cell_m;
-  const Eigen::Vector2d lo = k.a.cwiseMin(k.b).array() - k.radius_m, hi = k.a.cwiseMax(k.b).array() + k.radius_m;
-  int inside = 0, free = 0;
-  for (double y = lo.y(); y <= hi.y(); y += step)
-    for (double x = lo.x(); x <= hi.x(); x += step) {
-      const Eigen::Vector2d p(x, y);
-      if (distanceToSegment(p, k.a, k.b) > k.radius_m) continue;
-      ++inside;
-      const Eigen::Vector2d l = frame.toLocal(p);
-      const std::optional<int> cell = g.cellAt(l.x(), l.y());
-      if (!cell) continue;
-      const CellClass c = local.cls[*cell];
-      free += c == CellClass::kPassable || c == CellClass::kFrontier;
-    }
-  return inside > 0 && free >= options_.cleared_share * inside;
-}
-
 void MovingTracker::trace(const MovingTrack& t) {
   if (traces_.empty() || traces_.back().id < t.id) {  // ids grow: a new track's trace goes last
     if (traces_.size() == kMaxTraces) traces_.pop_front();
@@ -188,7 +187,7 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     const bool near = distanceToSegment(here, c.a, c.b) - c.radius_m < options_.near_m;
     const double age_s = time_s - k.last_seen_s;
     const bool ends = !track_taken[t] && (age_s > (near ? options_.forget_near_s : options_.forget_s) ||
-                                          seenCleared(k, time_s, local, robot));
+                                          seenCleared(c, local, robot, options_.cleared_share));
     if (!ends) kept.push_back(k);
   }
   tracks_ = std::move(kept);
@@ -198,7 +197,7 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     t.id = next_id_++;
     t.position_m = blobs_[b].centre_m;
     t.radius_m = std::max(options_.radius_m, blobs_[b].extent_m);
-    t.first_seen_s = t.last_seen_s = time_s;
+    t.last_seen_s = time_s;
     t.sightings = 1;
     tracks_.push_back(t);
     trace(t);

@@ -22,14 +22,13 @@
 
 #include "stereonav/core/pose.hpp"
 #include "stereonav/mapping/terrain_map.hpp"
+#include "stereonav/mapping/world_grid.hpp"
 
 namespace stereonav::mapping {
 
-class WorldGrid;
-
 struct MovingTrackerOptions {
   bool enabled = false;  ///< off by default: see docs/planning.md for what it costs in static worlds
-  float seen_free_log_odds = -1.5f;  ///< "seen free": world-grid log-odds at most this (four misses of -0.4)
+  float seen_free_log_odds = kSeenFreeLogOdds;  ///< "seen free": world-grid log-odds at most this
   double max_range_m = 4.0;          ///< appeared cells farther from the robot are not tracked
   int min_cells = 3;                 ///< a smaller blob is noise
   double gate_m = 0.8;               ///< a blob this near a track's predicted place is that track
@@ -51,7 +50,6 @@ struct MovingTrack {
   Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  ///< world frame, where last seen (blob centre)
   Eigen::Vector2d velocity_mps = Eigen::Vector2d::Zero();
   double radius_m = 0.0;      ///< the blob's extent about its centre, at least options.radius_m
-  double first_seen_s = 0.0;
   double last_seen_s = 0.0;
   int sightings = 0;
   /// Where the track is predicted `dt_s` after its last sighting (its velocity followed at most horizon_s).
@@ -92,7 +90,6 @@ class MovingTracker {
 
  private:
   void findBlobs(const TerrainMap& local, const Pose2& robot, const WorldGrid& grid);
-  bool seenCleared(const MovingTrack& t, double time_s, const TerrainMap& local, const Pose2& robot) const;
   void trace(const MovingTrack& t);
 
   MovingTrackerOptions options_;

@@ -19,6 +19,10 @@
 
 namespace stereonav::mapping {
 
+/// A cell's floor "seen free" in several frames: its log-odds at most this (four misses of the
+/// default -0.4). Where such floor holds an obstacle now, something came there (a person walking).
+inline constexpr float kSeenFreeLogOdds = -1.5f;
+
 struct WorldGridOptions {
   double cell_m = 0.1;
   double x_min_m = -10, y_min_m = -10, x_max_m = 10, y_max_m = 10;  ///< the area remembered
