@@ -34,8 +34,9 @@ void runVoEvalCommand(VoEvalArgs& args) {
       "tracked and {:.0f} inliers a frame on average\n",
       s.placed, s.frames, s.keyframes, s.recovered, s.mean_tracked, s.mean_inliers);
   if (s.disparity_offset_px != 0.0)
-    fmt::print("disparity offset estimated from the motion: {:+.2f} px (the stereo matches are taken that much larger)\n",
-               s.disparity_offset_px);
+    fmt::print("disparity offset estimated from the motion: {:+.2f} px (the stereo matches are taken that much larger); "
+               "{} frames solved the last keyframes again as it moved\n",
+               s.disparity_offset_px, s.revised);
   fmt::print(
       "end: translation {:.3f} m = {:.2f} % of distance, heading {:+.3f} deg, rotation {:.3f} deg = {:.4f} deg/m\n",
       s.end_translation_error_m, s.end_translation_pct, s.end_heading_error_deg, s.end_rotation_error_deg,
@@ -95,6 +96,10 @@ void registerVoEval(CLI::App& app) {
                 "a frame whose prior was wrong is not tracked again from the pose its first tracks give");
   cmd->add_flag("!--no-offset-estimate", v.estimate_disparity_offset,
                 "do not estimate a disparity offset from the motion (take the calibration's disparities as they are)");
+  cmd->add_option("--revise-spans", v.revise_spans,
+                  "when the offset moves, solve the last N keyframes' poses again with it (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 200));
   cmd->add_option("--max-disparity", v.max_disparity_px, "the sparse stereo match's range [px]")->capture_default_str();
   cmd->add_option("--keyframe-min-tracks", v.keyframe_min_tracks, "fewer inliers left: a new keyframe")
       ->capture_default_str();

@@ -218,6 +218,7 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
     s.placed += placed[i];
     s.keyframes += r.new_keyframe;
     s.recovered += r.measured && r.recovered;
+    s.revised += r.measured && r.revised;
     s.disparity_offset_px = r.disparity_offset_px;
     sum_tracked += r.tracked;
     sum_inliers += r.inliers;
@@ -285,14 +286,14 @@ VoEvalSummary runVoEval(const std::filesystem::path& sequence, const VoEvalOptio
   std::string json = fmt::format(
       "{{\n  \"sequence\": {},\n  \"first_frame\": {},\n  \"seeded\": {},\n  \"encoder_noise\": {},\n  \"frames\": "
       "{},\n  \"placed\": {},\n"
-      "  \"keyframes\": {},\n  \"recovered\": {},\n  \"disparity_offset_px\": {:.3f},\n  \"distance_m\": {:.3f},\n"
+      "  \"keyframes\": {},\n  \"recovered\": {},\n  \"revised\": {},\n  \"disparity_offset_px\": {:.3f},\n  \"distance_m\": {:.3f},\n"
       "  \"end_translation_error_m\": {:.4f},\n"
       "  \"end_translation_pct\": {:.4f},\n  \"end_heading_error_deg\": {:.4f},\n  \"end_rotation_error_deg\": "
       "{:.4f},\n"
       "  \"end_rotation_deg_per_m\": {:.6f},\n  \"heading_change_rms_deg\": {:.4f},\n  \"windows\": [",
       io::jsonString(sequence.string()), first, options.encoder_noise ? "true" : "false",
       options.encoder_noise ? fmt::format("{}", *options.encoder_noise) : std::string("null"), s.frames, s.placed,
-      s.keyframes, s.recovered, s.disparity_offset_px, s.distance_m, s.end_translation_error_m, s.end_translation_pct,
+      s.keyframes, s.recovered, s.revised, s.disparity_offset_px, s.distance_m, s.end_translation_error_m, s.end_translation_pct,
       s.end_heading_error_deg, s.end_rotation_error_deg, s.end_rotation_deg_per_m, s.heading_change_rms_deg);
   for (std::size_t k = 0; k < s.windows.size(); ++k) {
     const VoWindowError& w = s.windows[k];

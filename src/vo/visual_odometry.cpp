@@ -2,6 +2,7 @@
 #include "stereonav/vo/visual_odometry.hpp"
 
 #include <array>
+#include <deque>
 #include <numeric>
 
 #include <opencv2/calib3d.hpp>
@@ -28,6 +29,7 @@ void VisualOdometryOptions::validate() const {
   requireThat(ransac_threshold_px > 0.0, "vo.ransac_threshold_px", ransac_threshold_px, "> 0");
   requireThat(min_inliers >= 6, "vo.min_inliers", min_inliers, ">= 6 (PnP needs more than 4)");
   requireThat(keyframe_min_tracks >= min_inliers, "vo.keyframe_min_tracks", keyframe_min_tracks, ">= vo.min_inliers");
+  requireThat(revise_spans >= 0 && revise_spans <= 200, "vo.revise_spans", revise_spans, "in [0, 200] (0: never)");
   requireThat(max_disparity_offset_px >= 0.0 && max_disparity_offset_px <= 16.0, "vo.max_disparity_offset_px",
               max_disparity_offset_px, "in [0, 16]");
 }
@@ -68,6 +70,21 @@ bool usable(const StereoFrame& f) {
          f.left.width() == g.width_px && f.left.height() == g.height_px;
 }
 
+/// The offset moved by more than this: the depths made with the old one are made again.
+constexpr double kOffsetMovedPx = 0.05;
+
+/// A frame's solve against its keyframe, kept to be measured again when the disparity offset moves:
+/// the inliers' stereo matches in the keyframe and where the frame saw them.
+struct Span {
+  std::vector<cv::Point3f> stereo;
+  std::vector<cv::Point2f> image;
+  geometry::Transform key_left_to_robot = geometry::Transform::Identity();
+  geometry::Transform left_to_robot = geometry::Transform::Identity();
+  RectifiedGeometry geometry;
+  geometry::Transform end_in_keyframe = geometry::Transform::Identity();  ///< the frame's robot pose, keyframe frame
+  double offset_px = 0;  ///< the disparity offset end_in_keyframe was measured with
+};
+
 }  // namespace
 
 struct VisualOdometry::State {
@@ -89,6 +106,12 @@ struct VisualOdometry::State {
   // The disparity offset's evidence, a sum of the frames' quadratics (decaying), and the offset in use.
   double offset_information = 0, offset_weighted_px = 0;
   double disparity_offset_px = 0;
+  // The chain of the last keyframes (each one's pose in the one before, as measured at the frame that
+  // took the next keyframe), measured again when the offset moves; the chain's base is the oldest
+  // span's keyframe.
+  std::deque<Span> spans;
+  std::optional<Span> previous_solve;  ///< the previous frame's, to close its span when it becomes the keyframe
+  geometry::Transform reported_in_base = geometry::Transform::Identity();  ///< the last frame's pose as reported
 };
 
 VisualOdometry::VisualOdometry(const VisualOdometryOptions& options) : o_(options), state_(std::make_unique<State>()) {
@@ -201,6 +224,20 @@ CameraPose cameraPoseOf(const geometry::Transform& now_in_keyframe, const geomet
   cv::Rodrigues(R, pose.rvec);
   cv::eigen2cv(t, pose.tvec);
   return pose;
+}
+
+/// The robot's pose in the keyframe's robot frame from the camera's pose against it (cameraPoseOf's inverse).
+geometry::Transform robotPoseOf(const CameraPose& pose, const geometry::Transform& left_to_robot) {
+  cv::Mat R;
+  cv::Rodrigues(pose.rvec, R);
+  Eigen::Matrix3d r;
+  Eigen::Vector3d t;
+  cv::cv2eigen(R, r);
+  cv::cv2eigen(pose.tvec, t);
+  geometry::Transform keyframe_to_camera = geometry::Transform::Identity();
+  keyframe_to_camera.linear() = r;
+  keyframe_to_camera.translation() = t;
+  return keyframe_to_camera.inverse() * left_to_robot.inverse();
 }
 
 /// Tracks the keyframe's corners from the previous image (`previous_pixels`) into this one, starting
@@ -362,21 +399,35 @@ Solution trackAndSolve(const std::vector<cv::Point3f>& key_points_robot, const s
     }
   }
   if (inliers.empty()) return result;
-  cv::Mat R;
-  cv::Rodrigues(pose.rvec, R);
-  Eigen::Matrix3d r;
-  Eigen::Vector3d t;
-  cv::cv2eigen(R, r);
-  cv::cv2eigen(pose.tvec, t);
-  geometry::Transform keyframe_to_cam_solved = geometry::Transform::Identity();
-  keyframe_to_cam_solved.linear() = r;
-  keyframe_to_cam_solved.translation() = t;
-  result.now_in_keyframe = keyframe_to_cam_solved.inverse() * left_to_robot.inverse();
+  result.now_in_keyframe = robotPoseOf(pose, left_to_robot);
   if (!result.now_in_keyframe.matrix().allFinite()) return result;
   result.solved = true;
   result.tracks = std::move(tracks);
   result.inliers = std::move(inliers);
   return result;
+}
+
+/// The span's pose solved again (iterative PnP from the old one) with its keyframe points at
+/// `offset_px`; false, leaving it as it was, where too few points keep a depth or the solve fails.
+bool remeasure(Span& span, double offset_px, int min_points) {
+  std::vector<cv::Point3f> object;
+  std::vector<cv::Point2f> image;
+  for (std::size_t i = 0; i < span.stereo.size(); ++i) {
+    const std::optional<cv::Point3f> p = pointFromStereo(span.stereo[i], offset_px, span.geometry, span.key_left_to_robot);
+    if (!p) continue;
+    object.push_back(*p);
+    image.push_back(span.image[i]);
+  }
+  if (static_cast<int>(object.size()) < min_points) return false;
+  CameraPose pose = cameraPoseOf(span.end_in_keyframe, span.left_to_robot);
+  if (!cv::solvePnP(object, image, cameraMatrix(span.geometry), cv::noArray(), pose.rvec, pose.tvec,
+                    /*useExtrinsicGuess=*/true, cv::SOLVEPNP_ITERATIVE))
+    return false;
+  const geometry::Transform end = robotPoseOf(pose, span.left_to_robot);
+  if (!end.matrix().allFinite()) return false;
+  span.end_in_keyframe = end;
+  span.offset_px = offset_px;
+  return true;
 }
 
 /// One frame's evidence on the disparity offset: the disparity that every stereo match should be
@@ -474,8 +525,14 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
     st.previous_frame = frame;
     st.previous_left_to_robot = left_to_robot;
   };
+  const auto breakChain = [&] {  // the chain starts again at this frame, the new keyframe
+    st.spans.clear();
+    st.previous_solve.reset();
+    st.reported_in_base = geometry::Transform::Identity();
+  };
   if (!st.has_keyframe || st.previous_size != left.size() || !(frame.time_s > st.previous_time_s)) {
     startKeyframe();
+    breakChain();
     keepFrame();
     return result;
   }
@@ -512,6 +569,7 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
   result.recovered = s.recovered;
   if (!s.solved) {  // lost: this frame starts a new keyframe; the motion since the last one is unmeasured
     startKeyframe();
+    breakChain();
     keepFrame();
     return result;
   }
@@ -528,6 +586,20 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
   result.reading.left_m = result.motion.translation().y();
   st.last_motion = result.motion;
   st.last_motion_dt_s = dt_s;
+  geometry::Transform reported_now = st.reported_in_base * result.motion;
+  if (result.reanchored) {  // the old keyframe's span ended at the previous frame, the new keyframe
+    if (st.previous_solve) {
+      st.spans.push_back(std::move(*st.previous_solve));
+    } else {  // the chain starts again at the previous frame
+      st.spans.clear();
+      st.reported_in_base = geometry::Transform::Identity();
+      reported_now = s.now_in_keyframe;
+    }
+  }
+  st.previous_solve.reset();
+  Tracks inlier_tracks = subset(s.tracks, s.inliers);
+  Span now_solve{inlier_tracks.stereo, inlier_tracks.image, key_left_to_robot, left_to_robot,
+                 frame.geometry,       s.now_in_keyframe,   key_offset_px};
   if (o_.estimate_disparity_offset) {
     // The frames' quadratics summed, older ones fading (frames against one keyframe share its
     // matches, so their evidence is not independent), and the offset taken once it is known to a
@@ -545,16 +617,44 @@ VisualOdometryResult VisualOdometry::process(const StereoFrame& frame, const geo
   }
   result.disparity_offset_px = st.disparity_offset_px;
 
-  if (result.inliers < o_.keyframe_min_tracks) {
+  // The chain of spans: this frame closes one when it becomes the keyframe. When the offset moved,
+  // the spans measured with another are measured again, and the motion reported takes the change
+  // of the whole chain, so a caller that chains the motions ends where the revised chain does.
+  const bool keyframe_here = result.inliers < o_.keyframe_min_tracks;
+  geometry::Transform here_in_keyframe = s.now_in_keyframe;
+  if (keyframe_here) {
+    st.spans.push_back(std::move(now_solve));
+    here_in_keyframe = geometry::Transform::Identity();
+  } else {
+    st.previous_solve = std::move(now_solve);
+  }
+  bool revised = false;
+  for (Span& span : st.spans) {
+    if (o_.revise_spans > 0 && std::abs(st.disparity_offset_px - span.offset_px) > kOffsetMovedPx)
+      revised = remeasure(span, st.disparity_offset_px, o_.min_inliers) || revised;
+  }
+  if (revised) {
+    geometry::Transform now_in_base = geometry::Transform::Identity();
+    for (const Span& span : st.spans) now_in_base = now_in_base * span.end_in_keyframe;
+    reported_now = now_in_base * here_in_keyframe;
+    result.motion = st.reported_in_base.inverse() * reported_now;
+    result.revised = true;
+  }
+  while (static_cast<int>(st.spans.size()) > o_.revise_spans) {  // the base moves to the next keyframe
+    reported_now = st.spans.front().end_in_keyframe.inverse() * reported_now;
+    st.spans.pop_front();
+  }
+  st.reported_in_base = reported_now;
+
+  if (keyframe_here) {
     startKeyframe();
   } else {
-    Tracks inlier_tracks = subset(s.tracks, s.inliers);
     st.key_points_robot = std::move(inlier_tracks.object);
     st.key_stereo = std::move(inlier_tracks.stereo);
     st.previous_pixels = std::move(inlier_tracks.image);
     st.key_left_to_robot = key_left_to_robot;
     st.key_offset_px = key_offset_px;
-    if (std::abs(st.disparity_offset_px - st.key_offset_px) > 0.05) {
+    if (std::abs(st.disparity_offset_px - st.key_offset_px) > kOffsetMovedPx) {
       // The offset moved: the keyframe's points again from their matches, so the frames still to be
       // measured against it (and their sum since it) take the new depths.
       std::size_t kept = 0;

@@ -161,35 +161,55 @@ ImageU8 shiftedRight(const ImageU8& image, int shift_px) {
   return out;
 }
 
+/// What a straight drive of 1.5 m in 5 cm frames, seeded by the true step, gave.
+struct StraightDrive {
+  double forward_m = 0;   ///< the frames' motions summed
+  double offset_px = 0;   ///< the disparity offset at the end
+  int keyframes = 0, revised = 0;
+};
+
+StraightDrive driveStraight(const Camera& cam, int shift_px, const VisualOdometryOptions& o) {
+  VisualOdometry vo(o);
+  Pose2 p = cam.w.start;
+  StraightDrive d;
+  for (int i = 0; i <= 30; ++i) {
+    StereoFrame f = cam.frame(p, 0.2 * i, 1 + i);
+    f.right = shiftedRight(f.right, shift_px);
+    const VisualOdometryResult r = vo.process(f, Camera::mount(), Pose2{0.05, 0, 0});
+    if (r.measured) d.forward_m += r.motion.translation().x();
+    d.offset_px = r.disparity_offset_px;
+    d.keyframes += r.new_keyframe;
+    d.revised += r.revised;
+    p.x_m += 0.05 * std::cos(p.yaw_rad);
+    p.y_m += 0.05 * std::sin(p.yaw_rad);
+  }
+  return d;
+}
+
 TEST(VisualOdometry, ARectificationOffByAPixelIsFoundFromTheMotion) {
   // The right image a pixel to the right: every disparity a pixel short, the far points too far and
   // the steps too long. The motion shows it (near and far points disagree on the step), and the
-  // estimate takes the disparities a pixel larger. 1.5 m straight ahead in 5 cm frames.
+  // estimate takes the disparities a pixel larger.
   const Camera cam("room");
-  const auto drive = [&](int shift_px, bool estimate, double& forward_m, double& offset_px) {
-    VisualOdometryOptions o;
-    o.estimate_disparity_offset = estimate;
-    VisualOdometry vo(o);
-    Pose2 p = cam.w.start;
-    forward_m = 0;
-    for (int i = 0; i <= 30; ++i) {
-      StereoFrame f = cam.frame(p, 0.2 * i, 1 + i);
-      f.right = shiftedRight(f.right, shift_px);
-      const VisualOdometryResult r = vo.process(f, Camera::mount(), Pose2{0.05, 0, 0});
-      if (r.measured) forward_m += r.motion.translation().x();
-      offset_px = r.disparity_offset_px;
-      p.x_m += 0.05 * std::cos(p.yaw_rad);
-      p.y_m += 0.05 * std::sin(p.yaw_rad);
-    }
-  };
-  double forward_m = 0, offset_px = 0, unestimated_m = 0, unused = 0;
-  drive(1, true, forward_m, offset_px);
-  drive(1, false, unestimated_m, unused);
-  EXPECT_NEAR(offset_px, 1.0, 0.2);                                     // (0.91)
-  EXPECT_LT(std::abs(forward_m - 1.5), 0.6 * std::abs(unestimated_m - 1.5));  // (+1.0 % against +2.6 %)
-  drive(0, true, forward_m, offset_px);  // a true rectification: nothing to find
-  EXPECT_NEAR(offset_px, 0.0, 0.1);      // (0.008)
-  EXPECT_NEAR(forward_m, 1.5, 0.01);     // (1.498)
+  const StraightDrive found = driveStraight(cam, 1, {});
+  const StraightDrive unestimated = driveStraight(cam, 1, VisualOdometryOptions{.estimate_disparity_offset = false});
+  EXPECT_NEAR(found.offset_px, 1.0, 0.2);                                                 // (0.91)
+  EXPECT_LT(std::abs(found.forward_m - 1.5), 0.6 * std::abs(unestimated.forward_m - 1.5));  // (+1.0 % against +2.6 %)
+  const StraightDrive true_rectification = driveStraight(cam, 0, {});  // nothing to find
+  EXPECT_NEAR(true_rectification.offset_px, 0.0, 0.1);                 // (0.008)
+  EXPECT_NEAR(true_rectification.forward_m, 1.5, 0.01);                // (1.498)
+}
+
+TEST(VisualOdometry, TheKeyframesMeasuredBeforeTheOffsetWasKnownAreMeasuredAgain) {
+  // The first keyframes' poses were measured with the disparities a pixel short; once the offset is
+  // known they are solved again, and the motions chained end nearer the true 1.5 m than without.
+  const Camera cam("room");
+  const StraightDrive revised = driveStraight(cam, 1, {});
+  const StraightDrive kept = driveStraight(cam, 1, VisualOdometryOptions{.revise_spans = 0});
+  ASSERT_GE(revised.keyframes, 3);
+  EXPECT_GT(revised.revised, 0);
+  EXPECT_EQ(kept.revised, 0);
+  EXPECT_LT(std::abs(revised.forward_m - 1.5), 0.75 * std::abs(kept.forward_m - 1.5));  // (1.5042 m against 1.5067 m)
 }
 
 TEST(VisualOdometry, TheHeadsPanIsNotTakenForARobotTurn) {
@@ -234,6 +254,7 @@ TEST(VisualOdometry, OptionsAreChecked) {
   EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.stereo_window_px = 10}), Error);
   EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.min_inliers = 3}), Error);
   EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.keyframe_min_tracks = 10}), Error);
+  EXPECT_THROW(VisualOdometry(VisualOdometryOptions{.revise_spans = -1}), Error);
 }
 
 }  // namespace

@@ -39,6 +39,7 @@ struct VoWindowError {
 struct VoEvalSummary {
   int frames = 0, placed = 0, keyframes = 0;  ///< the first frame counts as placed (it is the origin)
   int recovered = 0;               ///< placed by a second tracking pass from their first pose
+  int revised = 0;                 ///< frames whose motion carries the last keyframes solved again at a new offset
   double disparity_offset_px = 0;  ///< the visual odometry's estimate at the end
   double distance_m = 0;
   double end_translation_error_m = 0, end_translation_pct = 0;

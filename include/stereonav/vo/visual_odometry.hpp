@@ -11,7 +11,8 @@
 // frame is measured against it. Without an encoder prediction, the last measured motion is the prior;
 // when the prior is off (the first frames, a sudden turn), RANSAC over the tracks that followed gives
 // a pose to track again from. A disparity offset common to all stereo matches (a rectification off
-// by a pixel) is estimated from the motion and taken into the depths.
+// by a pixel) is estimated from the motion and taken into the depths; when it moves, the last
+// keyframes' poses are solved again with it, and the next motion carries the change.
 #include <memory>
 #include <optional>
 
@@ -49,6 +50,10 @@ struct VisualOdometryOptions {
   /// (a rectification off by a pixel makes far points too far), and use it for later keyframes.
   bool estimate_disparity_offset = true;
   double max_disparity_offset_px = 3.0;  ///< the estimate is kept within +- this
+  /// When the offset moves, the poses of the last this many keyframes, each in the one before, are
+  /// solved again with their points at the new offset, and the next motion reported carries the
+  /// change (VisualOdometryResult::revised); 0: what was measured stays.
+  int revise_spans = 20;
   void validate() const;
 };
 
@@ -58,12 +63,15 @@ struct VisualOdometryResult {
   bool measured = false;
   VisualHeadingReading reading;  ///< the heading change since the previous frame
   geometry::Transform robot_now_in_keyframe = geometry::Transform::Identity();  ///< against the keyframe measured
-  geometry::Transform motion = geometry::Transform::Identity();  ///< this frame's robot pose in the previous one's
+  /// This frame's robot pose in the previous one's, as now known: chaining the motions gives the
+  /// chain of keyframes as last measured (with `revised`, the change of its past spans is in it).
+  geometry::Transform motion = geometry::Transform::Identity();
   int tracked = 0, inliers = 0;
   bool new_keyframe = false;  ///< this frame is the keyframe the next are measured against
   bool reanchored = false;    ///< the keyframe's corners were lost: measured against the previous frame
   bool recovered = false;     ///< the prior was off: measured by a second pass from the first tracks' pose
   double disparity_offset_px = 0;  ///< the disparity offset in use after this frame
+  bool revised = false;  ///< the offset moved: the last keyframes' poses were solved again (see motion)
 };
 
 class VisualOdometry {
