@@ -41,8 +41,16 @@ void runMapEval(EvalArgs a) {
     per_world.emplace_back(w, std::move(t));
   }
   line("all", total);
+  for (const auto& [name, t] : per_world) {
+    if (t.low_tops == 0) continue;
+    fmt::print("{}: {} visible cells under low tops ({} with the top out of view), {:.4f} made impassable, {:.4f} called Passable; "
+               "recall with only the obstacles in view {:.4f}\n",
+               name, t.low_tops, t.low_tops_unseen, eval::MapTally::ratio(t.low_tops_found, t.low_tops),
+               eval::MapTally::ratio(t.low_tops_passable, t.low_tops), t.recallTopsInView());
+  }
   fmt::print("visible: the stereo pair sees the cell's true points (the left view's, less those the right camera cannot see);\n"
-             "recall: visible true-obstacle cells the map makes impassable (Obstacle, an obstacle's robot mask, or a frontier);\n"
+             "recall: visible true-obstacle cells the map makes impassable (Obstacle, an obstacle's robot mask, or a frontier),\n"
+             "        where the obstacle was in view, and every visible cell under a top lower than the body;\n"
              "recall-obst: by obstacle evidence only (Obstacle or its mask); missed: called Passable (the rest are Unknown);\n"
              "false: known free cells marked Obstacle with no true obstacle within one cell; '=1c': the same cell only;\n"
              "recall-left: recall with 'visible' taken from the left view alone (cells the right camera cannot see count);\n"

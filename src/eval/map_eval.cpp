@@ -75,6 +75,7 @@ MapTally evaluateMapWorld(const std::string& name, const MapEvalOptions& a) {
         if (truth.at(p.x() + di * c, p.y() + dj * c) == sim::TrueCell::kObstacle) return true;
     return false;
   };
+  const std::uint16_t required_bands = a.pipeline.requiredBodyBands();
   MapTally t;
   sim::RenderedStereo r;
   for (int s = 0; s < a.seeds; ++s) {
@@ -107,7 +108,12 @@ MapTally evaluateMapWorld(const std::string& name, const MapEvalOptions& a) {
         if (l.x() < 0.0 || l.x() > a.pipeline.window.range_m) continue;  // within the range ahead
         const Eigen::Vector2d p = frame.toWorld(l);
         if (!world.inside(p.x(), p.y())) continue;
-        const mapping::CellClass cls = m.cls[cell];
+        mapping::CellClass cls = m.cls[cell];
+        // The clearance rule, as the world grid applies it: floor seen under bands never seen free is
+        // not Passable.
+        if (required_bands != 0 && cls == mapping::CellClass::kPassable &&
+            (m.free_bands[static_cast<std::size_t>(cell)] & required_bands) != required_bands)
+          cls = mapping::CellClass::kUnknown;
         ++t.cells;
         t.unknown += cls == mapping::CellClass::kUnknown;
         const bool by_obstacle = cls == mapping::CellClass::kObstacle || cls == mapping::CellClass::kBlocked;
@@ -130,8 +136,18 @@ MapTally evaluateMapWorld(const std::string& name, const MapEvalOptions& a) {
         ++t.visible;
         t.visible_unknown += cls == mapping::CellClass::kUnknown;
         if (true_obstacle) {
-          if (!sawObstacle(seen)) continue;
+          // A low top's cell counts whether or not its top was in view: the floor under it was.
+          const bool low_top = sim::underLowTop(world, sim::RobotGeometry{}, p);
+          const bool saw = sawObstacle(seen);
+          if (!saw && !low_top) continue;
           ++t.obstacles;
+          if (low_top) {
+            ++t.low_tops;
+            t.low_tops_found += impassable;
+            t.low_tops_passable += cls == mapping::CellClass::kPassable;
+            t.low_tops_unseen += !saw;
+            t.low_tops_unseen_found += !saw && impassable;
+          }
           if (!impassable) {
             t.miss_rows.push_back(fmt::format("{},{},{},{:.3f},{:.3f},{:.2f},{:.1f},{:.2f},{:.2f},{:.2f},{:.2f},{},{}\n", name, seed, k,
                                               where.x_m, where.y_m, radToDeg(where.yaw_rad), radToDeg(view.pan_rad), p.x(), p.y(),
@@ -162,13 +178,15 @@ std::string mapTallyJson(const MapTally& t) {
       "\"false_obstacle_rate\": {}, \"unknown_share\": {}, "
       "\"obstacle_recall_by_obstacle_evidence\": {}, \"obstacle_missed_as_passable\": {}, "
       "\"obstacle_recall_left_view\": {}, \"obstacle_cells_left_view\": {}, \"obstacle_recall_exact_cell\": {}, \"false_obstacle_rate_exact_cell\": {}, \"unknown_share_of_visible\": {}, "
-      "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"mean_ms\": {{\"match\": {}, \"grid\": {}, "
-      "\"evaluate\": {}, \"plan\": {}}}}}",
+      "\"obstacle_cells\": {}, \"free_cells\": {}, \"cells\": {}, \"obstacle_recall_tops_in_view\": {}, "
+      "\"low_top_cells\": {}, \"low_top_cells_top_unseen\": {}, \"low_top_recall\": {}, \"low_top_missed_as_passable\": {}, "
+      "\"mean_ms\": {{\"match\": {}, \"grid\": {}, \"evaluate\": {}, \"plan\": {}}}}}",
       t.frames, num(t.recall()), num(recall_ci.lo), num(recall_ci.hi), t.misses(), num(t.falseRate()), num(t.unknownShare()), num(MapTally::ratio(t.found_obstacle, t.obstacles)),
       num(MapTally::ratio(t.missed_as_passable, t.obstacles)),
       num(MapTally::ratio(t.found_left_view, t.obstacles_left_view)), t.obstacles_left_view, num(MapTally::ratio(t.found_exact, t.obstacles)),
       num(MapTally::ratio(t.false_exact, t.free)), num(MapTally::ratio(t.visible_unknown, t.visible)), t.obstacles, t.free,
-      t.cells, num(mean.match_ms), num(mean.grid_ms), num(mean.evaluate_ms), num(mean.plan_ms));
+      t.cells, num(t.recallTopsInView()), t.low_tops, t.low_tops_unseen, num(MapTally::ratio(t.low_tops_found, t.low_tops)),
+      num(MapTally::ratio(t.low_tops_passable, t.low_tops)), num(mean.match_ms), num(mean.grid_ms), num(mean.evaluate_ms), num(mean.plan_ms));
 }
 
 void writeMapEvalReport(const std::filesystem::path& dir, const MapTally& total,

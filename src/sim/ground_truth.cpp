@@ -41,6 +41,25 @@ bool obstacleAt(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p
 
 }  // namespace
 
+bool underLowTop(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p) {
+  if (!w.inside(p.x(), p.y())) return false;
+  const double ground = w.groundHeight(p.x(), p.y());
+  const double lo = ground + r.ground_clearance_m, hi = ground + r.body_height_m;
+  bool hangs = false;
+  for (const Solid& s : w.solids) {
+    if (s.role != SolidRole::kObstacle || s.bounds.max().z() <= lo || s.bounds.min().z() >= hi) continue;
+    if (!insideFootprint(s.footprint, p)) continue;
+    if (s.bounds.min().z() <= lo) return false;
+    hangs = true;
+  }
+  for (const CylinderSolid& c : w.cylinders) {
+    if (c.z_top_m <= lo || c.z_bottom_m >= hi || (c.centre - p).norm() > c.radius_m) continue;
+    if (c.z_bottom_m <= lo) return false;
+    hangs = true;
+  }
+  return hangs;
+}
+
 TraversabilityGrid trueTraversability(const World& w, const RobotGeometry& r, double cell) {
   TraversabilityGrid g;
   g.cell_m = cell;

@@ -181,6 +181,18 @@ if "$bin" map-eval --world room --poses 2 --seeds 1 --out "$work/me" >"$work/me.
 else
   bad "map-eval: $(tail -3 "$work/me.txt")"
 fi
+# The cells under table_ramp's low table count in the recall: in single frames at 30 degrees the
+# top is mostly out of view, and the floor seen under it is Passable by the paper's rule, Unknown
+# by the clearance rule.
+low_top_passable() { grep -o '"low_top_missed_as_passable": [0-9.]*' "$1/summary.json" | head -1 | awk '{print $2}'; }
+if "$bin" map-eval --world table_ramp --poses 10 --first-seed 2 --seeds 1 --out "$work/mel" >"$work/mel.txt" 2>&1 &&
+  "$bin" map-eval --world table_ramp --poses 10 --first-seed 2 --seeds 1 --require-clearance --out "$work/mer" >"$work/mer.txt" 2>&1 &&
+  grep -q '"low_top_cells": [1-9]' "$work/mel/summary.json" && grep -q "visible cells under low tops" "$work/mel.txt" &&
+  awk -v a="$(low_top_passable "$work/mel")" -v b="$(low_top_passable "$work/mer")" 'BEGIN { exit !(a > 0.2 && b == 0) }'; then
+  ok
+else
+  bad "map-eval low tops: $(tail -3 "$work/mel.txt") / $(low_top_passable "$work/mel") $(low_top_passable "$work/mer")"
+fi
 expect_error "map pose in obstacle" "inside an obstacle" "$work/mo1" -- map --world room --pose 3,2.2,0 --out "$work/mo1"
 expect_error "map pose outside" "lies outside world" "$work/mo2" -- map --world room --pose 30,2,0 --out "$work/mo2"
 expect_error "map limits crossed" "overhang_limit_m" "$work/mo3" -- map --world room --step-limit 0.8 --out "$work/mo3"

@@ -26,6 +26,17 @@ TEST(GroundTruth, TablesLowAndHighRampsAndSills) {
   EXPECT_EQ(fine.at(6.0, 4.6), TrueCell::kObstacle);
 }
 
+TEST(GroundTruth, ALowTopIsWhatHangsInTheBodysHeightAndNothingReachesTheFloor) {
+  const World w = loadWorld("table_ramp");
+  const RobotGeometry robot;
+  EXPECT_TRUE(underLowTop(w, robot, {2.6, 4.3}));     // under the 0.45 m table top
+  EXPECT_FALSE(underLowTop(w, robot, {2.025, 3.925}));  // its leg stands on the floor
+  EXPECT_FALSE(underLowTop(w, robot, {4.4, 3.0}));    // under the 0.90 m table: above the body
+  EXPECT_FALSE(underLowTop(w, robot, {6.0, 4.6}));    // the crate stands on the floor
+  EXPECT_FALSE(underLowTop(w, robot, {0.5, 0.5}));    // open floor
+  EXPECT_FALSE(underLowTop(w, robot, {-1.0, 0.5}));   // outside the world
+}
+
 TEST(GroundTruth, ShortestPathGoesRoundAWall) {
   const World open = parseWorld("bounds: [0, 0, 10, 6]\nstart: {x: 1, y: 3}\ngoal: {x: 9, y: 3}\n", "t");
   EXPECT_NEAR(*shortestPathLength(open, RobotGeometry{}), 8.0, 0.1);

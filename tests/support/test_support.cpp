@@ -2,6 +2,10 @@
 
 #include <fstream>
 #include <sstream>
+#include <system_error>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 #include <unistd.h>
 
@@ -30,12 +34,34 @@ void expectErrorMentioning(const std::function<void()>& f, const std::string& pa
   }
 }
 
+namespace {
+
+/// The directories this process made, removed when it ends with every test passed (a failed test's
+/// are kept to look at, as with STEREONAV_KEEP_TEST_DIRS set).
+class TempDirs {
+ public:
+  void add(const std::filesystem::path& dir) { dirs_.push_back(dir); }
+  ~TempDirs() {
+    if (std::getenv("STEREONAV_KEEP_TEST_DIRS") || ::testing::UnitTest::GetInstance()->Failed()) return;
+    std::error_code ec;
+    for (const auto& dir : dirs_) std::filesystem::remove_all(dir, ec);
+  }
+
+ private:
+  std::vector<std::filesystem::path> dirs_;
+};
+
+}  // namespace
+
 std::filesystem::path freshTempDir(const std::string& name) {
   // The process id, not gtest's random seed: CTest runs the tests of one binary as concurrent
   // processes, and the seed (the clock's milliseconds) can be the same in two of them.
   const auto dir = std::filesystem::temp_directory_path() / ("stereonav_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  // Made after gtest's own singleton, so destroyed before it.
+  static TempDirs made;
+  made.add(dir);
   return dir;
 }
 

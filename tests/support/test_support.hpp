@@ -29,7 +29,8 @@ void expectErrorMentioning(const std::function<void()>& f, const std::string& pa
 /// A file's whole content ("" when it cannot be read).
 std::string readTextFile(const std::filesystem::path& path);
 
-/// A fresh empty directory under the test's temporary folder.
+/// A fresh empty directory under the test's temporary folder, removed when the process ends with
+/// every test passed (kept after a failure, or with STEREONAV_KEEP_TEST_DIRS set).
 std::filesystem::path freshTempDir(const std::string& name);
 
 }  // namespace stereonav::test

@@ -30,6 +30,11 @@ struct TraversabilityGrid {
 /// obstacle within the body's height band, or where the ground steps by more than the clearance.
 TraversabilityGrid trueTraversability(const World& world, const RobotGeometry& robot, double cell_m);
 
+/// Whether what stands in the body's height band over `p` only hangs there: something whose underside
+/// is above the ground clearance (a table top lower than the body), and nothing reaching down to the
+/// ground. The floor under it is in view from afar while the top is not.
+bool underLowTop(const World& world, const RobotGeometry& robot, const Eigen::Vector2d& p);
+
 /// Whether the robot's footprint (a disc of its half diagonal) can travel from start to goal on the grid.
 bool goalReachable(const World& world, const RobotGeometry& robot);
 
