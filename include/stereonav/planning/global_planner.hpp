@@ -33,7 +33,7 @@ struct GlobalPlannerOptions {
   bool enabled = true;          ///< off: the paper's rule, the arc end nearest the goal in a straight line
   double inflation_m = 0.2;     ///< the body's half width (0.15 m) and half a cell: impassable
   double mask_reach_m = 0.29;   ///< as far as the 5 x 5 robot mask reaches (2 cells diagonally) ...
-  double mask_cost = 10.0;      ///< ... costs this much more per metre
+  double mask_cost = 30.0;      ///< ... costs this much more per metre (docs/planning.md: 10, 20, 30, 50 tried)
   double near_band_m = 0.4;     ///< extra cost beyond the mask's reach falls to 0 over this distance ...
   double near_weight = 1.5;     ///< ... from this much per metre
   double unknown_cost = 0.25;   ///< extra per metre of Unknown cells
