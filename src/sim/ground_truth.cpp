@@ -1,6 +1,8 @@
 #include "stereonav/sim/ground_truth.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <queue>
 
 namespace stereonav::sim {
@@ -26,38 +28,32 @@ bool insideFootprint(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vect
   return true;
 }
 
-bool obstacleAt(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p) {
-  if (!w.inside(p.x(), p.y())) return true;
+/// The lowest underside, above the ground clearance or not, of what stands in the body's height band
+/// over `p` (a point inside the world), relative to that clearance [m]; nullopt where nothing does.
+std::optional<double> lowestUndersideInBand(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p) {
   const double ground = w.groundHeight(p.x(), p.y());
   const double lo = ground + r.ground_clearance_m, hi = ground + r.body_height_m;
+  std::optional<double> lowest;
+  const auto take = [&](double bottom_m) { lowest = std::min(lowest.value_or(bottom_m - lo), bottom_m - lo); };
   for (const Solid& s : w.solids) {
     if (s.role != SolidRole::kObstacle || s.bounds.max().z() <= lo || s.bounds.min().z() >= hi) continue;
-    if (insideFootprint(s.footprint, p)) return true;
+    if (insideFootprint(s.footprint, p)) take(s.bounds.min().z());
   }
   for (const CylinderSolid& c : w.cylinders)
-    if (c.z_top_m > lo && c.z_bottom_m < hi && (c.centre - p).norm() <= c.radius_m) return true;
-  return false;
+    if (c.z_top_m > lo && c.z_bottom_m < hi && (c.centre - p).norm() <= c.radius_m) take(c.z_bottom_m);
+  return lowest;
+}
+
+bool obstacleAt(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p) {
+  return !w.inside(p.x(), p.y()) || lowestUndersideInBand(w, r, p).has_value();
 }
 
 }  // namespace
 
 bool underLowTop(const World& w, const RobotGeometry& r, const Eigen::Vector2d& p) {
   if (!w.inside(p.x(), p.y())) return false;
-  const double ground = w.groundHeight(p.x(), p.y());
-  const double lo = ground + r.ground_clearance_m, hi = ground + r.body_height_m;
-  bool hangs = false;
-  for (const Solid& s : w.solids) {
-    if (s.role != SolidRole::kObstacle || s.bounds.max().z() <= lo || s.bounds.min().z() >= hi) continue;
-    if (!insideFootprint(s.footprint, p)) continue;
-    if (s.bounds.min().z() <= lo) return false;
-    hangs = true;
-  }
-  for (const CylinderSolid& c : w.cylinders) {
-    if (c.z_top_m <= lo || c.z_bottom_m >= hi || (c.centre - p).norm() > c.radius_m) continue;
-    if (c.z_bottom_m <= lo) return false;
-    hangs = true;
-  }
-  return hangs;
+  const std::optional<double> underside = lowestUndersideInBand(w, r, p);
+  return underside && *underside > 0.0;  // it hangs above the clearance, and nothing reaches lower
 }
 
 TraversabilityGrid trueTraversability(const World& w, const RobotGeometry& r, double cell) {

@@ -194,7 +194,7 @@ TEST(VisualOdometry, ARectificationOffByAPixelIsFoundFromTheMotion) {
   const StraightDrive found = driveStraight(cam, 1, {});
   const StraightDrive unestimated = driveStraight(cam, 1, VisualOdometryOptions{.estimate_disparity_offset = false});
   EXPECT_NEAR(found.offset_px, 1.0, 0.2);                                                 // (0.91)
-  EXPECT_LT(std::abs(found.forward_m - 1.5), 0.6 * std::abs(unestimated.forward_m - 1.5));  // (+1.0 % against +2.6 %)
+  EXPECT_LT(std::abs(found.forward_m - 1.5), 0.6 * std::abs(unestimated.forward_m - 1.5));  // (+0.28 % against +2.6 %)
   const StraightDrive true_rectification = driveStraight(cam, 0, {});  // nothing to find
   EXPECT_NEAR(true_rectification.offset_px, 0.0, 0.1);                 // (0.008)
   EXPECT_NEAR(true_rectification.forward_m, 1.5, 0.01);                // (1.498)
