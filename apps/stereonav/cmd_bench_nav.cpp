@@ -27,7 +27,7 @@ struct BenchArgs {
   bool no_map_fixes = false;
   bool no_pair_check = false;
   bool no_side_steps = false, require_clearance = false;
-  bool moving_tracker = false;
+  bool no_moving_tracker = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -64,7 +64,7 @@ void runBenchNav(const BenchArgs& a) {
   options.check_pair_sync = !a.no_pair_check;
   options.perception.obstacles.steps_across_rows = !a.no_side_steps;
   options.perception.require_clearance = a.require_clearance;
-  if (a.moving_tracker) options.moving_tracker.enabled = true;
+  if (a.no_moving_tracker) options.moving_tracker.enabled = false;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -108,9 +108,9 @@ void registerBenchNav(CLI::App& app) {
                 "use every stereo pair that sees, without checking that its two images are of one moment (pair_sync.hpp; for comparisons)");
   cmd->add_flag("--no-side-steps", a->no_side_steps, kNoSideStepsHelp);
   cmd->add_flag("--require-clearance", a->require_clearance, kRequireClearanceHelp);
-  cmd->add_flag("--moving-tracker", a->moving_tracker,
-                "track what moves and plan round it where the camera cannot see it (moving_tracker.hpp; off by default, "
-                "docs/planning.md; a robot config's moving_tracker: true does the same)");
+  cmd->add_flag("--no-moving-tracker", a->no_moving_tracker,
+                "do not track what moves, nor plan round it where the camera cannot see it (moving_tracker.hpp, docs/planning.md; "
+                "for comparisons; a robot config's moving_tracker: false does the same)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

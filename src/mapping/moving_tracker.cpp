@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "stereonav/core/validate.hpp"
 
@@ -64,6 +65,7 @@ void MovingTrackerOptions::validate() const {
               "in [forget_s, 600] s");
   requireThat(near_m >= 0 && near_m <= 5, "moving_tracker.near_m", near_m, "in [0, 5] m");
   requireThat(cleared_share > 0 && cleared_share <= 1, "moving_tracker.cleared_share", cleared_share, "in (0, 1]");
+  requireThat(max_known_share > 0 && max_known_share <= 1, "moving_tracker.max_known_share", max_known_share, "in (0, 1]");
 }
 
 Eigen::Vector2d MovingTrack::predicted(double dt_s, double horizon_s) const {
@@ -78,7 +80,9 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
   const GridGeometry& g = local.geometry;
   const PlanarFrame frame(robot);
   blobs_.clear();
-  label_.assign(static_cast<std::size_t>(g.size()), -2);  // -2: not appeared, -1: appeared, not labelled
+  // -2: nothing standing; -1: standing, appeared (on floor seen free), not yet in a blob; -3: standing
+  // where the grid knows an obstacle or has not seen the floor free; -4: standing, out of range.
+  label_.assign(static_cast<std::size_t>(g.size()), -2);
   const double range2 = options_.max_range_m * options_.max_range_m;
   for (int cell = 0; cell < g.size(); ++cell) {
     // What stands on the floor (a height above it, or hidden behind a hole in the disparity); a
@@ -88,13 +92,43 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
       continue;
     }
     const Eigen::Vector2d c = g.centre(cell);
-    if (c.squaredNorm() > range2) continue;
+    if (c.squaredNorm() > range2) {
+      label_[cell] = -4;
+      continue;
+    }
     const Eigen::Vector2d w = frame.toWorld(c);
-    if (grid.logOddsAt(w.x(), w.y()) <= options_.seen_free_log_odds) label_[cell] = -1;
+    label_[cell] = grid.logOddsAt(w.x(), w.y()) <= options_.seen_free_log_odds ? -1 : -3;
   }
-  // 8-connected with one-cell gaps bridged (a person's front seen as a broken arc of cells).
-  constexpr int kReach = 2;
+  // The frame's standing cells, 8-connected, and how many in each were known before (-3): an
+  // appeared blob that is the small part of a known thing is its edge seen a little off.
+  component_.assign(static_cast<std::size_t>(g.size()), -1);
+  known_in_component_.clear();
   std::vector<int> stack, members;
+  for (int seed = 0; seed < g.size(); ++seed) {
+    if (label_[seed] == -2 || component_[seed] >= 0) continue;
+    const int id = static_cast<int>(known_in_component_.size());
+    known_in_component_.push_back(0);
+    component_[seed] = id;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const int cell = stack.back();
+      stack.pop_back();
+      known_in_component_[id] += label_[cell] == -3;
+      const int i = g.col(cell), j = g.row(cell);
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          if (!g.contains(i + di, j + dj)) continue;
+          const int other = g.index(i + di, j + dj);
+          if (label_[other] == -2 || component_[other] >= 0) continue;
+          component_[other] = id;
+          stack.push_back(other);
+        }
+    }
+  }
+  // The appeared cells in blobs: 8-connected with one-cell gaps bridged (a person's front seen as a
+  // broken arc of cells).
+  constexpr int kReach = 2;
+  std::vector<int> touched;
   for (int seed = 0; seed < g.size(); ++seed) {
     if (label_[seed] != -1) continue;
     const int id = static_cast<int>(blobs_.size());
@@ -117,12 +151,19 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     }
     MovingBlob b;
     b.cells = static_cast<int>(members.size());
-    for (const int m : members) b.centre_m += frame.toWorld(g.centre(m));
+    touched.clear();
+    for (const int m : members) {
+      b.centre_m += frame.toWorld(g.centre(m));
+      if (std::find(touched.begin(), touched.end(), component_[m]) == touched.end()) touched.push_back(component_[m]);
+    }
     b.centre_m /= b.cells;
     for (const int m : members) b.extent_m = std::max(b.extent_m, (frame.toWorld(g.centre(m)) - b.centre_m).norm());
+    for (const int c : touched) b.known_cells += known_in_component_[c];
     blobs_.push_back(b);
   }
-  std::erase_if(blobs_, [&](const MovingBlob& b) { return b.cells < options_.min_cells; });
+  std::erase_if(blobs_, [&](const MovingBlob& b) {
+    return b.cells < options_.min_cells || b.known_cells > options_.max_known_share * (b.cells + b.known_cells);
+  });
 }
 
 void MovingTracker::trace(const MovingTrack& t) {

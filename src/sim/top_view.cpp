@@ -1,6 +1,9 @@
 #include "stereonav/sim/top_view.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -12,14 +15,53 @@ cv::Point TopView::toPixel(double x_m, double y_m) const {
                    image.rows - 1 - static_cast<int>(std::lround((y_m - y0_m) * px_per_m)));
 }
 
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kCaptionScale = 0.4;
+constexpr int kCaptionLinePx = 15;
+
+/// `text` broken at spaces into lines at most `width_px` wide in the caption's font (a word wider
+/// than that gets a line of its own).
+std::vector<std::string> wrapped(const std::string& text, int width_px) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = std::min(text.find(' ', at), text.size());
+    const std::string word = text.substr(at, end - at);
+    const std::string longer = line.empty() ? word : line + " " + word;
+    int baseline = 0;
+    if (!line.empty() && cv::getTextSize(longer, kFont, kCaptionScale, 1, &baseline).width > width_px) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = longer;
+    }
+    at = end + 1;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+}  // namespace
+
 TopView drawTopView(const World& w, double px_per_m) {
   TopView view;
   view.px_per_m = px_per_m;
   const double margin = 0.5;
-  view.x0_m = w.x_min_m - margin;
-  view.y0_m = w.y_min_m - margin;
   const int cols = static_cast<int>(std::ceil((w.x_max_m - w.x_min_m + 2 * margin) * px_per_m));
-  const int rows = static_cast<int>(std::ceil((w.y_max_m - w.y_min_m + 2 * margin) * px_per_m)) + 44;
+  // The caption, wrapped to the image's width, gets a band of its own below the world's margin.
+  const int caption_x = 10 + static_cast<int>(px_per_m) + 12;  // right of the scale bar
+  const std::vector<std::string> caption_lines = wrapped(
+      fmt::format("world '{}': red obstacles, orange tables, green ramps, yellow sills, {}", w.name,
+                  w.people.empty() ? "violet ferrous objects (circle: where their field exceeds 10% of the earth's)"
+                                   : "violet ferrous objects (circle: field > 10% of the earth's); blue: people, their walks dashed"),
+      std::max(40, cols - caption_x - 6));
+  const int band_px = kCaptionLinePx * static_cast<int>(caption_lines.size()) + 8;
+  view.x0_m = w.x_min_m - margin;
+  view.y0_m = w.y_min_m - margin - band_px / px_per_m;
+  const int rows = static_cast<int>(std::ceil((w.y_max_m - w.y_min_m + 2 * margin) * px_per_m)) + band_px + 44;
   view.image = cv::Mat(rows, cols, CV_8UC3, cv::Scalar(60, 60, 60));
   cv::rectangle(view.image, view.toPixel(w.x_min_m, w.y_max_m), view.toPixel(w.x_max_m, w.y_min_m),
                 cv::Scalar(225, 225, 225), cv::FILLED);
@@ -75,17 +117,16 @@ TopView drawTopView(const World& w, double px_per_m) {
   cv::drawMarker(view.image, g, cv::Scalar(0, 160, 0), cv::MARKER_CROSS, 16, 3, cv::LINE_AA);
   cv::putText(view.image, "start", s + cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(200, 90, 0), 1, cv::LINE_AA);
   cv::putText(view.image, "goal", g + cv::Point(10, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 120, 0), 1, cv::LINE_AA);
-  // Scale bar and caption along the bottom.
-  const cv::Point bar0(10, rows - 26), bar1(10 + static_cast<int>(px_per_m), rows - 26);
+  // Scale bar and caption in the band along the bottom.
+  const int first_baseline = rows - band_px + kCaptionLinePx - 2;
+  const cv::Point bar0(10, first_baseline - 4), bar1(10 + static_cast<int>(px_per_m), first_baseline - 4);
   cv::line(view.image, bar0, bar1, cv::Scalar(255, 255, 255), 3);
-  const auto caption = [&](const std::string& text, int y) {
-    cv::putText(view.image, text, cv::Point(bar1.x + 12, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255),
-                1, cv::LINE_AA);
-  };
-  caption(fmt::format("1 m     world '{}': red obstacles, orange tables, green ramps, yellow sills,", w.name), rows - 22);
-  caption(w.people.empty() ? "violet ferrous objects (circle: where their field exceeds 10% of the earth's)"
-                           : "violet ferrous objects (circle: field > 10% of the earth's); blue: people, their walks dashed",
-          rows - 7);
+  cv::putText(view.image, "1 m", bar0 + cv::Point(0, kCaptionLinePx), kFont, kCaptionScale, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
+  for (std::size_t k = 0; k < caption_lines.size(); ++k) {
+    cv::putText(view.image, caption_lines[k], cv::Point(caption_x, first_baseline + kCaptionLinePx * static_cast<int>(k)), kFont,
+                kCaptionScale, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
   return view;
 }
 

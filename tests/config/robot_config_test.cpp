@@ -129,11 +129,11 @@ TEST(RobotConfig, TheMatcherKeyChoosesTheStereoMatcherAndWritesBack) {
   EXPECT_NE(errorOf("matcher: bm\n").find("line 1: matcher: 'bm': use sad or sgm"), std::string::npos) << errorOf("matcher: bm\n");
 }
 
-TEST(RobotConfig, TheMovingTrackerKeyTurnsItOnAndWritesBack) {
-  EXPECT_FALSE(parseRobotConfig("", "empty.yaml", {}).moving_tracker);
-  const RobotConfig c = parseRobotConfig("moving_tracker: true\n", "robot.yaml", {});
-  EXPECT_TRUE(c.moving_tracker);
-  EXPECT_TRUE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).moving_tracker);
+TEST(RobotConfig, TheMovingTrackerKeyTurnsItOffAndWritesBack) {
+  EXPECT_TRUE(parseRobotConfig("", "empty.yaml", {}).moving_tracker);  // on by default
+  const RobotConfig c = parseRobotConfig("moving_tracker: false\n", "robot.yaml", {});
+  EXPECT_FALSE(c.moving_tracker);
+  EXPECT_FALSE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).moving_tracker);
   EXPECT_NE(errorOf("moving_tracker: maybe\n").find("moving_tracker"), std::string::npos) << errorOf("moving_tracker: maybe\n");
 }
 

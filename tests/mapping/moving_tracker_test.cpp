@@ -27,7 +27,7 @@ TerrainMap frame(std::optional<Eigen::Vector2d> at, double x_seen_from = 0.5) {
   return m;
 }
 
-/// The tracker on (it is off by default), with its default options.
+/// The tracker on, with its default options.
 MovingTrackerOptions on() {
   MovingTrackerOptions o;
   o.enabled = true;
@@ -123,6 +123,39 @@ TEST(MovingTracker, ASlopeOrATableTopAppearingIsNotSomethingWalking) {
   }
 }
 
+/// `m` with obstacle cells of something standing (1.7 m top) at the centres in [lo, hi].
+void addStanding(TerrainMap& m, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  for (int cell = 0; cell < kGrid.size(); ++cell) {
+    const Eigen::Vector2d c = kGrid.centre(cell);
+    if ((c.array() < lo.array()).any() || (c.array() > hi.array()).any()) continue;
+    m.cls[cell] = CellClass::kObstacle;
+    m.cause[cell] = ObstacleCause::kObstacle;
+    m.top_m[cell] = 1.7f;
+  }
+}
+
+TEST(MovingTracker, AKnownWallsEndSeenALittleOffIsNotSomethingWalking) {
+  // A wall along x = 2.05 m, y in [-0.5, 0.5], known to the grid, with the floor before it seen
+  // free. A frame sees the wall's end 10 cm nearer than it is: three cells on that floor, but
+  // joined to the ten of the wall the grid knows.
+  WorldGrid grid = seenFree();
+  TerrainMap wall = frame(std::nullopt);
+  addStanding(wall, {2.0, -0.5}, {2.1, 0.5});
+  for (int k = 0; k < 4; ++k) grid.integrate(wall, kRobot, kCamera);
+  TerrainMap off = wall;
+  addStanding(off, {1.9, 0.2}, {2.0, 0.5});
+  MovingTracker tracker(on());
+  EXPECT_TRUE(tracker.update(1.0, off, kRobot, grid).empty());
+  // Without the rule the end starts a track; and a person alone on that floor still does.
+  MovingTrackerOptions every = on();
+  every.max_known_share = 1.0;
+  MovingTracker without(every);
+  EXPECT_EQ(without.update(1.0, off, kRobot, grid).size(), 1u);
+  TerrainMap person = wall;
+  addStanding(person, {1.2, -0.1}, {1.4, 0.1});
+  EXPECT_EQ(tracker.update(1.5, person, kRobot, grid).size(), 1u);
+}
+
 TEST(MovingTracker, ATrackWhosePlaceIsSeenFreeEnds) {
   const WorldGrid grid = seenFree();
   MovingTracker tracker(on());
@@ -143,9 +176,11 @@ TEST(MovingTracker, TwoThingsAreTwoTracks) {
   EXPECT_EQ(tracker.tracksStarted(), 2);
 }
 
-TEST(MovingTracker, OffByDefaultItTracksNothing) {
+TEST(MovingTracker, TurnedOffItTracksNothing) {
   const WorldGrid grid = seenFree();
-  MovingTracker tracker;
+  MovingTrackerOptions off;
+  off.enabled = false;
+  MovingTracker tracker(off);
   EXPECT_TRUE(tracker.update(1.0, frame(Eigen::Vector2d(1.5, 0.0)), kRobot, grid).empty());
   EXPECT_TRUE(tracker.tracks().empty());
 }
@@ -156,6 +191,9 @@ TEST(MovingTracker, RejectsOptionsOutOfRange) {
   EXPECT_THROW(MovingTracker{o}, Error);
   o = {};
   o.cleared_share = 1.5;
+  EXPECT_THROW(MovingTracker{o}, Error);
+  o = {};
+  o.max_known_share = 0;
   EXPECT_THROW(MovingTracker{o}, Error);
 }
 

@@ -455,7 +455,7 @@ TEST(MissionApi, APersonPacingAcrossTheWayMakesTheRobotGoRoundOrWaitNotCollide) 
 // Issue 19: a person walking slowly towards the robot, a little to the left of its way, stops at
 // the robot (0.3 m from its body), nearer than the camera's 0.46 m limit. The robot had seen them
 // coming: with the tracker on it keeps them as an obstacle (moving_tracker.hpp) and goes round;
-// with it off (the default) this mission ends in a collision.
+// with it off this mission ends in a collision.
 TEST(MissionApi, APersonWhoStopsWhereTheCameraCannotSeeIsNotDrivenInto) {
   const sim::World world = sim::parseWorld(
       "bounds: [0, 0, 9, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 8, y: 3}\n"
@@ -463,7 +463,7 @@ TEST(MissionApi, APersonWhoStopsWhereTheCameraCannotSeeIsNotDrivenInto) {
       "oncoming");
   behavior::MissionOptions options = defaultMissionOptions();
   options.estimator = positioning::EstimatorKind::kComplexVisual;  // as run and bench-nav by default
-  options.moving_tracker.enabled = true;
+  ASSERT_TRUE(options.moving_tracker.enabled);                       // on by default
   const MissionOutcome m = simulateMission(world, world.goal, options,
                                            {.seed = 2, .keep_track = false, .observers = {}, .control = nullptr, .on_truth = {},
                                             .wrap_io = {}, .faults = {}});

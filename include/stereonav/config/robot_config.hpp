@@ -28,7 +28,7 @@ struct RobotConfig {
   positioning::EkfOptions ekf;
   RobotHardware robot;
   stereo::MatcherKind matcher = stereo::MatcherKind::kSad;  ///< the stereo matcher the missions run
-  bool moving_tracker = false;  ///< track what moves and plan round it (moving_tracker.hpp; docs/planning.md)
+  bool moving_tracker = true;  ///< track what moves and plan round it (moving_tracker.hpp; docs/planning.md)
   void validate() const;
 };
 

@@ -5,8 +5,9 @@
 // A frame's "appeared" cells are its obstacle cells of something standing (ObstacleCause kObstacle
 // or kHidden; not a slope, a sill or an overhang) where the world grid had seen free floor in
 // several frames (a person walks where the robot has looked; a wall first seen is not one of them).
-// They are grouped into blobs (8-connected cells, gaps of one cell bridged), and each blob is
-// associated with the nearest track's predicted place (constant velocity) within a gate, or starts a
+// They are grouped into blobs (8-connected cells, gaps of one cell bridged); a blob joined to more
+// standing cells the grid already knew than it has itself is the edge of a wall or a box seen a little
+// off, and is dropped. Each blob left is associated with the nearest track's predicted place (constant velocity) within a gate, or starts a
 // track. A track that is not seen again is kept, not forgotten: a person who came within the
 // camera's near limit (0.46 m at 128 disparities), or walked out of its 66 degree view, is still there.
 // It ends when a frame sees free floor over most of its disc, or some seconds after its last
@@ -27,7 +28,7 @@
 namespace stereonav::mapping {
 
 struct MovingTrackerOptions {
-  bool enabled = false;  ///< off by default: see docs/planning.md for what it costs in static worlds
+  bool enabled = true;
   float seen_free_log_odds = kSeenFreeLogOdds;  ///< "seen free": world-grid log-odds at most this
   double max_range_m = 4.0;          ///< appeared cells farther from the robot are not tracked
   int min_cells = 3;                 ///< a smaller blob is noise
@@ -42,6 +43,10 @@ struct MovingTrackerOptions {
   double forget_near_s = 10.0;
   double near_m = 1.0;
   double cleared_share = 0.6;        ///< a track ends when a frame sees this share of its disc as floor
+  /// A blob is dropped when, of the frame's standing cells 8-connected to it, more than this share
+  /// were known before (an obstacle in the grid, or floor not seen free): it is the edge of a wall or
+  /// a box seen a little off, where the floor beside it had been seen free. 1: never dropped.
+  double max_known_share = 0.5;
   void validate() const;
 };
 
@@ -69,6 +74,7 @@ struct MovingBlob {
   Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
   double extent_m = 0.0;  ///< the farthest cell centre from centre_m
   int cells = 0;
+  int known_cells = 0;  ///< the standing cells connected to it that were known before (not appeared)
 };
 
 class MovingTracker {
@@ -96,7 +102,9 @@ class MovingTracker {
   std::vector<MovingTrack> tracks_;
   std::vector<MovingBlob> blobs_;
   std::deque<MovingTrace> traces_;
-  std::vector<int> label_;  ///< per local cell: its blob, -1 none (scratch)
+  std::vector<int> label_;  ///< per local cell: its blob, or what it is before it joins one (scratch)
+  std::vector<int> component_;  ///< per local cell: its 8-connected component of standing cells (scratch)
+  std::vector<int> known_in_component_;  ///< per component: its cells known before (scratch)
   int next_id_ = 0;
 };
 

@@ -10,7 +10,7 @@ namespace stereonav::sim {
 struct TopView {
   cv::Mat image;
   double px_per_m = 80.0;
-  double x0_m = 0, y0_m = 0;  ///< world point at the image's lower left corner
+  double x0_m = 0, y0_m = 0;  ///< world point at the image's lower left corner (below the caption's band)
   cv::Point toPixel(double x_m, double y_m) const;
 };
 
