@@ -27,7 +27,7 @@ struct BenchArgs {
   bool no_map_fixes = false;
   bool no_pair_check = false;
   bool no_side_steps = false, require_clearance = false;
-  bool no_moving_tracker = false;
+  bool no_moving_tracker = false, watch_between_paces = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -65,6 +65,7 @@ void runBenchNav(const BenchArgs& a) {
   options.perception.obstacles.steps_across_rows = !a.no_side_steps;
   options.perception.require_clearance = a.require_clearance;
   if (a.no_moving_tracker) options.moving_tracker.enabled = false;
+  if (a.watch_between_paces) options.watch_between_paces = true;
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -111,6 +112,9 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_flag("--no-moving-tracker", a->no_moving_tracker,
                 "do not track what moves, nor plan round it where the camera cannot see it (moving_tracker.hpp, docs/planning.md; "
                 "for comparisons; a robot config's moving_tracker: false does the same)");
+  cmd->add_flag("--watch-between-paces", a->watch_between_paces,
+                "while driving, look at the stereo pairs between the paces for something coming into the way (off by default, "
+                "docs/planning.md; a robot config's watch_between_paces: true does the same)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

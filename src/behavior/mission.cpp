@@ -87,6 +87,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       start_(start),
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
+      watch_(options.perception),
       world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception)),
       moving_(options.moving_tracker),
       global_(options.global_planner),
@@ -249,6 +250,24 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
   const PlanRecord plan{frame.time_s, pose, goal_level, &pipeline_.plan(), &pipeline_.planner(), direct_clear_};
   for (MissionObserver* o : observers_) o->onFrame(record);
   for (MissionObserver* o : observers_) o->onPlan(plan);
+}
+
+void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
+  const StereoFrame& stereo = *frame.stereo;
+  const Pose3 pose = estimator_->pose();
+  const mapping::FrameTransform level =
+      mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
+  watch_.process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
+  const PlanarFrame body(pose.planar());
+  bool in_way = false;
+  for (const mapping::MovingBlob& b : moving_.blobsOf(watch_.terrain(), pose.planar(), world_grid_)) {
+    const Eigen::Vector2d c = body.toLocal(b.centre_m);
+    in_way = in_way || (c.x() > 0 && c.x() - b.extent_m <= o_.moving_ahead_m && std::abs(c.y()) - b.extent_m <= o_.moving_half_width_m);
+  }
+  if (!in_way) return;
+  moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
+  replan_now_ = true;  // the next cycle maps it: the tracker and the world grid see it too
+  ++result.moving_seen;
 }
 
 MissionControl::Pending Mission::takeRequests(double time_s) {
@@ -448,6 +467,11 @@ MissionResult Mission::run() {
       mapFrame(frame, result);
       last_plan_distance_ = result.estimated_distance_m;
       last_plan_time_ = frame.time_s;
+    } else if (frame.stereo && have_plan_ && command_.v_mps > 0 && o_.watch_between_paces && o_.moving_min_cells > 0 &&
+               finitePose(pose) && !camera_blind_since_s_) {
+      // Only while driving ahead: standing, the paced frames see what comes (watching then kept the
+      // robot standing as long as a person walked a loop before it).
+      watchFrame(frame, result);
     }
     Situation s;
     s.time_s = frame.time_s;

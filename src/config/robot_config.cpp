@@ -124,8 +124,10 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
     const YAML::Node root = rd.load(text);
     RobotConfig c = defaults;
     if (!root || root.IsNull()) return c;  // an empty file: all defaults
-    rd.allowKeys(root, "config", {"estimator", "matcher", "moving_tracker", "odometry", "complex", "ekf", "field", "robot"});
+    rd.allowKeys(root, "config",
+                 {"estimator", "matcher", "moving_tracker", "watch_between_paces", "odometry", "complex", "ekf", "field", "robot"});
     c.moving_tracker = rd.boolean(root, "config", "moving_tracker", c.moving_tracker);
+    c.watch_between_paces = rd.boolean(root, "config", "watch_between_paces", c.watch_between_paces);
     if (const YAML::Node r = root["robot"]) {
       rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
       c.robot.port = rd.text(r, "robot", "port", c.robot.port);
@@ -200,6 +202,10 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
   if (want("moving_tracker")) {
     out += fmt::format("moving_tracker: {}   # track what moves and plan round it (docs/planning.md)\n",
                        c.moving_tracker ? "true" : "false");
+  }
+  if (want("watch_between_paces")) {
+    out += fmt::format("watch_between_paces: {}   # look at the pairs between the paces for what comes into the way (docs/planning.md)\n",
+                       c.watch_between_paces ? "true" : "false");
   }
   for (const Section& s : sections()) {
     if (!want(s.name)) continue;

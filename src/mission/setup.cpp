@@ -56,7 +56,7 @@ namespace {
 config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
                                      const positioning::ComplexOptions& complex) {
   return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}, options.perception.matcher.kind,
-          options.moving_tracker.enabled};
+          options.moving_tracker.enabled, options.watch_between_paces};
 }
 
 void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {
@@ -66,6 +66,7 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
   options.ekf = robot.ekf;
   options.perception.matcher.kind = robot.matcher;
   options.moving_tracker.enabled = robot.moving_tracker;
+  options.watch_between_paces = robot.watch_between_paces;
   options.validate();
 }
 

@@ -255,6 +255,49 @@ TEST(MissionApi, AGoalPixelGoesThroughTheLatestFramesDisparityOrIsRefusedWithThe
   EXPECT_NEAR(valid.goal_m.y(), 2.0, 1.0);
 }
 
+/// How long after `person` first stood in the corridor ahead of the driving robot (0.3 to 1.5 m
+/// ahead, their disc within 0.45 m of the way) the robot stood; nullopt if they never did. The
+/// person walks undisturbed until then (people stop only within 0.3 m of the body).
+std::optional<double> secondsToStandFor(const sim::Person& person, const std::vector<TrackRow>& track) {
+  std::optional<double> entered_s;
+  for (std::size_t k = 1; k < track.size(); ++k) {
+    const TrackRow& r = track[k];
+    if (entered_s) {
+      if (r.command.v_mps == 0.0) return r.time_s - *entered_s;
+      continue;
+    }
+    if (track[k - 1].command.v_mps <= 0.0) continue;
+    const Eigen::Vector2d p = PlanarFrame(r.truth.planar()).toLocal(person.positionAt(person.speed_mps * r.time_s));
+    if (p.x() > 0.3 && p.x() <= 1.5 && std::abs(p.y()) <= 0.45 + person.radius_m) entered_s = r.time_s;
+  }
+  return std::nullopt;
+}
+
+// Issue 19: a person crossing the way at 1.2 m/s is in the corridor ahead for under a second, and
+// a pace at 0.3 m/s takes 0.67 s. While the robot drives, the pairs between the paces are watched
+// (MissionOptions::watch_between_paces): it stands within 0.3 s of the person stepping in, where
+// with the paced frames alone it took 0.6 s.
+TEST(MissionApi, APersonSteppingIntoTheWayStopsTheRobotBeforeTheNextPace) {
+  const sim::World world = sim::parseWorld(
+      "bounds: [0, 0, 9, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 8, y: 3}\n"
+      "objects:\n  - person: {name: crosser, path: [[4.5, 0.6], [4.5, 5.4]], speed: 1.2}\n",
+      "crossing");
+  std::optional<double> stood_s[2];
+  for (const bool watch : {true, false}) {
+    behavior::MissionOptions options = defaultMissionOptions();
+    options.estimator = positioning::EstimatorKind::kComplexVisual;  // a pair every 0.2 s, as by default
+    options.watch_between_paces = watch;
+    const MissionOutcome m = simulateMission(world, world.goal, options,
+                                             {.seed = 1, .keep_track = true, .observers = {}, .control = nullptr, .on_truth = {},
+                                              .wrap_io = {}, .faults = {}});
+    EXPECT_TRUE(m.success()) << behavior::toString(m.result.status) << ": " << m.result.reason;
+    stood_s[watch ? 0 : 1] = secondsToStandFor(world.people[0], m.track);
+  }
+  ASSERT_TRUE(stood_s[0] && stood_s[1]);
+  EXPECT_LE(*stood_s[0], 0.3);
+  EXPECT_GT(*stood_s[1], 0.3);  // a scene where the paced frames alone are late
+}
+
 }  // namespace
 }  // namespace stereonav::mission
 

@@ -101,6 +101,14 @@ struct MissionOptions {
   double moving_ahead_m = 1.5;
   double moving_half_width_m = 0.45;
   double moving_wait_s = 1.0;
+  /// While the robot drives ahead, the stereo pairs taken between the paces (for the visual
+  /// odometry, every visual_every_cycles) are looked at too: matched and evaluated, neither fused
+  /// into the world grid nor planned on. One that shows a blob of the moving tracker's (on floor
+  /// seen free, not a known thing's edge: MovingTracker::blobsOf) in the corridor ahead makes the
+  /// robot wait as above, and map at once. A person walking at 1 m/s crosses the corridor between
+  /// two paces (0.67 s at 0.3 m/s). Off by default: its stops for stereo noise cost the trap worlds
+  /// two missions (docs/planning.md).
+  bool watch_between_paces = false;
   /// What moves, tracked over the frames and kept as an obstacle where it was last seen going
   /// (moving_tracker.hpp): a person who walked into the camera's blind zone is still there.
   mapping::MovingTrackerOptions moving_tracker;
@@ -129,7 +137,7 @@ struct MissionResult {
   int clock_resets = 0;  ///< the robot's clock jumped back by more than a cycle (sensor_clock.hpp)
   int wheel_stalls = 0;  ///< a wheel commanded to turn that did not (wheel_watch.hpp)
   int pairs_out_of_sync = 0;  ///< stereo pairs not used because their images were of two moments
-  int moving_seen = 0;   ///< mapped frames that saw something come into the way (MissionOptions::moving_min_cells)
+  int moving_seen = 0;   ///< mapped or watched frames that saw something come into the way (MissionOptions::moving_min_cells, watch_between_paces)
   int moving_tracks = 0;  ///< things tracked as moving (MissionOptions::moving_tracker)
   std::vector<mapping::MovingTrace> moving_traces;  ///< where they were seen (of the last kMaxTraces tracks)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
@@ -164,6 +172,9 @@ class Mission {
   /// Maps one pair and plans on it; view_yaw_rad: mapped as if the body were turned by that much (the
   /// look-around's frames, whose view lies outside the local grid ahead of the body).
   void mapFrame(const SensorFrame& frame, MissionResult& result, double view_yaw_rad = 0);
+  /// A pair between the paces, looked at for something coming into the way only
+  /// (MissionOptions::watch_between_paces).
+  void watchFrame(const SensorFrame& frame, MissionResult& result);
   /// This frame's obstacle cells in the corridor ahead (MissionOptions::moving_ahead_m) where the world
   /// grid remembers free floor.
   int appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const;
@@ -195,6 +206,7 @@ class Mission {
   long long visual_frames_ = 0, visual_measured_ = 0;
   std::optional<positioning::CompassCalibration> calibration_;
   perception::FramePipeline pipeline_;
+  perception::FramePipeline watch_;  ///< the pairs between the paces (watchFrame), with buffers of its own
   mapping::WorldGrid world_grid_;
   mapping::MovingTracker moving_;
   mapping::TerrainMap window_;

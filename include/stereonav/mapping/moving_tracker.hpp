@@ -90,6 +90,13 @@ class MovingTracker {
   /// mask's reach about it (a stamp there, grown by the mask, would block every arc where it starts).
   void stampInto(double time_s, const Pose2& robot, double keep_clear_m, TerrainMap& window) const;
 
+  /// The blobs of a frame's appeared cells, as update() finds them, the tracks left as they are (a
+  /// frame looked at between the paces, MissionOptions::watch_between_paces). On or off alike.
+  const std::vector<MovingBlob>& blobsOf(const TerrainMap& local, const Pose2& robot, const WorldGrid& grid) {
+    findBlobs(local, robot, grid);
+    return blobs_;
+  }
+
   const std::vector<MovingTrack>& tracks() const { return tracks_; }
   const std::deque<MovingTrace>& traces() const { return traces_; }
   int tracksStarted() const { return next_id_; }
