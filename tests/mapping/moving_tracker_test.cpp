@@ -136,14 +136,14 @@ void addStanding(TerrainMap& m, const Eigen::Vector2d& lo, const Eigen::Vector2d
 
 TEST(MovingTracker, AKnownWallsEndSeenALittleOffIsNotSomethingWalking) {
   // A wall along x = 2.05 m, y in [-0.5, 0.5], known to the grid, with the floor before it seen
-  // free. A frame sees the wall's end 10 cm nearer than it is: three cells on that floor, but
+  // free. A frame sees the wall's end 10 cm nearer than it is: four cells on that floor, but
   // joined to the ten of the wall the grid knows.
   WorldGrid grid = seenFree();
   TerrainMap wall = frame(std::nullopt);
   addStanding(wall, {2.0, -0.5}, {2.1, 0.5});
   for (int k = 0; k < 4; ++k) grid.integrate(wall, kRobot, kCamera);
   TerrainMap off = wall;
-  addStanding(off, {1.9, 0.2}, {2.0, 0.5});
+  addStanding(off, {1.9, 0.1}, {2.0, 0.5});
   MovingTracker tracker(on());
   EXPECT_TRUE(tracker.update(1.0, off, kRobot, grid).empty());
   // Without the rule the end starts a track; and a person alone on that floor still does.

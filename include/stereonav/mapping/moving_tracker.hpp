@@ -31,7 +31,7 @@ struct MovingTrackerOptions {
   bool enabled = true;
   float seen_free_log_odds = kSeenFreeLogOdds;  ///< "seen free": world-grid log-odds at most this
   double max_range_m = 4.0;          ///< appeared cells farther from the robot are not tracked
-  int min_cells = 3;                 ///< a smaller blob is noise
+  int min_cells = 4;                 ///< a smaller blob is noise (stereo noise makes blobs of 3)
   double gate_m = 0.8;               ///< a blob this near a track's predicted place is that track
   double radius_m = 0.35;            ///< the least disc about a track's centre (a person's 0.25 m and a margin)
   double horizon_s = 0.6;            ///< how far ahead a track's velocity is followed
