@@ -1,5 +1,6 @@
 #include "stereonav/behavior/mission.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -87,7 +88,6 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
       start_(start),
       goal_(goal.value_or(Eigen::Vector2d(start.x_m, start.y_m))),
       pipeline_(options.perception),
-      watch_(options.perception),
       world_grid_(gridAround(start, options.world_grid_half_size_m, options.perception)),
       moving_(options.moving_tracker),
       global_(options.global_planner),
@@ -100,6 +100,7 @@ Mission::Mission(RobotIO& io, const MissionOptions& options, const Pose2& start,
   requireThat(has_goal_ || o_.wait_for_goals, "goal", "none", "given (or mission.wait_for_goals on)");
   estimator_ = positioning::makeEstimator(o_.estimator, o_.odometry, start_, o_.complex, o_.ekf);
   if (positioning::usesCamera(o_.estimator)) visual_.emplace(o_.visual);
+  if (o_.watch_between_paces) watch_.emplace(o_.perception);
   command_.tilt_target_rad = o_.tilt_rad;
 }
 
@@ -160,7 +161,7 @@ int Mission::appearedCells(const mapping::TerrainMap& local, const Pose2& robot)
   for (int cell = 0; cell < local.geometry.size(); ++cell) {
     if (local.cls[cell] != mapping::CellClass::kObstacle) continue;
     const Eigen::Vector2d c = local.geometry.centre(cell);
-    if (!(c.x() > 0 && c.x() <= o_.moving_ahead_m && std::abs(c.y()) <= o_.moving_half_width_m)) continue;
+    if (!inCorridorAhead(c)) continue;
     const Eigen::Vector2d w = frame.toWorld(c);
     // Floor seen free in several frames (not just once, nor an edge of what was seen): a person
     // walks where the robot has looked; a wall first matched where its foot was guessed free does not count.
@@ -257,14 +258,13 @@ void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
   const Pose3 pose = estimator_->pose();
   const mapping::FrameTransform level =
       mapping::cameraToLevel(o_.mount, frame.pan_rad, frame.tilt_rad, pose.pitch_rad, pose.roll_rad, o_.wheel_radius_m);
-  watch_.process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
+  watch_->process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
   const PlanarFrame body(pose.planar());
-  bool in_way = false;
-  for (const mapping::MovingBlob& b : moving_.blobsOf(watch_.terrain(), pose.planar(), world_grid_)) {
-    const Eigen::Vector2d c = body.toLocal(b.centre_m);
-    in_way = in_way || (c.x() > 0 && c.x() - b.extent_m <= o_.moving_ahead_m && std::abs(c.y()) - b.extent_m <= o_.moving_half_width_m);
+  const std::vector<mapping::MovingBlob>& blobs = moving_.blobsOf(watch_->terrain(), pose.planar(), world_grid_);
+  if (std::none_of(blobs.begin(), blobs.end(),
+                   [&](const mapping::MovingBlob& b) { return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m); })) {
+    return;
   }
-  if (!in_way) return;
   moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
   replan_now_ = true;  // the next cycle maps it: the tracker and the world grid see it too
   ++result.moving_seen;
@@ -467,7 +467,7 @@ MissionResult Mission::run() {
       mapFrame(frame, result);
       last_plan_distance_ = result.estimated_distance_m;
       last_plan_time_ = frame.time_s;
-    } else if (frame.stereo && have_plan_ && command_.v_mps > 0 && o_.watch_between_paces && o_.moving_min_cells > 0 &&
+    } else if (frame.stereo && have_plan_ && command_.v_mps > 0 && watch_ && o_.moving_min_cells > 0 &&
                finitePose(pose) && !camera_blind_since_s_) {
       // Only while driving ahead: standing, the paced frames see what comes (watching then kept the
       // robot standing as long as a person walked a loop before it).

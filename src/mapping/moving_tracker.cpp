@@ -17,6 +17,27 @@ double distanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, con
   return (p - (a + t * ab)).norm();
 }
 
+/// Grows the region of `seed` (already taken) over the cells within `reach` cells of a member that
+/// `joins`: each is `take`n (after which it no longer joins) and every member `visit`ed. `stack` is scratch.
+template <class Joins, class Take, class Visit>
+void growRegion(const GridGeometry& g, int seed, int reach, std::vector<int>& stack, Joins joins, Take take, Visit visit) {
+  stack.assign(1, seed);
+  while (!stack.empty()) {
+    const int cell = stack.back();
+    stack.pop_back();
+    visit(cell);
+    const int i = g.col(cell), j = g.row(cell);
+    for (int dj = -reach; dj <= reach; ++dj)
+      for (int di = -reach; di <= reach; ++di) {
+        if (!g.contains(i + di, j + dj)) continue;
+        const int other = g.index(i + di, j + dj);
+        if (!joins(other)) continue;
+        take(other);
+        stack.push_back(other);
+      }
+  }
+}
+
 /// The capsule a track covers at `time_s`: its last seen centre to its predicted one.
 struct Capsule {
   Eigen::Vector2d a, b;
@@ -109,21 +130,9 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     const int id = static_cast<int>(known_in_component_.size());
     known_in_component_.push_back(0);
     component_[seed] = id;
-    stack.assign(1, seed);
-    while (!stack.empty()) {
-      const int cell = stack.back();
-      stack.pop_back();
-      known_in_component_[id] += label_[cell] == -3;
-      const int i = g.col(cell), j = g.row(cell);
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-          if (!g.contains(i + di, j + dj)) continue;
-          const int other = g.index(i + di, j + dj);
-          if (label_[other] == -2 || component_[other] >= 0) continue;
-          component_[other] = id;
-          stack.push_back(other);
-        }
-    }
+    growRegion(
+        g, seed, 1, stack, [&](int c) { return label_[c] != -2 && component_[c] < 0; }, [&](int c) { component_[c] = id; },
+        [&](int c) { known_in_component_[id] += label_[c] == -3; });
   }
   // The appeared cells in blobs: 8-connected with one-cell gaps bridged (a person's front seen as a
   // broken arc of cells).
@@ -133,22 +142,10 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     if (label_[seed] != -1) continue;
     const int id = static_cast<int>(blobs_.size());
     label_[seed] = id;
-    stack.assign(1, seed);
     members.clear();
-    while (!stack.empty()) {
-      const int cell = stack.back();
-      stack.pop_back();
-      members.push_back(cell);
-      const int i = g.col(cell), j = g.row(cell);
-      for (int dj = -kReach; dj <= kReach; ++dj)
-        for (int di = -kReach; di <= kReach; ++di) {
-          if (!g.contains(i + di, j + dj)) continue;
-          const int other = g.index(i + di, j + dj);
-          if (label_[other] != -1) continue;
-          label_[other] = id;
-          stack.push_back(other);
-        }
-    }
+    growRegion(
+        g, seed, kReach, stack, [&](int c) { return label_[c] == -1; }, [&](int c) { label_[c] = id; },
+        [&](int c) { members.push_back(c); });
     MovingBlob b;
     b.cells = static_cast<int>(members.size());
     touched.clear();

@@ -5,6 +5,7 @@
 // At the start the robot turns once in place: it calibrates the compass (hard and soft iron) and
 // looks all around (active sensing) before it drives. Observers see every cycle, frame and plan;
 // a MissionControl steers it from other threads.
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -178,6 +179,10 @@ class Mission {
   /// This frame's obstacle cells in the corridor ahead (MissionOptions::moving_ahead_m) where the world
   /// grid remembers free floor.
   int appearedCells(const mapping::TerrainMap& local, const Pose2& robot) const;
+  /// Whether a point of the robot's level frame lies in that corridor, widened by `margin_m`.
+  bool inCorridorAhead(const Eigen::Vector2d& level_m, double margin_m = 0) const {
+    return level_m.x() > 0 && level_m.x() - margin_m <= o_.moving_ahead_m && std::abs(level_m.y()) - margin_m <= o_.moving_half_width_m;
+  }
   /// Takes up the control's requests: a new goal now; returns them for the caller's stop and hold.
   MissionControl::Pending takeRequests(double time_s);
   void setGoal(const Eigen::Vector2d& goal_m, double time_s);
@@ -206,7 +211,8 @@ class Mission {
   long long visual_frames_ = 0, visual_measured_ = 0;
   std::optional<positioning::CompassCalibration> calibration_;
   perception::FramePipeline pipeline_;
-  perception::FramePipeline watch_;  ///< the pairs between the paces (watchFrame), with buffers of its own
+  /// The pairs between the paces (watchFrame), with buffers of its own; only with watch_between_paces.
+  std::optional<perception::FramePipeline> watch_;
   mapping::WorldGrid world_grid_;
   mapping::MovingTracker moving_;
   mapping::TerrainMap window_;

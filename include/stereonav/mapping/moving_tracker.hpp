@@ -6,9 +6,9 @@
 // or kHidden; not a slope, a sill or an overhang) where the world grid had seen free floor in
 // several frames (a person walks where the robot has looked; a wall first seen is not one of them).
 // They are grouped into blobs (8-connected cells, gaps of one cell bridged); a blob joined to more
-// standing cells the grid already knew than it has itself is the edge of a wall or a box seen a little
-// off, and is dropped. Each blob left is associated with the nearest track's predicted place (constant velocity) within a gate, or starts a
-// track. A track that is not seen again is kept, not forgotten: a person who came within the
+// standing cells the grid already knew than it has itself is the edge of a wall or a box seen a
+// little off, and is dropped. Each blob left is associated with the nearest track's predicted place
+// (constant velocity) within a gate, or starts a track. A track that is not seen again is kept, not forgotten: a person who came within the
 // camera's near limit (0.46 m at 128 disparities), or walked out of its 66 degree view, is still there.
 // It ends when a frame sees free floor over most of its disc, or some seconds after its last
 // sighting (more when it is near the robot).
