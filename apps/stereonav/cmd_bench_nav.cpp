@@ -65,7 +65,7 @@ void runBenchNav(const BenchArgs& a) {
   options.perception.obstacles.steps_across_rows = !a.no_side_steps;
   options.perception.require_clearance = a.require_clearance;
   if (a.no_moving_tracker) options.moving_tracker.enabled = false;
-  if (a.watch_between_paces) options.watch_between_paces = true;
+  if (a.watch_between_paces) behavior::watchForPeople(options);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -113,7 +113,8 @@ void registerBenchNav(CLI::App& app) {
                 "do not track what moves, nor plan round it where the camera cannot see it (moving_tracker.hpp, docs/planning.md; "
                 "for comparisons; a robot config's moving_tracker: false does the same)");
   cmd->add_flag("--watch-between-paces", a->watch_between_paces,
-                "while driving, look at the stereo pairs between the paces for something coming into the way (off by default, "
+                "for a robot among people: while driving, look at the stereo pairs between the paces for something coming into "
+                "the way, track a person nearer than the floor in view, give way to what moves (off by default, "
                 "docs/planning.md; a robot config's watch_between_paces: true does the same)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);

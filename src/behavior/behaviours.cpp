@@ -106,6 +106,8 @@ void AvoidOptions::validate() const {
   requireThat(route_change_m > 0, "avoid.route_change_m", route_change_m, "> 0");
   requireThat(blocked_route_s > 0, "avoid.blocked_route_s", blocked_route_s, "> 0");
   requireThat(turn_sweep_radius_m >= 0, "avoid.turn_sweep_radius_m", turn_sweep_radius_m, ">= 0");
+  requireThat(yield_backup_m >= 0 && yield_backup_m <= 1, "avoid.yield_backup_m", yield_backup_m, "in [0, 1] m");
+  requireThat(max_yield_s >= 0, "avoid.max_yield_s", max_yield_s, ">= 0");
 }
 
 namespace {
@@ -164,9 +166,21 @@ void Avoid::onNewPlan(const Situation& s) {
     chosen_ = keep ? chosen_ : p.chosen;
     recovery_step_ = 0;
     backing_up_ = false;
+    yield_since_s_.reset();
     return;
   }
   chosen_ = -1;
+  // Blocked only by what moves, and not in a recovery already: give way, then wait for it to go.
+  if (s.blocked_by_moving && recovery_step_ == 0 && (!yield_since_s_ || s.time_s - *yield_since_s_ < o_.max_yield_s)) {
+    if (!yield_since_s_) {
+      yield_since_s_ = s.time_s;
+      backup_distance_ = s.map ? std::min(o_.yield_backup_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
+      backing_up_ = backup_distance_ >= kMinBackupM && clearBehind(*s.map, backup_distance_, false);
+      backup_from_ = s.distance_m;
+    }
+    return;
+  }
+  yield_since_s_.reset();
   // One recovery episode turns one way, first towards the goal's side, in steps, looking for a
   // feasible arc; every third step it backs up a little where the map behind is seen free.
   if (recovery_step_ == 0) {
@@ -203,6 +217,14 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
     return stop("no progress towards the goal", MissionStatus::kUnreachable);
   }
   if (recovery_step_ > o_.max_recoveries) return stop("no feasible arc after every recovery", MissionStatus::kUnreachable);
+  if (yield_since_s_) {
+    if (backing_up_ && s.distance_m - backup_from_ < backup_distance_) {
+      MotorCommand c;
+      c.v_mps = -o_.backup_speed_mps;
+      return Proposal{c, "giving way: backing up", MissionStatus::kRunning};
+    }
+    return stop("giving way: waiting for what moves to pass");
+  }
   if (s.direct_path_clear && recovery_step_ == 0) return std::nullopt;  // goal seeking may drive straight there
   if (!s.plan || !s.planner) return stop("waiting for the first map");
   if (recovery_step_ > 0) {

@@ -43,6 +43,12 @@ constexpr double kCameraFollowedShare = 0.9;
 
 }  // namespace
 
+void watchForPeople(MissionOptions& o) {
+  o.watch_between_paces = true;
+  o.moving_tracker.min_near_cells = 2;
+  o.avoid.max_yield_s = 20.0;
+}
+
 void MissionOptions::validate() const {
   perception.validate();
   survive.validate();
@@ -75,6 +81,8 @@ void MissionOptions::validate() const {
   requireThat(moving_min_cells >= 0, "mission.moving_min_cells", moving_min_cells, ">= 0 (0 = never)");
   requireThat(moving_ahead_m > 0 && moving_ahead_m <= 5, "mission.moving_ahead_m", moving_ahead_m, "in (0, 5] m");
   requireThat(moving_half_width_m > 0 && moving_half_width_m <= 2, "mission.moving_half_width_m", moving_half_width_m, "in (0, 2] m");
+  requireThat(watch_confirm_m >= 0 && watch_confirm_m <= 5, "mission.watch_confirm_m", watch_confirm_m, "in [0, 5] m");
+  requireThat(watch_confirm_s >= 0 && watch_confirm_s <= 5, "mission.watch_confirm_s", watch_confirm_s, "in [0, 5] s");
   requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
   visual.validate();
   map_registration.validate();
@@ -204,7 +212,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
     moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
     ++result.moving_seen;
   }
-  moving_.update(frame.time_s, pipeline_.terrain(), pose.planar(), world_grid_);
+  rememberBlobs(frame.time_s, moving_.update(frame.time_s, pipeline_.terrain(), pose.planar(), world_grid_));
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there, and so is
@@ -228,6 +236,15 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
     else if (!route_blocked_since_s_) route_blocked_since_s_ = frame.time_s;
   }
   pipeline_.planOn(window_, goal_level, end_cost);
+  // No feasible arc: would there be one without what the tracker keeps? Then a person is in the way
+  // (or stopped for the robot), and the robot gives way and waits instead of turning about.
+  blocked_by_moving_ = false;
+  if (pipeline_.plan().status != planning::PlanStatus::kOk && !moving_.tracks().empty() && o_.avoid.max_yield_s > 0) {
+    mapping::plannableWindow(world_grid_, pose.planar(), pipeline_.terrain().geometry, level, o_.perception.obstacles,
+                             o_.body_radius_m, unstamped_window_, {});
+    pipeline_.planner().plan(unstamped_window_, goal_level, unstamped_plan_, end_cost);
+    blocked_by_moving_ = unstamped_plan_.status == planning::PlanStatus::kOk;
+  }
   direct_clear_ = directPathClear(window_, goal_level, o_.perception.planner.blind_zone_m);
   have_plan_ = true;
   ++result.frames;
@@ -253,6 +270,12 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
   for (MissionObserver* o : observers_) o->onPlan(plan);
 }
 
+void Mission::rememberBlobs(double time_s, const std::vector<mapping::MovingBlob>& blobs) {
+  last_blobs_m_.clear();
+  for (const mapping::MovingBlob& b : blobs) last_blobs_m_.push_back(b.centre_m);
+  last_blobs_time_s_ = time_s;
+}
+
 void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
   const StereoFrame& stereo = *frame.stereo;
   const Pose3 pose = estimator_->pose();
@@ -261,10 +284,17 @@ void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
   watch_->process(stereo.left, stereo.right, stereo.geometry, level, PlanarFrame(pose.planar()).toLocal(goal_));
   const PlanarFrame body(pose.planar());
   const std::vector<mapping::MovingBlob>& blobs = moving_.blobsOf(watch_->terrain(), pose.planar(), world_grid_);
-  if (std::none_of(blobs.begin(), blobs.end(),
-                   [&](const mapping::MovingBlob& b) { return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m); })) {
-    return;
-  }
+  const bool recent = frame.time_s - last_blobs_time_s_ <= o_.watch_confirm_s;
+  const auto confirmed = [&](const mapping::MovingBlob& b) {
+    return o_.watch_confirm_m <= 0 || (recent && std::any_of(last_blobs_m_.begin(), last_blobs_m_.end(), [&](const Eigen::Vector2d& c) {
+                                         return (c - b.centre_m).norm() <= o_.watch_confirm_m;
+                                       }));
+  };
+  const bool seen = std::any_of(blobs.begin(), blobs.end(), [&](const mapping::MovingBlob& b) {
+    return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m) && confirmed(b);
+  });
+  rememberBlobs(frame.time_s, blobs);
+  if (!seen) return;
   moving_wait_until_s_ = frame.time_s + o_.moving_wait_s;
   replan_now_ = true;  // the next cycle maps it: the tracker and the world grid see it too
   ++result.moving_seen;
@@ -488,6 +518,7 @@ MissionResult Mission::run() {
     s.camera_out_of_sync = s.camera_blind && camera_out_of_sync_;
     s.wheel_stalled = stalled;
     s.moving_ahead = frame.time_s < moving_wait_until_s_;
+    s.blocked_by_moving = blocked_by_moving_;
     s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);
     if (have_plan_) {
       s.plan = &pipeline_.plan();

@@ -69,6 +69,7 @@ LocalGrid::LocalGrid(const GridGeometry& geometry) : geometry_(geometry) {
   max_h_.resize(n);
   hist_.resize(n * kHistogramBins);
   occluders_.resize(n);
+  near_occluders_.resize(n);
   clear();
 }
 
@@ -78,6 +79,7 @@ void LocalGrid::clear() {
   std::fill(max_h_.begin(), max_h_.end(), -std::numeric_limits<float>::infinity());
   std::fill(hist_.begin(), hist_.end(), std::uint16_t{0});
   std::fill(occluders_.begin(), occluders_.end(), std::uint16_t{0});
+  std::fill(near_occluders_.begin(), near_occluders_.end(), std::uint16_t{0});
   noise_.reset();
 }
 
@@ -225,7 +227,7 @@ int LocalGrid::addDisparity(const DisparityImage& disparity, const RectifiedGeom
   if (occlusion_.enabled) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
       if (!columns_.done[k] && holeVotes(columns_.gap[k], columns_.floor_run[k], columns_.from_bottom[k], min_gap_rows_, min_floor_rows_))
-        voteOccluder(static_cast<int>(k) * stride, columns_.gap_row[k], frame, g);
+        voteOccluder(static_cast<int>(k) * stride, columns_.gap_row[k], columns_.floor_run[k] == 0, frame, g);
   }
   return binned;
 }
@@ -256,10 +258,10 @@ void LocalGrid::scanColumnsUp(const std::uint8_t* cls, int v, int stride, const 
   c.live = r.live;
   if (!r.any_vote) return;
   for (std::size_t k = 0; k < c.votes.size(); ++k)
-    if (c.votes[k]) voteOccluder(static_cast<int>(k) * stride, c.gap_row[k], frame, g);
+    if (c.votes[k]) voteOccluder(static_cast<int>(k) * stride, c.gap_row[k], c.floor_run[k] == 0, frame, g);
 }
 
-void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& g) {
+void LocalGrid::voteOccluder(int u, int v, bool near, const FrameTransform& frame, const RectifiedGeometry& g) {
   // Where the floor seen through pixel (u, v) would be: its ray meets the ground plane.
   const Eigen::Matrix3d& R = frame.camera_to_level.linear();
   const Eigen::Vector3d& t = frame.camera_to_level.translation();
@@ -267,8 +269,9 @@ void LocalGrid::voteOccluder(int u, int v, const FrameTransform& frame, const Re
   if (ray.z() >= -1e-6 || t.z() <= 0) return;  // at or above the horizon: no floor to hide
   const double s = -t.z() / ray.z();
   if (const auto cell = geometry_.cellAt(t.x() + s * ray.x(), t.y() + s * ray.y())) {
-    std::uint16_t& count = occluders_[static_cast<std::size_t>(*cell)];
-    if (count != 0xFFFF) ++count;
+    const auto i = static_cast<std::size_t>(*cell);
+    if (occluders_[i] != 0xFFFF) ++occluders_[i];
+    if (near && near_occluders_[i] != 0xFFFF) ++near_occluders_[i];
   }
 }
 

@@ -102,7 +102,7 @@ MapRegistration registerToMap(const WorldGrid& grid, const TerrainMap& frame, co
   const GridGeometry& g = frame.geometry;
   std::vector<Eigen::Vector2d> seen, free;
   for (int c = 0; c < g.size(); ++c) {
-    if (frame.cls[c] == CellClass::kObstacle && frame.cause[c] != ObstacleCause::kHidden) seen.push_back(g.centre(c));
+    if (frame.cls[c] == CellClass::kObstacle && !inferred(frame.cause[c])) seen.push_back(g.centre(c));
     if (frame.cls[c] == CellClass::kPassable) free.push_back(g.centre(c));
   }
   if (static_cast<int>(seen.size()) < o.min_cells) {

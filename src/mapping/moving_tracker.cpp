@@ -77,6 +77,7 @@ void MovingTrackerOptions::validate() const {
   requireThat(seen_free_log_odds < 0, "moving_tracker.seen_free_log_odds", seen_free_log_odds, "< 0");
   requireThat(max_range_m > 0 && max_range_m <= 20, "moving_tracker.max_range_m", max_range_m, "in (0, 20] m");
   requireThat(min_cells >= 1, "moving_tracker.min_cells", min_cells, ">= 1");
+  requireThat(min_near_cells >= 0, "moving_tracker.min_near_cells", min_near_cells, ">= 0");
   requireThat(gate_m > 0 && gate_m <= 5, "moving_tracker.gate_m", gate_m, "in (0, 5] m");
   requireThat(radius_m > 0 && radius_m <= 2, "moving_tracker.radius_m", radius_m, "in (0, 2] m");
   requireThat(horizon_s >= 0 && horizon_s <= 5, "moving_tracker.horizon_s", horizon_s, "in [0, 5] s");
@@ -108,8 +109,7 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
   for (int cell = 0; cell < g.size(); ++cell) {
     // What stands on the floor (a height above it, or hidden behind a hole in the disparity); a
     // slope, a sill or a table top's underside is terrain, not something walking.
-    if (local.cls[cell] != CellClass::kObstacle ||
-        (local.cause[cell] != ObstacleCause::kObstacle && local.cause[cell] != ObstacleCause::kHidden)) {
+    if (local.cls[cell] != CellClass::kObstacle || (local.cause[cell] != ObstacleCause::kObstacle && !inferred(local.cause[cell]))) {
       continue;
     }
     const Eigen::Vector2d c = g.centre(cell);
@@ -151,6 +151,7 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     touched.clear();
     for (const int m : members) {
       b.centre_m += frame.toWorld(g.centre(m));
+      b.near_cells += local.cause[m] == ObstacleCause::kNear;
       if (std::find(touched.begin(), touched.end(), component_[m]) == touched.end()) touched.push_back(component_[m]);
     }
     b.centre_m /= b.cells;
@@ -159,7 +160,8 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     blobs_.push_back(b);
   }
   std::erase_if(blobs_, [&](const MovingBlob& b) {
-    return b.cells < options_.min_cells || b.known_cells > options_.max_known_share * (b.cells + b.known_cells);
+    const bool big_enough = b.cells >= options_.min_cells || (options_.min_near_cells > 0 && b.near_cells >= options_.min_near_cells);
+    return !big_enough || b.known_cells > options_.max_known_share * (b.cells + b.known_cells);
   });
 }
 

@@ -28,6 +28,7 @@ std::string_view toString(ObstacleCause c) {
     case ObstacleCause::kOverhang: return "overhang";
     case ObstacleCause::kObstacle: return "obstacle";
     case ObstacleCause::kHidden: return "hidden";
+    case ObstacleCause::kNear: return "near";
   }
   return "?";
 }
@@ -236,7 +237,7 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainM
     for (int cell = 0; cell < g.size(); ++cell) {
       if (out.cls[cell] == CellClass::kObstacle || grid.occluders(cell) < o.occluder_min_columns) continue;
       out.cls[cell] = CellClass::kObstacle;
-      out.cause[cell] = ObstacleCause::kHidden;
+      out.cause[cell] = 2 * grid.nearOccluders(cell) >= grid.occluders(cell) ? ObstacleCause::kNear : ObstacleCause::kHidden;
     }
   }
 }

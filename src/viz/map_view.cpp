@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -25,17 +28,45 @@ cv::Scalar colourOf(CellClass c) {
   }
 }
 
-void legendEntry(cv::Mat& img, int& x, int y, const cv::Scalar& colour, const std::string& text) {
-  cv::rectangle(img, cv::Rect(x, y - 10, 12, 12), colour, cv::FILLED);
-  cv::putText(img, text, {x + 16, y}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {230, 230, 230}, 1, cv::LINE_AA);
-  x += 22 + static_cast<int>(text.size()) * 8;
+/// The legend's entries, laid out left to right and wrapped to the picture's width.
+struct LegendEntry {
+  std::optional<cv::Scalar> colour;  ///< a swatch before the text, or none
+  std::string text;
+};
+constexpr int kLegendRowPx = 18, kLegendMarginPx = 6;
+
+int legendWidth(const LegendEntry& e) {
+  int baseline = 0;
+  const int text = cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width;
+  return (e.colour ? 16 : 0) + text + 10;
+}
+
+/// Rows the entries take at `width_px`; with `img`, draws them from `top_px` down.
+int layOutLegend(const std::vector<LegendEntry>& entries, int width_px, cv::Mat* img = nullptr, int top_px = 0) {
+  int x = kLegendMarginPx, rows = 1;
+  for (const LegendEntry& e : entries) {
+    const int w = legendWidth(e);
+    if (x > kLegendMarginPx && x + w > width_px) x = kLegendMarginPx, ++rows;
+    if (img) {
+      const int y = top_px + rows * kLegendRowPx;
+      if (e.colour) cv::rectangle(*img, cv::Rect(x, y - 10, 12, 12), *e.colour, cv::FILLED);
+      cv::putText(*img, e.text, {x + (e.colour ? 16 : 0), y}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {230, 230, 230}, 1, cv::LINE_AA);
+    }
+    x += w;
+  }
+  return rows;
 }
 
 }  // namespace
 
 cv::Mat drawLocalMap(const mapping::TerrainMap& map, const LocalMapPicture& what) {
   const mapping::GridGeometry& g = map.geometry;
-  const int s = what.px_per_cell, legend = 44;
+  const int s = what.px_per_cell;
+  const std::vector<LegendEntry> entries = {
+      {kPassable, "passable"},   {kObstacle, "obstacle"},       {kBlocked, "mask"},       {kUnknown, "unknown"},
+      {kFrontier, "frontier"},   {kArcFeasible, "feasible"},    {kArcInfeasible, "infeasible"},
+      {kArcChosen, "chosen"},    {std::nullopt, fmt::format("{:.0f} cm cells", g.cell_m * 100)}};
+  const int legend = layOutLegend(entries, g.rows * s) * kLegendRowPx + 8;
   cv::Mat img(g.cols * s + legend, g.rows * s, CV_8UC3, cv::Scalar(30, 30, 30));
   // Level-frame metres -> pixels: forward is up, left is left.
   auto toPixel = [&](double x_m, double y_m) {
@@ -81,19 +112,7 @@ cv::Mat drawLocalMap(const mapping::TerrainMap& map, const LocalMapPicture& what
                       cv::LINE_AA, 0, 0.05);
     }
   }
-  int x = 6;
-  const int y = g.cols * s + 18;
-  legendEntry(img, x, y, kPassable, "passable");
-  legendEntry(img, x, y, kObstacle, "obstacle");
-  legendEntry(img, x, y, kBlocked, "mask");
-  legendEntry(img, x, y, kUnknown, "unknown");
-  legendEntry(img, x, y, kFrontier, "frontier");
-  x = 6;
-  legendEntry(img, x, y + 18, kArcFeasible, "feasible");
-  legendEntry(img, x, y + 18, kArcInfeasible, "infeasible");
-  legendEntry(img, x, y + 18, kArcChosen, "chosen");
-  cv::putText(img, fmt::format("{:.0f} cm cells", g.cell_m * 100), {x, y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-              {230, 230, 230}, 1, cv::LINE_AA);
+  layOutLegend(entries, g.rows * s, &img, g.cols * s);
   return img;
 }
 

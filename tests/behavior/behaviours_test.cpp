@@ -148,6 +148,55 @@ TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
 }
 
+TEST(Avoid, APlanBlockedOnlyByWhatMovesGivesWayAndWaitsInsteadOfRecovering) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);  // what the tracker keeps, grown by the body
+  for (int cell = 0; cell < kGrid.size(); ++cell)
+    if (kGrid.centre(cell).x() < 0) map.cls[cell] = mapping::CellClass::kPassable;  // the floor behind is free
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  ASSERT_EQ(plan.status, planning::PlanStatus::kNoFeasibleArc);
+  AvoidOptions o;
+  o.max_yield_s = 5.0;
+  Avoid avoid(o);
+  Situation s = planned(plan, planner, map, {2.0, 0.5});
+  s.blocked_by_moving = true;
+  avoid.onNewPlan(s);
+  const auto back = avoid.propose(s);
+  ASSERT_TRUE(back);
+  EXPECT_LT(back->command.v_mps, 0);  // first room for a person who stopped for the robot
+  EXPECT_EQ(back->command.omega_radps, 0.0);
+  EXPECT_FALSE(avoid.recovering());
+  s.distance_m = o.yield_backup_m;
+  const auto wait = avoid.propose(s);
+  ASSERT_TRUE(wait);
+  EXPECT_EQ(wait->command.v_mps, 0.0);
+  EXPECT_EQ(wait->command.omega_radps, 0.0);  // standing, not turning about
+  EXPECT_EQ(wait->ends, MissionStatus::kRunning);
+  for (double t = 1; t < 5; t += 1) {
+    s.time_s = t;
+    avoid.onNewPlan(s);
+  }
+  EXPECT_TRUE(avoid.yielding());
+  EXPECT_EQ(avoid.recoveries(), 0);
+  // Still blocked after max_yield_s: recover as usual.
+  s.time_s = 5.5;
+  avoid.onNewPlan(s);
+  EXPECT_FALSE(avoid.yielding());
+  EXPECT_TRUE(avoid.recovering());
+  EXPECT_NE(avoid.propose(s)->command.omega_radps, 0.0);
+  AvoidOptions bad = o;
+  bad.yield_backup_m = -0.1;
+  EXPECT_THROW(Avoid{bad}, Error);
+  bad = o;
+  bad.max_yield_s = -1;
+  EXPECT_THROW(Avoid{bad}, Error);
+  // Blocked by what stands (not by what moves): a recovery at once.
+  Avoid plain(o);
+  s.blocked_by_moving = false;
+  plain.onNewPlan(s);
+  EXPECT_TRUE(plain.recovering());
+}
+
 // A mission maps in its calibration turn without giving the plan to the avoid layer; with the
 // camera then blind the next plan comes late. Such a plan without a feasible arc (chosen -1) once
 // indexed arcs()[-1] and drove on whatever memory lay before the arcs (the fault matrix's

@@ -63,6 +63,34 @@ TEST(MovingTracker, SomethingOnFloorSeenFreeStartsATrackAndAFirstSeenWallDoesNot
   EXPECT_TRUE(other.tracks().empty());
 }
 
+TEST(MovingTracker, SomethingNearerThanTheFloorInViewStartsATrackFromTwoCells) {
+  // A person at the view's left edge, nearer than the nearest ground in view: the columns it hides
+  // vote for two cells of that ground (cause kNear), too few for anything else to be a blob.
+  const WorldGrid grid = seenFree();
+  const auto two_cells = [](ObstacleCause cause) {
+    TerrainMap m = frame(std::nullopt);
+    for (const Eigen::Vector2d& at : {Eigen::Vector2d(0.85, 0.35), Eigen::Vector2d(0.85, 0.45)}) {
+      const int cell = *kGrid.cellAt(at.x(), at.y());
+      m.cls[cell] = CellClass::kObstacle;
+      m.cause[cell] = cause;
+    }
+    return m;
+  };
+  MovingTrackerOptions near = on();
+  near.min_near_cells = 2;  // as behavior::watchForPeople has it
+  MovingTracker tracker(near);
+  const auto& blobs = tracker.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_EQ(blobs[0].near_cells, 2);
+  EXPECT_NEAR(blobs[0].centre_m.y(), 0.40, 0.06);
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  // The same two cells behind an ordinary hole, or with the exception turned off: noise.
+  MovingTracker hidden(near);
+  EXPECT_TRUE(hidden.update(1.0, two_cells(ObstacleCause::kHidden), kRobot, grid).empty());
+  MovingTracker off(on());  // the default: no exception
+  EXPECT_TRUE(off.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid).empty());
+}
+
 TEST(MovingTracker, FollowsTheVelocityOfWhatWalksTowardsTheRobot) {
   const WorldGrid grid = seenFree();
   MovingTracker tracker(on());
@@ -194,6 +222,9 @@ TEST(MovingTracker, RejectsOptionsOutOfRange) {
   EXPECT_THROW(MovingTracker{o}, Error);
   o = {};
   o.max_known_share = 0;
+  EXPECT_THROW(MovingTracker{o}, Error);
+  o = {};
+  o.min_near_cells = -1;
   EXPECT_THROW(MovingTracker{o}, Error);
 }
 

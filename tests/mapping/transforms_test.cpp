@@ -135,6 +135,8 @@ TEST_F(HiddenObstacle, TheFloorEndingUnderAHoleMarksTheWallsFoot) {
   }
   EXPECT_GE(hidden, 8);  // most of the wall's width in view, 10 cm cells
   EXPECT_EQ(elsewhere, 0);
+  // Its columns had floor below the hole: none says something nearer than the floor in view.
+  for (int cell = 0; cell < with.geometry.size(); ++cell) EXPECT_NE(with.cause[cell], ObstacleCause::kNear);
   EXPECT_EQ(with.cls[*with.geometry.cellAt(1.0, 0.05)], CellClass::kPassable);  // the floor before it
 }
 
@@ -155,8 +157,9 @@ TEST_F(HiddenObstacle, AFaceTooNearToShowFloorBelowItMarksTheNearestGround) {
   const TerrainMap off = mapOf(disparity_, true, 0), on = mapOf(disparity_, true, 128);
   int near = 0;
   for (int cell = 0; cell < on.geometry.size(); ++cell) {
-    EXPECT_NE(off.cause[cell], ObstacleCause::kHidden);  // no floor run below the hole: nothing to go by
-    if (on.cause[cell] != ObstacleCause::kHidden) continue;
+    EXPECT_FALSE(inferred(off.cause[cell]));  // no floor run below the hole: nothing to go by
+    EXPECT_NE(on.cause[cell], ObstacleCause::kHidden);  // each such vote says: nearer than the floor in view
+    if (on.cause[cell] != ObstacleCause::kNear) continue;
     const Eigen::Vector2d p = on.geometry.centre(cell);
     EXPECT_LT(p.x(), 0.6) << "hidden at " << p.transpose();  // the nearest ground in view, ~0.45 m ahead
     ++near;

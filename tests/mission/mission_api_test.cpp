@@ -294,8 +294,9 @@ TEST(MissionApi, APersonSteppingIntoTheWayStopsTheRobotBeforeTheNextPace) {
     stood_s[watch ? 0 : 1] = secondsToStandFor(world.people[0], m.track);
   }
   ASSERT_TRUE(stood_s[0] && stood_s[1]);
-  EXPECT_LE(*stood_s[0], 0.3);
-  EXPECT_GT(*stood_s[1], 0.3);  // a scene where the paced frames alone are late
+  // With the watch, two pairs 0.2 s apart (the second confirms the first); without it, the next pace.
+  EXPECT_LE(*stood_s[0], 0.45);
+  EXPECT_GT(*stood_s[1], 0.45);  // a scene where the paced frames alone are late
 }
 
 }  // namespace

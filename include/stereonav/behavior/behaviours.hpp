@@ -39,6 +39,9 @@ struct Situation {
   bool wheel_stalled = false;         ///< a wheel did not turn as commanded: stand, then try again
   bool wheel_given_up = false;        ///< ... again and again: the mission ends
   bool moving_ahead = false;          ///< something moved into the way ahead lately: wait (MissionOptions::moving_min_cells)
+  /// The latest plan has no feasible arc, but would have one without what the moving tracker keeps
+  /// (a person in the way, or stopped for the robot): give way and wait, not a recovery.
+  bool blocked_by_moving = false;
   bool pose_valid = true;        ///< the estimator's pose is finite
   /// The latest plan on the remembered map around the robot (nullopt before the first frame).
   const planning::Plan* plan = nullptr;
@@ -137,6 +140,13 @@ struct AvoidOptions {
   /// An obstacle cell this near makes a recovery back up before it turns: half the 30 cm body's
   /// diagonal (what its corners sweep turning in place), and half a 10 cm cell.
   double turn_sweep_radius_m = 0.26;
+  /// A plan blocked only by what moves (Situation::blocked_by_moving) makes the robot give way: back
+  /// up `yield_backup_m` where the map behind is free (a person who stopped for the robot walks on
+  /// once it is 0.3 m off), then stand, for at most `max_yield_s` in a row before recovering as
+  /// usual; these plans are not recoveries. 0 s = recover at once, the default (backing up blind
+  /// may meet a person behind; behavior::watchForPeople sets 20 s).
+  double yield_backup_m = 0.2;
+  double max_yield_s = 0.0;
   void validate() const;
 };
 class Avoid {
@@ -150,6 +160,7 @@ class Avoid {
   /// A new goal: the arc, the recovery and the progress clock start afresh (the count of recoveries stays).
   void resetForNewGoal();
   bool recovering() const { return recovery_step_ > 0; }
+  bool yielding() const { return yield_since_s_.has_value(); }
 
  private:
   AvoidOptions o_;
@@ -158,6 +169,7 @@ class Avoid {
   int recoveries_total_ = 0;
   double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0, backup_distance_ = 0;
   bool backing_up_ = false;
+  std::optional<double> yield_since_s_;  ///< the first plan of this give-way, blocked by what moves
   /// The least left to go so far (the route's cost, or the goal distance without a route), and when.
   double best_remaining_m_ = 1e300, best_time_s_ = 0;
 };

@@ -107,9 +107,14 @@ struct MissionOptions {
   /// into the world grid nor planned on. One that shows a blob of the moving tracker's (on floor
   /// seen free, not a known thing's edge: MovingTracker::blobsOf) in the corridor ahead makes the
   /// robot wait as above, and map at once. A person walking at 1 m/s crosses the corridor between
-  /// two paces (0.67 s at 0.3 m/s). Off by default: its stops for stereo noise cost the trap worlds
-  /// two missions (docs/planning.md).
+  /// two paces (0.67 s at 0.3 m/s). Off by default: its stops for stereo noise cost the hard worlds'
+  /// SPL its bar (docs/planning.md). watchForPeople() turns it on with what goes with it.
   bool watch_between_paces = false;
+  /// A watched pair's blob in the corridor counts only where the pair looked at before it (watched or
+  /// paced, at most `watch_confirm_s` earlier) showed a blob within `watch_confirm_m`: a person is in
+  /// both, a blob of stereo noise mostly in one. 0 m = the first sighting counts.
+  double watch_confirm_m = 0.4;
+  double watch_confirm_s = 0.45;
   /// What moves, tracked over the frames and kept as an obstacle where it was last seen going
   /// (moving_tracker.hpp): a person who walked into the camera's blind zone is still there.
   mapping::MovingTrackerOptions moving_tracker;
@@ -120,6 +125,13 @@ struct MissionOptions {
   double declination_rad = 0.0;
   void validate() const;
 };
+
+/// The settings for a robot among people, measured together (docs/planning.md): the watch between
+/// the paces (each sighting confirmed by the pair before), a blob of two cells that something nearer
+/// than the floor in view hides (MovingTrackerOptions::min_near_cells), and giving way to what moves
+/// instead of turning about (AvoidOptions::max_yield_s). A robot config's watch_between_paces: true
+/// and bench-nav's --watch-between-paces apply it.
+void watchForPeople(MissionOptions& o);
 
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;
@@ -213,9 +225,17 @@ class Mission {
   perception::FramePipeline pipeline_;
   /// The pairs between the paces (watchFrame), with buffers of its own; only with watch_between_paces.
   std::optional<perception::FramePipeline> watch_;
+  /// The blobs of the last pair looked at for what moves (watched or paced), world frame, and its time.
+  std::vector<Eigen::Vector2d> last_blobs_m_;
+  double last_blobs_time_s_ = -1e9;
+  void rememberBlobs(double time_s, const std::vector<mapping::MovingBlob>& blobs);
   mapping::WorldGrid world_grid_;
   mapping::MovingTracker moving_;
   mapping::TerrainMap window_;
+  /// The window without the moving tracker's stamps, planned on when the plan has no feasible arc.
+  mapping::TerrainMap unstamped_window_;
+  planning::Plan unstamped_plan_;
+  bool blocked_by_moving_ = false;
   bool have_plan_ = false, direct_clear_ = false;
   double last_plan_distance_ = -1e9, last_plan_time_ = -1e9, last_encoder_time_ = 0;
   int bumper_cycles_ = 0;  ///< cycles in a row the bumper has been pressed

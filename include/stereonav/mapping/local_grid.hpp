@@ -85,6 +85,9 @@ class LocalGrid {
   float maxHeight(int cell) const { return max_h_[cell]; }
   /// Image columns whose floor ended at this cell under a hole in the disparity (OcclusionOptions).
   int occluders(int cell) const { return occluders_[static_cast<std::size_t>(cell)]; }
+  /// Of those, the columns with no floor at all below their hole (it starts at the image's bottom
+  /// edge): something nearer than the nearest ground in view hides it.
+  int nearOccluders(int cell) const { return near_occluders_[static_cast<std::size_t>(cell)]; }
   const std::uint16_t* histogram(int cell) const { return hist_.data() + static_cast<std::size_t>(cell) * kHistogramBins; }
   /// The noise model of the last addDisparity(), or none (exact points).
   const std::optional<StereoNoise>& noise() const { return noise_; }
@@ -103,7 +106,7 @@ class LocalGrid {
   void startColumns(int n, int stride);
   /// One row of the scan; `cls` is each column's pixel: 0 no match, 1 floor, 2 something else.
   void scanColumnsUp(const std::uint8_t* cls, int v, int stride, const FrameTransform& frame, const RectifiedGeometry& geometry);
-  void voteOccluder(int u, int v, const FrameTransform& frame, const RectifiedGeometry& geometry);
+  void voteOccluder(int u, int v, bool near, const FrameTransform& frame, const RectifiedGeometry& geometry);
 
   GridGeometry geometry_;
   std::vector<std::uint32_t> count_;
@@ -111,7 +114,7 @@ class LocalGrid {
   std::vector<std::uint16_t> hist_;
   std::optional<StereoNoise> noise_;
   OcclusionOptions occlusion_;
-  std::vector<std::uint16_t> occluders_;
+  std::vector<std::uint16_t> occluders_, near_occluders_;
   ColumnScans columns_;
   int min_floor_rows_ = 0, min_gap_rows_ = 0;
   std::vector<int> row_cell_;  ///< addDisparity's per-row scratch

@@ -3,9 +3,10 @@
 // out of a person's way after the person has walked where the camera cannot see it.
 //
 // A frame's "appeared" cells are its obstacle cells of something standing (ObstacleCause kObstacle
-// or kHidden; not a slope, a sill or an overhang) where the world grid had seen free floor in
+// kHidden or kNear; not a slope, a sill or an overhang) where the world grid had seen free floor in
 // several frames (a person walks where the robot has looked; a wall first seen is not one of them).
-// They are grouped into blobs (8-connected cells, gaps of one cell bridged); a blob joined to more
+// They are grouped into blobs (8-connected cells, gaps of one cell bridged; a small blob is noise,
+// unless something nearer than the nearest floor in view made it); a blob joined to more
 // standing cells the grid already knew than it has itself is the edge of a wall or a box seen a
 // little off, and is dropped. Each blob left is associated with the nearest track's predicted place
 // (constant velocity) within a gate, or starts a track. A track that is not seen again is kept, not forgotten: a person who came within the
@@ -32,6 +33,10 @@ struct MovingTrackerOptions {
   float seen_free_log_odds = kSeenFreeLogOdds;  ///< "seen free": world-grid log-odds at most this
   double max_range_m = 4.0;          ///< appeared cells farther from the robot are not tracked
   int min_cells = 4;                 ///< a smaller blob is noise (stereo noise makes blobs of 3)
+  /// ... unless it has this many kNear cells: something nearer than the nearest floor in view casts
+  /// its votes along that floor's one row of cells, a cell or two for a person at the view's edge
+  /// (0 = no exception, the default; behavior::watchForPeople sets 2).
+  int min_near_cells = 0;
   double gate_m = 0.8;               ///< a blob this near a track's predicted place is that track
   double radius_m = 0.35;            ///< the least disc about a track's centre (a person's 0.25 m and a margin)
   double horizon_s = 0.6;            ///< how far ahead a track's velocity is followed
@@ -75,6 +80,7 @@ struct MovingBlob {
   double extent_m = 0.0;  ///< the farthest cell centre from centre_m
   int cells = 0;
   int known_cells = 0;  ///< the standing cells connected to it that were known before (not appeared)
+  int near_cells = 0;   ///< of its cells, those of cause kNear
 };
 
 class MovingTracker {

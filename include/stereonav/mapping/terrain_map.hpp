@@ -31,8 +31,12 @@ enum class CellClass : std::uint8_t {
   kFrontier = 4,
 };
 
-/// kHidden: no points, but the floor seen up to it is hidden behind it (OcclusionOptions).
-enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle, kHidden };
+/// kHidden: no points, but the floor seen up to it is hidden behind it (OcclusionOptions). kNear: no
+/// points, and no floor at all below the hole: something nearer than the nearest ground in view
+/// hides it (LocalGrid::nearOccluders); it stands between the robot and this cell.
+enum class ObstacleCause : std::uint8_t { kNone = 0, kSlope, kStep, kOverhang, kObstacle, kHidden, kNear };
+/// An obstacle inferred from a hole in the disparity (kHidden, kNear): placed no better than a cell or two.
+inline bool inferred(ObstacleCause c) { return c == ObstacleCause::kHidden || c == ObstacleCause::kNear; }
 std::string_view toString(CellClass c);
 std::string_view toString(ObstacleCause c);
 
