@@ -174,9 +174,7 @@ void Avoid::onNewPlan(const Situation& s) {
   if (s.blocked_by_moving && recovery_step_ == 0 && (!yield_since_s_ || s.time_s - *yield_since_s_ < o_.max_yield_s)) {
     if (!yield_since_s_) {
       yield_since_s_ = s.time_s;
-      backup_distance_ = s.map ? std::min(o_.yield_backup_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
-      backing_up_ = backup_distance_ >= kMinBackupM && clearBehind(*s.map, backup_distance_, false);
-      backup_from_ = s.distance_m;
+      planBackUp(s, o_.yield_backup_m, true, false);
     }
     return;
   }
@@ -192,13 +190,23 @@ void Avoid::onNewPlan(const Situation& s) {
   recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
   // Every third step, and whenever an obstacle is within the circle the body's corners sweep (the
   // arcs may end nearer than that to one), it first backs up where the map behind is seen free.
+  const bool cramped = s.map && turnCramped(*s.map, o_.turn_sweep_radius_m);
+  planBackUp(s, o_.backup_m, recovery_step_ % 3 == 0 || cramped, cramped);
+}
+
+void Avoid::planBackUp(const Situation& s, double want_m, bool wanted, bool near_obstacles) {
   // The map reaches only so far behind the wheel axis (0.3 m); the body's rear is kHalfBodyM behind
   // it, and the strip checked must stay on the map (1 cm short of its edge).
-  const bool cramped = s.map && turnCramped(*s.map, o_.turn_sweep_radius_m);
-  backup_distance_ = s.map ? std::min(o_.backup_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
-  backing_up_ = (recovery_step_ % 3 == 0 || cramped) && backup_distance_ >= kMinBackupM &&
-                clearBehind(*s.map, backup_distance_, cramped);
+  backup_distance_ = s.map ? std::min(want_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
+  backing_up_ = wanted && backup_distance_ >= kMinBackupM && clearBehind(*s.map, backup_distance_, near_obstacles);
   backup_from_ = s.distance_m;
+}
+
+std::optional<Proposal> Avoid::backUpStep(const Situation& s, const char* reason) const {
+  if (!backing_up_ || s.distance_m - backup_from_ >= backup_distance_) return std::nullopt;
+  MotorCommand c;
+  c.v_mps = -o_.backup_speed_mps;
+  return Proposal{c, reason, MissionStatus::kRunning};
 }
 
 std::optional<Proposal> Avoid::propose(const Situation& s) {
@@ -218,21 +226,14 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
   }
   if (recovery_step_ > o_.max_recoveries) return stop("no feasible arc after every recovery", MissionStatus::kUnreachable);
   if (yield_since_s_) {
-    if (backing_up_ && s.distance_m - backup_from_ < backup_distance_) {
-      MotorCommand c;
-      c.v_mps = -o_.backup_speed_mps;
-      return Proposal{c, "giving way: backing up", MissionStatus::kRunning};
-    }
+    if (auto back = backUpStep(s, "giving way: backing up")) return back;
     return stop("giving way: waiting for what moves to pass");
   }
   if (s.direct_path_clear && recovery_step_ == 0) return std::nullopt;  // goal seeking may drive straight there
   if (!s.plan || !s.planner) return stop("waiting for the first map");
   if (recovery_step_ > 0) {
+    if (auto back = backUpStep(s, "recovery: backing up")) return back;
     MotorCommand c;
-    if (backing_up_ && s.distance_m - backup_from_ < backup_distance_) {
-      c.v_mps = -o_.backup_speed_mps;
-      return Proposal{c, "recovery: backing up", MissionStatus::kRunning};
-    }
     const double err = angleDifference(recovery_goal_yaw_, s.pose.yaw_rad);
     if (std::abs(err) < 0.05) return stop("recovery: turned, waiting for a new map");
     c.omega_radps = std::copysign(o_.recovery_omega_radps, err);

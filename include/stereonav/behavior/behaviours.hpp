@@ -163,6 +163,11 @@ class Avoid {
   bool yielding() const { return yield_since_s_.has_value(); }
 
  private:
+  /// Whether the next steps back up (`wanted`, room on the map, the strip behind seen free), by how
+  /// much (at most `want_m`), and from where.
+  void planBackUp(const Situation& s, double want_m, bool wanted, bool near_obstacles);
+  /// The back-up's command while it is not done.
+  std::optional<Proposal> backUpStep(const Situation& s, const char* reason) const;
   AvoidOptions o_;
   int chosen_ = -1;            ///< the arc being driven
   int recovery_step_ = 0;      ///< consecutive plans without a feasible arc
