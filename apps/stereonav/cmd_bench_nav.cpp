@@ -27,7 +27,7 @@ struct BenchArgs {
   bool no_map_fixes = false;
   bool no_pair_check = false;
   bool no_side_steps = false, require_clearance = false;
-  bool no_moving_tracker = false, watch_between_paces = false;
+  bool no_moving_tracker = false, no_watch_between_paces = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -65,7 +65,7 @@ void runBenchNav(const BenchArgs& a) {
   options.perception.obstacles.steps_across_rows = !a.no_side_steps;
   options.perception.require_clearance = a.require_clearance;
   if (a.no_moving_tracker) options.moving_tracker.enabled = false;
-  if (a.watch_between_paces) behavior::watchForPeople(options);
+  if (a.no_watch_between_paces) behavior::watchForPeople(options, false);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -112,10 +112,10 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_flag("--no-moving-tracker", a->no_moving_tracker,
                 "do not track what moves, nor plan round it where the camera cannot see it (moving_tracker.hpp, docs/planning.md; "
                 "for comparisons; a robot config's moving_tracker: false does the same)");
-  cmd->add_flag("--watch-between-paces", a->watch_between_paces,
-                "for a robot among people: while driving, look at the stereo pairs between the paces for something coming into "
-                "the way, track a person nearer than the floor in view, give way to what moves (off by default, "
-                "docs/planning.md; a robot config's watch_between_paces: true does the same)");
+  cmd->add_flag("--no-watch-between-paces", a->no_watch_between_paces,
+                "turn off the settings for a robot among people, on by default: looking at the stereo pairs between the paces "
+                "for something coming into the way, tracking a person nearer than the floor in view, giving way to what moves "
+                "(docs/planning.md; for comparisons; a robot config's watch_between_paces: false does the same)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

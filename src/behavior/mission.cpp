@@ -43,10 +43,10 @@ constexpr double kCameraFollowedShare = 0.9;
 
 }  // namespace
 
-void watchForPeople(MissionOptions& o) {
-  o.watch_between_paces = true;
-  o.moving_tracker.min_near_cells = 2;
-  o.avoid.max_yield_s = 20.0;
+void watchForPeople(MissionOptions& o, bool on) {
+  o.watch_between_paces = on;
+  o.moving_tracker.min_near_cells = on ? 2 : 0;
+  o.avoid.max_yield_s = on ? 20.0 : 0.0;
 }
 
 void MissionOptions::validate() const {
@@ -83,6 +83,7 @@ void MissionOptions::validate() const {
   requireThat(moving_half_width_m > 0 && moving_half_width_m <= 2, "mission.moving_half_width_m", moving_half_width_m, "in (0, 2] m");
   requireThat(watch_confirm_m >= 0 && watch_confirm_m <= 5, "mission.watch_confirm_m", watch_confirm_m, "in [0, 5] m");
   requireThat(watch_confirm_s >= 0 && watch_confirm_s <= 5, "mission.watch_confirm_s", watch_confirm_s, "in [0, 5] s");
+  requireThat(watch_min_top_m >= 0 && watch_min_top_m <= 2, "mission.watch_min_top_m", watch_min_top_m, "in [0, 2] m");
   requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
   visual.validate();
   map_registration.validate();
@@ -291,7 +292,8 @@ void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
                                        }));
   };
   const bool seen = std::any_of(blobs.begin(), blobs.end(), [&](const mapping::MovingBlob& b) {
-    return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m) && confirmed(b);
+    return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m) && confirmed(b) &&
+           mapping::seenStanding(b, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
   });
   rememberBlobs(frame.time_s, blobs);
   if (!seen) return;

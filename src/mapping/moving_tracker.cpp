@@ -152,6 +152,7 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     for (const int m : members) {
       b.centre_m += frame.toWorld(g.centre(m));
       b.near_cells += local.cause[m] == ObstacleCause::kNear;
+      if (!inferred(local.cause[m])) b.top_m = std::max(b.top_m, local.top_m[m]);
       if (std::find(touched.begin(), touched.end(), component_[m]) == touched.end()) touched.push_back(component_[m]);
     }
     b.centre_m /= b.cells;

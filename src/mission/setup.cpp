@@ -66,8 +66,7 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
   options.ekf = robot.ekf;
   options.perception.matcher.kind = robot.matcher;
   options.moving_tracker.enabled = robot.moving_tracker;
-  options.watch_between_paces = robot.watch_between_paces;
-  if (robot.watch_between_paces) behavior::watchForPeople(options);
+  behavior::watchForPeople(options, robot.watch_between_paces);
   options.validate();
 }
 

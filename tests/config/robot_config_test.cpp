@@ -135,11 +135,11 @@ TEST(RobotConfig, TheMovingTrackerKeyTurnsItOffAndWritesBack) {
   EXPECT_FALSE(c.moving_tracker);
   EXPECT_FALSE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).moving_tracker);
   EXPECT_NE(errorOf("moving_tracker: maybe\n").find("moving_tracker"), std::string::npos) << errorOf("moving_tracker: maybe\n");
-  // The watch between the paces: off by default, on by the key, written back.
-  EXPECT_FALSE(parseRobotConfig("", "empty.yaml", {}).watch_between_paces);
-  const RobotConfig w = parseRobotConfig("watch_between_paces: true\n", "robot.yaml", {});
-  EXPECT_TRUE(w.watch_between_paces);
-  EXPECT_TRUE(parseRobotConfig(robotConfigYaml(w), "written.yaml", {}).watch_between_paces);
+  // The watch between the paces: on by default, off by the key, written back.
+  EXPECT_TRUE(parseRobotConfig("", "empty.yaml", {}).watch_between_paces);
+  const RobotConfig w = parseRobotConfig("watch_between_paces: false\n", "robot.yaml", {});
+  EXPECT_FALSE(w.watch_between_paces);
+  EXPECT_FALSE(parseRobotConfig(robotConfigYaml(w), "written.yaml", {}).watch_between_paces);
   EXPECT_NE(errorOf("watch_between_paces: 2\n").find("watch_between_paces"), std::string::npos);
 }
 

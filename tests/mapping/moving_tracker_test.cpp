@@ -55,6 +55,7 @@ TEST(MovingTracker, SomethingOnFloorSeenFreeStartsATrackAndAFirstSeenWallDoesNot
   const auto& blobs = tracker.update(1.0, frame(Eigen::Vector2d(1.5, 0.0)), kRobot, grid);
   ASSERT_EQ(blobs.size(), 1u);
   EXPECT_NEAR(blobs[0].centre_m.x(), 1.5, 0.06);
+  EXPECT_FLOAT_EQ(blobs[0].top_m, 1.7f);  // the highest point seen standing in it
   ASSERT_EQ(tracker.tracks().size(), 1u);
   // The same beyond what the grid has seen (x > 3.0 m is outside the window, so never seen free).
   WorldGrid unseen;
@@ -77,7 +78,7 @@ TEST(MovingTracker, SomethingNearerThanTheFloorInViewStartsATrackFromTwoCells) {
     return m;
   };
   MovingTrackerOptions near = on();
-  near.min_near_cells = 2;  // as behavior::watchForPeople has it
+  near.min_near_cells = 2;  // the default
   MovingTracker tracker(near);
   const auto& blobs = tracker.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid);
   ASSERT_EQ(blobs.size(), 1u);
@@ -87,8 +88,37 @@ TEST(MovingTracker, SomethingNearerThanTheFloorInViewStartsATrackFromTwoCells) {
   // The same two cells behind an ordinary hole, or with the exception turned off: noise.
   MovingTracker hidden(near);
   EXPECT_TRUE(hidden.update(1.0, two_cells(ObstacleCause::kHidden), kRobot, grid).empty());
-  MovingTracker off(on());  // the default: no exception
+  MovingTrackerOptions no_exception = on();
+  no_exception.min_near_cells = 0;  // as behavior::watchForPeople(o, false) has it
+  MovingTracker off(no_exception);
   EXPECT_TRUE(off.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid).empty());
+}
+
+TEST(MovingTracker, ABlobOfHolesInTheDisparityHasNoHeight) {
+  // A box's shadow: floor hidden behind holes (kHidden), no point seen standing; one cell of points
+  // 0.4 m high gives the blob that height.
+  const WorldGrid grid = seenFree();
+  TerrainMap m = frame(Eigen::Vector2d(1.5, 0.0));
+  for (int cell = 0; cell < kGrid.size(); ++cell)
+    if (m.cause[cell] == ObstacleCause::kObstacle) m.cause[cell] = ObstacleCause::kHidden;
+  MovingTracker tracker(on());
+  const std::vector<MovingBlob> holes = tracker.update(1.0, m, kRobot, grid);
+  ASSERT_EQ(holes.size(), 1u);
+  EXPECT_EQ(holes[0].top_m, 0.0f);
+  EXPECT_FALSE(seenStanding(holes[0], 0.1, 2));  // the watch's test (MissionOptions::watch_min_top_m)
+  EXPECT_TRUE(seenStanding(holes[0], 0.0, 0));
+  const int one = *kGrid.cellAt(1.5, 0.0);
+  m.cause[one] = ObstacleCause::kObstacle;
+  m.top_m[one] = 0.4f;
+  const std::vector<MovingBlob> standing = tracker.update(1.0, m, kRobot, grid);
+  ASSERT_EQ(standing.size(), 1u);
+  EXPECT_FLOAT_EQ(standing[0].top_m, 0.4f);
+  EXPECT_TRUE(seenStanding(standing[0], 0.1, 2));
+  // Two cells of something too near to match count without a point seen.
+  MovingBlob near;
+  near.cells = near.near_cells = 2;
+  EXPECT_TRUE(seenStanding(near, 0.1, 2));
+  EXPECT_FALSE(seenStanding(near, 0.1, 0));
 }
 
 TEST(MovingTracker, FollowsTheVelocityOfWhatWalksTowardsTheRobot) {

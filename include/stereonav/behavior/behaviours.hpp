@@ -143,10 +143,9 @@ struct AvoidOptions {
   /// A plan blocked only by what moves (Situation::blocked_by_moving) makes the robot give way: back
   /// up `yield_backup_m` where the map behind is free (a person who stopped for the robot walks on
   /// once it is 0.3 m off), then stand, for at most `max_yield_s` in a row before recovering as
-  /// usual; these plans are not recoveries. 0 s = recover at once, the default (backing up blind
-  /// may meet a person behind; behavior::watchForPeople sets 20 s).
+  /// usual; these plans are not recoveries. 0 s = recover at once (behavior::watchForPeople(o, false)).
   double yield_backup_m = 0.2;
-  double max_yield_s = 0.0;
+  double max_yield_s = 20.0;
   void validate() const;
 };
 class Avoid {

@@ -107,14 +107,18 @@ struct MissionOptions {
   /// into the world grid nor planned on. One that shows a blob of the moving tracker's (on floor
   /// seen free, not a known thing's edge: MovingTracker::blobsOf) in the corridor ahead makes the
   /// robot wait as above, and map at once. A person walking at 1 m/s crosses the corridor between
-  /// two paces (0.67 s at 0.3 m/s). Off by default: its stops for stereo noise cost the hard worlds'
-  /// SPL its bar (docs/planning.md). watchForPeople() turns it on with what goes with it.
-  bool watch_between_paces = false;
+  /// two paces (0.67 s at 0.3 m/s). On by default, with what goes with it (watchForPeople();
+  /// docs/planning.md).
+  bool watch_between_paces = true;
   /// A watched pair's blob in the corridor counts only where the pair looked at before it (watched or
   /// paced, at most `watch_confirm_s` earlier) showed a blob within `watch_confirm_m`: a person is in
   /// both, a blob of stereo noise mostly in one. 0 m = the first sighting counts.
   double watch_confirm_m = 0.4;
   double watch_confirm_s = 0.45;
+  /// ... and only where something was seen standing in it at least this high above the floor
+  /// (MovingBlob::top_m), or where it has the tracker's min_near_cells of kNear cells: a blob made
+  /// only of holes in the disparity (kHidden) is, in the static worlds, a box's shadow. 0 = any.
+  double watch_min_top_m = 0.1;
   /// What moves, tracked over the frames and kept as an obstacle where it was last seen going
   /// (moving_tracker.hpp): a person who walked into the camera's blind zone is still there.
   mapping::MovingTrackerOptions moving_tracker;
@@ -126,12 +130,13 @@ struct MissionOptions {
   void validate() const;
 };
 
-/// The settings for a robot among people, measured together (docs/planning.md): the watch between
-/// the paces (each sighting confirmed by the pair before), a blob of two cells that something nearer
-/// than the floor in view hides (MovingTrackerOptions::min_near_cells), and giving way to what moves
-/// instead of turning about (AvoidOptions::max_yield_s). A robot config's watch_between_paces: true
-/// and bench-nav's --watch-between-paces apply it.
-void watchForPeople(MissionOptions& o);
+/// The settings for a robot among people, measured together and on by default (docs/planning.md):
+/// the watch between the paces (each sighting confirmed by the pair before, and only of something
+/// seen standing), a blob of two cells that something nearer than the floor in view hides
+/// (MovingTrackerOptions::min_near_cells), and giving way to what moves instead of turning about
+/// (AvoidOptions::max_yield_s). `on = false` turns all three off (the missions before they were on by
+/// default): a robot config's watch_between_paces: false and bench-nav's --no-watch-between-paces.
+void watchForPeople(MissionOptions& o, bool on = true);
 
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;

@@ -29,7 +29,7 @@ struct RobotConfig {
   RobotHardware robot;
   stereo::MatcherKind matcher = stereo::MatcherKind::kSad;  ///< the stereo matcher the missions run
   bool moving_tracker = true;  ///< track what moves and plan round it (moving_tracker.hpp; docs/planning.md)
-  bool watch_between_paces = false;  ///< MissionOptions::watch_between_paces (docs/planning.md)
+  bool watch_between_paces = true;  ///< behavior::watchForPeople (docs/planning.md)
   void validate() const;
 };
 

@@ -35,8 +35,8 @@ struct MovingTrackerOptions {
   int min_cells = 4;                 ///< a smaller blob is noise (stereo noise makes blobs of 3)
   /// ... unless it has this many kNear cells: something nearer than the nearest floor in view casts
   /// its votes along that floor's one row of cells, a cell or two for a person at the view's edge
-  /// (0 = no exception, the default; behavior::watchForPeople sets 2).
-  int min_near_cells = 0;
+  /// (0 = no exception; behavior::watchForPeople(o, false) sets it).
+  int min_near_cells = 2;
   double gate_m = 0.8;               ///< a blob this near a track's predicted place is that track
   double radius_m = 0.35;            ///< the least disc about a track's centre (a person's 0.25 m and a margin)
   double horizon_s = 0.6;            ///< how far ahead a track's velocity is followed
@@ -81,7 +81,15 @@ struct MovingBlob {
   int cells = 0;
   int known_cells = 0;  ///< the standing cells connected to it that were known before (not appeared)
   int near_cells = 0;   ///< of its cells, those of cause kNear
+  float top_m = 0.0f;   ///< the highest point seen above the ground in its cells (0: all inferred)
 };
+
+/// Whether a blob shows something standing: a point seen at least `min_top_m` above the floor, or
+/// `min_near_cells` (> 0) cells of something nearer than the floor in view (kNear, no points). A blob
+/// of kHidden holes alone is not: in the static worlds it is a box's shadow.
+inline bool seenStanding(const MovingBlob& b, double min_top_m, int min_near_cells) {
+  return b.top_m >= min_top_m || (min_near_cells > 0 && b.near_cells >= min_near_cells);
+}
 
 class MovingTracker {
  public:
