@@ -45,8 +45,9 @@ constexpr double kCameraFollowedShare = 0.9;
 
 void watchForPeople(MissionOptions& o, bool on) {
   o.watch_between_paces = on;
-  o.moving_tracker.min_near_cells = on ? 2 : 0;
-  o.avoid.max_yield_s = on ? 20.0 : 0.0;
+  // On: the options' own defaults, which are these settings; off: the missions before them.
+  o.moving_tracker.min_near_cells = on ? mapping::MovingTrackerOptions{}.min_near_cells : 0;
+  o.avoid.max_yield_s = on ? AvoidOptions{}.max_yield_s : 0.0;
 }
 
 void MissionOptions::validate() const {
