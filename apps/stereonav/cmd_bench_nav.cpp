@@ -27,7 +27,7 @@ struct BenchArgs {
   bool no_map_fixes = false;
   bool no_pair_check = false;
   bool no_side_steps = false, require_clearance = false;
-  bool no_moving_tracker = false, no_watch_between_paces = false;
+  bool no_moving_tracker = false, no_watch_between_paces = false, backup_checks_tracks = false;
   std::string shard;
   FaultFlags faults;
 };
@@ -66,6 +66,7 @@ void runBenchNav(const BenchArgs& a) {
   options.perception.require_clearance = a.require_clearance;
   if (a.no_moving_tracker) options.moving_tracker.enabled = false;
   if (a.no_watch_between_paces) behavior::watchForPeople(options, false);
+  if (a.backup_checks_tracks) behavior::checkBackUpsForTracks(options);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
   fmt::print("{} missions{} on {} thread{}\n", missions.size(),
@@ -116,6 +117,9 @@ void registerBenchNav(CLI::App& app) {
                 "turn off the settings for a robot among people, on by default: looking at the stereo pairs between the paces "
                 "for something coming into the way, tracking a person nearer than the floor in view, giving way to what moves "
                 "(docs/planning.md; for comparisons; a robot config's watch_between_paces: false does the same)");
+  cmd->add_flag("--backup-checks-tracks", a->backup_checks_tracks,
+                "no back-up into a track seen standing behind the robot, nor into one that ended so in the last 60 s "
+                "(off by default; docs/planning.md, \"Backing up\"; for comparisons)");
   addRobotConfigFlag(*cmd, a->config);
   addFaultFlags(*cmd, a->faults);
   cmd->add_option("--shard", a->shard,

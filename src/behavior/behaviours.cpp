@@ -108,6 +108,8 @@ void AvoidOptions::validate() const {
   requireThat(turn_sweep_radius_m >= 0, "avoid.turn_sweep_radius_m", turn_sweep_radius_m, ">= 0");
   requireThat(yield_backup_m >= 0 && yield_backup_m <= 1, "avoid.yield_backup_m", yield_backup_m, "in [0, 1] m");
   requireThat(max_yield_s >= 0, "avoid.max_yield_s", max_yield_s, ">= 0");
+  requireThat(backup_track_margin_m >= 0 && backup_track_margin_m <= 5, "avoid.backup_track_margin_m", backup_track_margin_m,
+              "in [0, 5] m");
 }
 
 namespace {
@@ -132,6 +134,17 @@ bool clearBehind(const mapping::TerrainMap& map, double distance_m, bool near_ob
       if (!free) return false;
     }
   return true;
+}
+
+/// Whether a track lies behind the wheel axis and within its radius and `margin_m` of the strip the
+/// body sweeps backing up `distance_m` (AvoidOptions::backup_track_margin_m).
+bool trackBehind(const std::vector<TrackedDisc>& tracks, double distance_m, double margin_m) {
+  return std::any_of(tracks.begin(), tracks.end(), [&](const TrackedDisc& t) {
+    if (t.centre_m.x() >= 0.0) return false;  // ahead of the axis: in view, or the one given way to
+    const double dx = std::max(0.0, -kHalfBodyM - distance_m - t.centre_m.x());
+    const double dy = std::max(0.0, std::abs(t.centre_m.y()) - kHalfBodyM);
+    return std::hypot(dx, dy) < t.radius_m + margin_m;
+  });
 }
 
 constexpr double kMinBackupM = 0.05;  ///< shorter back-ups are not worth a step
@@ -198,7 +211,10 @@ void Avoid::planBackUp(const Situation& s, double want_m, bool wanted, bool near
   // The map reaches only so far behind the wheel axis (0.3 m); the body's rear is kHalfBodyM behind
   // it, and the strip checked must stay on the map (1 cm short of its edge).
   backup_distance_ = s.map ? std::min(want_m, -s.map->geometry.x_min_m - kHalfBodyM - 0.01) : 0.0;
-  backing_up_ = wanted && backup_distance_ >= kMinBackupM && clearBehind(*s.map, backup_distance_, near_obstacles);
+  // A back-up away from an obstacle the corners would sweep (near_obstacles) is made all the same:
+  // turning in place there would hit what stands.
+  backing_up_ = wanted && backup_distance_ >= kMinBackupM && clearBehind(*s.map, backup_distance_, near_obstacles) &&
+                (!o_.backup_checks_tracks || near_obstacles || !trackBehind(s.tracks, backup_distance_, o_.backup_track_margin_m));
   backup_from_ = s.distance_m;
 }
 

@@ -87,6 +87,8 @@ void MovingTrackerOptions::validate() const {
               "in [forget_s, 600] s");
   requireThat(near_m >= 0 && near_m <= 5, "moving_tracker.near_m", near_m, "in [0, 5] m");
   requireThat(cleared_share > 0 && cleared_share <= 1, "moving_tracker.cleared_share", cleared_share, "in (0, 1]");
+  requireThat(recall_s >= 0 && recall_s <= 600, "moving_tracker.recall_s", recall_s, "in [0, 600] s");
+  requireThat(recall_max_speed_mps >= 0, "moving_tracker.recall_max_speed_mps", recall_max_speed_mps, ">= 0");
   requireThat(max_known_share > 0 && max_known_share <= 1, "moving_tracker.max_known_share", max_known_share, "in (0, 1]");
 }
 
@@ -217,6 +219,8 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     t.radius_m = std::max(options_.radius_m, b.extent_m);
     t.last_seen_s = time_s;
     ++t.sightings;
+    t.top_m = std::max(t.top_m, b.top_m);
+    t.near_cells = std::max(t.near_cells, b.near_cells);
     trace(t);
   }
   // Tracks not seen: kept while their place is out of sight, ended when it is seen free or they are old.
@@ -227,11 +231,20 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     const Capsule c = capsuleOf(k, time_s, options_.horizon_s);
     const bool near = distanceToSegment(here, c.a, c.b) - c.radius_m < options_.near_m;
     const double age_s = time_s - k.last_seen_s;
-    const bool ends = !track_taken[t] && (age_s > (near ? options_.forget_near_s : options_.forget_s) ||
-                                          seenCleared(c, local, robot, options_.cleared_share));
-    if (!ends) kept.push_back(k);
+    const bool cleared = !track_taken[t] && seenCleared(c, local, robot, options_.cleared_share);
+    const bool old = !track_taken[t] && age_s > (near ? options_.forget_near_s : options_.forget_s);
+    if (!cleared && !old) kept.push_back(k);
+    else if (!cleared && options_.recall_s > 0 && k.velocity_mps.norm() < options_.recall_max_speed_mps) lost_.push_back(k);
   }
   tracks_ = std::move(kept);
+  // The recalled: until they are old, seen gone, or seen again (a track near them).
+  std::erase_if(lost_, [&](const MovingTrack& k) {
+    const Capsule c{k.position_m, k.position_m, k.radius_m};
+    return time_s - k.last_seen_s > options_.recall_s || seenCleared(c, local, robot, options_.cleared_share) ||
+           std::any_of(tracks_.begin(), tracks_.end(),
+                       [&](const MovingTrack& t) { return (t.position_m - k.position_m).norm() <= options_.gate_m; });
+  });
+  if (lost_.size() > kMaxLost) lost_.erase(lost_.begin(), lost_.end() - static_cast<std::ptrdiff_t>(kMaxLost));
   for (std::size_t b = 0; b < blobs_.size(); ++b) {
     if (blob_taken[b]) continue;
     MovingTrack t;
@@ -240,6 +253,8 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     t.radius_m = std::max(options_.radius_m, blobs_[b].extent_m);
     t.last_seen_s = time_s;
     t.sightings = 1;
+    t.top_m = blobs_[b].top_m;
+    t.near_cells = blobs_[b].near_cells;
     tracks_.push_back(t);
     trace(t);
   }

@@ -197,6 +197,35 @@ TEST(Avoid, APlanBlockedOnlyByWhatMovesGivesWayAndWaitsInsteadOfRecovering) {
   EXPECT_TRUE(plain.recovering());
 }
 
+TEST(Avoid, GivingWayWithTheCheckDoesNotBackUpIntoSomethingTrackedBehind) {
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);
+  for (int cell = 0; cell < kGrid.size(); ++cell)
+    if (kGrid.centre(cell).x() < 0) map.cls[cell] = mapping::CellClass::kPassable;  // seen free, before
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  AvoidOptions checks;
+  checks.backup_checks_tracks = true;
+  const auto first_move = [&](std::vector<TrackedDisc> tracks, const AvoidOptions& o) {
+    Avoid avoid(o);
+    Situation s = planned(plan, planner, map, {2.0, 0.5});
+    s.blocked_by_moving = true;
+    s.tracks = std::move(tracks);
+    avoid.onNewPlan(s);
+    return avoid.propose(s)->command.v_mps;
+  };
+  EXPECT_LT(first_move({}, checks), 0);
+  EXPECT_LT(first_move({{{0.6, 0.0}, 0.35}}, checks), 0);   // the one given way to, ahead
+  EXPECT_LT(first_move({{{-1.6, 0.0}, 0.35}}, checks), 0);  // behind, but well beyond the back-up and the margin
+  // Behind, within the margin of the strip the body backs into (a person who stopped for the robot
+  // is placed up to half a metre too far): it stands, and waits ...
+  EXPECT_EQ(first_move({{{-0.5, -0.7}, 0.35}}, checks), 0.0);
+  EXPECT_EQ(first_move({{{-0.3, 0.0}, 0.35}}, checks), 0.0);
+  EXPECT_LT(first_move({{{-0.3, 0.0}, 0.35}}, AvoidOptions{}), 0);  // ... with the check on (off by default)
+  AvoidOptions bad;
+  bad.backup_track_margin_m = -0.1;
+  EXPECT_THROW(Avoid{bad}, Error);
+}
+
 // A mission maps in its calibration turn without giving the plan to the avoid layer; with the
 // camera then blind the next plan comes late. Such a plan without a feasible arc (chosen -1) once
 // indexed arcs()[-1] and drove on whatever memory lay before the arcs (the fault matrix's
@@ -218,15 +247,18 @@ TEST(Avoid, APlanWithoutAFeasibleArcThatItWasNotGivenDrivesNothing) {
 /// one obstacle cell ahead; the avoid layer's first recovery command there.
 class CrampedAvoid : public ::testing::Test {
  protected:
-  std::optional<Proposal> start(double obstacle_x, bool ground_seen) {
+  std::optional<Proposal> start(double obstacle_x, bool ground_seen, std::vector<TrackedDisc> tracks = {}) {
     map_.reset(kGrid);
     std::fill(map_.cls.begin(), map_.cls.end(), mapping::CellClass::kBlocked);
     if (ground_seen) std::fill(map_.ground_m.begin(), map_.ground_m.end(), 0.0f);
     map_.cls[*kGrid.cellAt(obstacle_x, 0.1)] = mapping::CellClass::kObstacle;
     plan_ = planOn(planner_, map_, {2.0, 0.5});
     EXPECT_EQ(plan_.status, planning::PlanStatus::kNoFeasibleArc);
-    avoid_ = Avoid();
+    AvoidOptions o;
+    o.backup_checks_tracks = !tracks.empty();
+    avoid_ = Avoid(o);
     s_ = planned(plan_, planner_, map_, {2.0, 0.5});
+    s_.tracks = std::move(tracks);
     avoid_.onNewPlan(s_);
     return avoid_.propose(s_);
   }
@@ -255,6 +287,13 @@ TEST_F(CrampedAvoid, BacksUpBeforeTurningInPlaceWhenTheBodysCornersWouldSweepAnO
       EXPECT_GT(first->command.omega_radps, 0);
     }
   }
+}
+
+TEST_F(CrampedAvoid, BacksUpAwayFromWhatItsCornersWouldSweepEvenWithSomethingTrackedBehind) {
+  // Turning in place there would hit what stands ahead; the track behind is where it was last seen.
+  const auto first = start(0.2, true, {{{-0.5, -0.3}, 0.35}});
+  ASSERT_TRUE(first);
+  EXPECT_LT(first->command.v_mps, 0) << first->reason;
 }
 
 TEST_F(CrampedAvoid, DoesNotBackUpIntoCellsTheMaskCoversButNobodySaw) {

@@ -42,6 +42,13 @@ MovingTrackerOptions quickToForget() {
   return o;
 }
 
+/// The same, and a track that ends by age standing recalled for `recall_s`.
+MovingTrackerOptions recalling(double recall_s) {
+  MovingTrackerOptions o = quickToForget();
+  o.recall_s = recall_s;
+  return o;
+}
+
 /// A world grid that has seen the floor ahead free in five frames.
 WorldGrid seenFree() {
   WorldGrid grid;
@@ -57,6 +64,8 @@ TEST(MovingTracker, SomethingOnFloorSeenFreeStartsATrackAndAFirstSeenWallDoesNot
   EXPECT_NEAR(blobs[0].centre_m.x(), 1.5, 0.06);
   EXPECT_FLOAT_EQ(blobs[0].top_m, 1.7f);  // the highest point seen standing in it
   ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_FLOAT_EQ(tracker.tracks()[0].top_m, 1.7f);
+  EXPECT_TRUE(seenStanding(tracker.tracks()[0], 0.1, 2));
   // The same beyond what the grid has seen (x > 3.0 m is outside the window, so never seen free).
   WorldGrid unseen;
   MovingTracker other(on());
@@ -107,6 +116,8 @@ TEST(MovingTracker, ABlobOfHolesInTheDisparityHasNoHeight) {
   EXPECT_EQ(holes[0].top_m, 0.0f);
   EXPECT_FALSE(seenStanding(holes[0], 0.1, 2));  // the watch's test (MissionOptions::watch_min_top_m)
   EXPECT_TRUE(seenStanding(holes[0], 0.0, 0));
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_FALSE(seenStanding(tracker.tracks()[0], 0.1, 2));  // its track, not for the back-ups
   const int one = *kGrid.cellAt(1.5, 0.0);
   m.cause[one] = ObstacleCause::kObstacle;
   m.top_m[one] = 0.4f;
@@ -114,6 +125,8 @@ TEST(MovingTracker, ABlobOfHolesInTheDisparityHasNoHeight) {
   ASSERT_EQ(standing.size(), 1u);
   EXPECT_FLOAT_EQ(standing[0].top_m, 0.4f);
   EXPECT_TRUE(seenStanding(standing[0], 0.1, 2));
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_TRUE(seenStanding(tracker.tracks()[0], 0.1, 2));  // once seen standing, it stays so
   // Two cells of something too near to match count without a point seen.
   MovingBlob near;
   near.cells = near.near_cells = 2;
@@ -139,7 +152,7 @@ TEST(MovingTracker, FollowsTheVelocityOfWhatWalksTowardsTheRobot) {
 
 TEST(MovingTracker, ATrackGoneIntoTheBlindZoneIsKeptAndStampedUntilForgotten) {
   const WorldGrid grid = seenFree();
-  MovingTracker tracker(quickToForget());
+  MovingTracker tracker(recalling(60.0));
   tracker.update(1.0, frame(Eigen::Vector2d(1.6, 0.3)), kRobot, grid);
   tracker.update(1.5, frame(Eigen::Vector2d(1.1, 0.3)), kRobot, grid);
   // The next frames see the floor only from 1.6 m on: the person is nearer, unseen.
@@ -158,6 +171,7 @@ TEST(MovingTracker, ATrackGoneIntoTheBlindZoneIsKeptAndStampedUntilForgotten) {
   EXPECT_EQ(cls(1.15, -0.45), CellClass::kUnknown);
   tracker.update(6.6, frame(std::nullopt, 1.6), kRobot, grid);
   EXPECT_TRUE(tracker.tracks().empty());
+  EXPECT_TRUE(tracker.lost().empty());  // it walked at 1 m/s: not recalled where it was last seen
 }
 
 TEST(MovingTracker, ATrackOutOfSightFartherOffIsForgottenSooner) {
@@ -222,6 +236,29 @@ TEST(MovingTracker, ATrackWhosePlaceIsSeenFreeEnds) {
   EXPECT_TRUE(tracker.tracks().empty());
 }
 
+TEST(MovingTracker, AStandingTrackForgottenOutOfSightIsRecalledUntilItsPlaceIsSeenFree) {
+  const WorldGrid grid = seenFree();
+  MovingTracker tracker(recalling(20.0));
+  // Something stands at 0.8 m (twice seen in the same place), then the floor is seen from 1.6 m on only.
+  tracker.update(1.0, frame(Eigen::Vector2d(0.8, 0.3)), kRobot, grid);
+  tracker.update(1.5, frame(Eigen::Vector2d(0.8, 0.3)), kRobot, grid);
+  tracker.update(7.0, frame(std::nullopt, 1.6), kRobot, grid);
+  EXPECT_TRUE(tracker.tracks().empty());  // forgotten: no longer planned on ...
+  ASSERT_EQ(tracker.lost().size(), 1u);   // ... but recalled where it stood
+  EXPECT_NEAR(tracker.lost()[0].position_m.x(), 0.8, 0.06);
+  tracker.update(15.0, frame(std::nullopt, 1.6), kRobot, grid);
+  EXPECT_EQ(tracker.lost().size(), 1u);
+  tracker.update(16.0, frame(std::nullopt), kRobot, grid);  // its place seen free: gone
+  EXPECT_TRUE(tracker.lost().empty());
+  // Not seen again or seen free, it is dropped recall_s after its last sighting.
+  MovingTracker aged(recalling(20.0));
+  aged.update(1.0, frame(Eigen::Vector2d(0.8, 0.3)), kRobot, grid);
+  aged.update(7.0, frame(std::nullopt, 1.6), kRobot, grid);
+  EXPECT_EQ(aged.lost().size(), 1u);
+  aged.update(21.5, frame(std::nullopt, 1.6), kRobot, grid);
+  EXPECT_TRUE(aged.lost().empty());
+}
+
 TEST(MovingTracker, TwoThingsAreTwoTracks) {
   const WorldGrid grid = seenFree();
   MovingTracker tracker(on());
@@ -255,6 +292,9 @@ TEST(MovingTracker, RejectsOptionsOutOfRange) {
   EXPECT_THROW(MovingTracker{o}, Error);
   o = {};
   o.min_near_cells = -1;
+  EXPECT_THROW(MovingTracker{o}, Error);
+  o = {};
+  o.recall_s = -1;
   EXPECT_THROW(MovingTracker{o}, Error);
 }
 

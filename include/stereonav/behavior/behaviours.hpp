@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -22,6 +23,12 @@ namespace stereonav::behavior {
 /// Why a mission ended (or kRunning).
 enum class MissionStatus { kRunning, kReached, kCollision, kSensorFault, kEmergencyStop, kTimeout, kUnreachable, kStopped };
 std::string_view toString(MissionStatus s);
+
+/// What the moving tracker keeps (mapping::MovingTrack), as a disc in the robot's level frame.
+struct TrackedDisc {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();  ///< where it is predicted now
+  double radius_m = 0.0;
+};
 
 /// What every layer sees in a cycle.
 struct Situation {
@@ -43,6 +50,9 @@ struct Situation {
   /// (a person in the way, or stopped for the robot): give way and wait, not a recovery.
   bool blocked_by_moving = false;
   bool pose_valid = true;        ///< the estimator's pose is finite
+  /// The moving tracker's tracks and those it recalls (MovingTracker::lost) that were seen standing,
+  /// in the level frame of `pose`: a back-up does not reverse into one.
+  std::vector<TrackedDisc> tracks;
   /// The latest plan on the remembered map around the robot (nullopt before the first frame).
   const planning::Plan* plan = nullptr;
   const planning::ArcPlanner* planner = nullptr;
@@ -146,6 +156,14 @@ struct AvoidOptions {
   /// usual; these plans are not recoveries. 0 s = recover at once (behavior::watchForPeople(o, false)).
   double yield_backup_m = 0.2;
   double max_yield_s = 20.0;
+  /// With `backup_checks_tracks` (off by default: docs/planning.md, "Backing up", has what it
+  /// measured), no back-up while a track (Situation::tracks) lies behind the wheel axis within its radius and
+  /// this margin of the strip the body would back into. The camera cannot see behind, and the map
+  /// there is what was seen before a person stepped in; a person nearer than the matcher's near limit
+  /// is tracked on the nearest floor in view, up to half a metre beyond where it stands. A back-up
+  /// away from an obstacle the corners would sweep (turn_sweep_radius_m) is made all the same.
+  bool backup_checks_tracks = false;
+  double backup_track_margin_m = 0.5;
   void validate() const;
 };
 class Avoid {

@@ -138,6 +138,11 @@ struct MissionOptions {
 /// default): a robot config's watch_between_paces: false and bench-nav's --no-watch-between-paces.
 void watchForPeople(MissionOptions& o, bool on = true);
 
+/// Back-ups that do not reverse into a track seen standing behind the robot, tracks that end by age
+/// standing recalled for 60 s for it (AvoidOptions::backup_checks_tracks, MovingTrackerOptions::
+/// recall_s). Off by default (docs/planning.md, "Backing up"); bench-nav's --backup-checks-tracks.
+void checkBackUpsForTracks(MissionOptions& o, bool on = true);
+
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;
   std::string reason;

@@ -12,7 +12,8 @@
 // (constant velocity) within a gate, or starts a track. A track that is not seen again is kept, not forgotten: a person who came within the
 // camera's near limit (0.46 m at 128 disparities), or walked out of its 66 degree view, is still there.
 // It ends when a frame sees free floor over most of its disc, or some seconds after its last
-// sighting (more when it is near the robot).
+// sighting (more when it is near the robot); one that stood may then be recalled, for the back-ups
+// only (recall_s).
 //
 // The planner gets each track as an obstacle: a capsule from the track's last seen place to where
 // its velocity takes it over `horizon_s` (a person walking on, or stopped short of the robot: both
@@ -48,6 +49,13 @@ struct MovingTrackerOptions {
   double forget_near_s = 10.0;
   double near_m = 1.0;
   double cleared_share = 0.6;        ///< a track ends when a frame sees this share of its disc as floor
+  /// A track that ends by age, standing (slower than `recall_max_speed_mps`) and not seen gone, is
+  /// recalled for `recall_s` (lost()): not planned on, but a back-up does not reverse into it
+  /// (AvoidOptions::backup_track_margin_m). A person who stopped for the robot waits, where the
+  /// camera no longer looks, for longer than any track is kept. 0 s = not recalled (the default;
+  /// 60 s with AvoidOptions::backup_checks_tracks, behavior::checkBackUpsForTracks).
+  double recall_s = 0.0;
+  double recall_max_speed_mps = 0.3;
   /// A blob is dropped when, of the frame's standing cells 8-connected to it, more than this share
   /// were known before (an obstacle in the grid, or floor not seen free): it is the edge of a wall or
   /// a box seen a little off, where the floor beside it had been seen free. 1: never dropped.
@@ -62,6 +70,8 @@ struct MovingTrack {
   double radius_m = 0.0;      ///< the blob's extent about its centre, at least options.radius_m
   double last_seen_s = 0.0;
   int sightings = 0;
+  float top_m = 0.0f;  ///< the highest MovingBlob::top_m of its sightings
+  int near_cells = 0;  ///< the most MovingBlob::near_cells of its sightings
   /// Where the track is predicted `dt_s` after its last sighting (its velocity followed at most horizon_s).
   Eigen::Vector2d predicted(double dt_s, double horizon_s) const;
 };
@@ -72,7 +82,7 @@ struct MovingTrace {
   int id = 0;
   std::vector<Eigen::Vector2d> seen_m;
 };
-inline constexpr std::size_t kMaxTraces = 256, kMaxTracePoints = 256;
+inline constexpr std::size_t kMaxTraces = 256, kMaxTracePoints = 256, kMaxLost = 64;
 
 /// One blob of a frame's appeared cells, in the world frame.
 struct MovingBlob {
@@ -93,6 +103,11 @@ inline bool hasNearCells(const MovingBlob& b, int min_near_cells) { return min_n
 /// of kHidden holes alone is not: in the static worlds it is a box's shadow.
 inline bool seenStanding(const MovingBlob& b, double min_top_m, int min_near_cells) {
   return b.top_m >= min_top_m || hasNearCells(b, min_near_cells);
+}
+
+/// Whether any sighting of a track showed something standing (seenStanding of its blobs).
+inline bool seenStanding(const MovingTrack& t, double min_top_m, int min_near_cells) {
+  return t.top_m >= min_top_m || (min_near_cells > 0 && t.near_cells >= min_near_cells);
 }
 
 class MovingTracker {
@@ -116,6 +131,8 @@ class MovingTracker {
   }
 
   const std::vector<MovingTrack>& tracks() const { return tracks_; }
+  /// The tracks recalled after they ended (MovingTrackerOptions::recall_s), at most kMaxLost of them.
+  const std::vector<MovingTrack>& lost() const { return lost_; }
   const std::deque<MovingTrace>& traces() const { return traces_; }
   int tracksStarted() const { return next_id_; }
 
@@ -125,6 +142,7 @@ class MovingTracker {
 
   MovingTrackerOptions options_;
   std::vector<MovingTrack> tracks_;
+  std::vector<MovingTrack> lost_;
   std::vector<MovingBlob> blobs_;
   std::deque<MovingTrace> traces_;
   std::vector<int> label_;  ///< per local cell: its blob, or what it is before it joins one (scratch)
