@@ -527,19 +527,21 @@ MissionResult Mission::run() {
     s.wheel_stalled = stalled;
     s.moving_ahead = frame.time_s < moving_wait_until_s_;
     s.blocked_by_moving = blocked_by_moving_;
-    // What was seen standing (as the watch counts it; a track of holes in the disparity alone is, in
-    // the static worlds, a box's shadow), for the back-ups.
-    const PlanarFrame body(pose.planar());
-    const auto standing = [&](const mapping::MovingTrack& t) {
-      return mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
-    };
-    for (const mapping::MovingTrack& t : moving_.tracks()) {
-      if (!o_.avoid.backup_checks_tracks || !standing(t)) continue;
-      const Eigen::Vector2d now = t.predicted(frame.time_s - t.last_seen_s, o_.moving_tracker.horizon_s);
-      s.tracks.push_back(TrackedDisc{body.toLocal(now), t.radius_m});
+    if (o_.avoid.backup_checks_tracks) {
+      // What was seen standing (as the watch counts it; a track of holes in the disparity alone is,
+      // in the static worlds, a box's shadow), for the back-ups.
+      const PlanarFrame body(pose.planar());
+      const auto standing = [&](const mapping::MovingTrack& t) {
+        return mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
+      };
+      for (const mapping::MovingTrack& t : moving_.tracks()) {
+        if (!standing(t)) continue;
+        const Eigen::Vector2d now = t.predicted(frame.time_s - t.last_seen_s, o_.moving_tracker.horizon_s);
+        s.tracks.push_back(TrackedDisc{body.toLocal(now), t.radius_m});
+      }
+      for (const mapping::MovingTrack& t : moving_.lost())
+        if (standing(t)) s.tracks.push_back(TrackedDisc{body.toLocal(t.position_m), t.radius_m});
     }
-    for (const mapping::MovingTrack& t : moving_.lost())
-      if (standing(t)) s.tracks.push_back(TrackedDisc{body.toLocal(t.position_m), t.radius_m});
     s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);
     if (have_plan_) {
       s.plan = &pipeline_.plan();

@@ -163,7 +163,7 @@ void MovingTracker::findBlobs(const TerrainMap& local, const Pose2& robot, const
     blobs_.push_back(b);
   }
   std::erase_if(blobs_, [&](const MovingBlob& b) {
-    const bool big_enough = b.cells >= options_.min_cells || hasNearCells(b, options_.min_near_cells);
+    const bool big_enough = b.cells >= options_.min_cells || hasNearCells(b.near_cells, options_.min_near_cells);
     return !big_enough || b.known_cells > options_.max_known_share * (b.cells + b.known_cells);
   });
 }

@@ -220,7 +220,7 @@ TEST(Avoid, GivingWayWithTheCheckDoesNotBackUpIntoSomethingTrackedBehind) {
   // is placed up to half a metre too far): it stands, and waits ...
   EXPECT_EQ(first_move({{{-0.5, -0.7}, 0.35}}, checks), 0.0);
   EXPECT_EQ(first_move({{{-0.3, 0.0}, 0.35}}, checks), 0.0);
-  EXPECT_LT(first_move({{{-0.3, 0.0}, 0.35}}, AvoidOptions{}), 0);  // ... with the check on (off by default)
+  EXPECT_LT(first_move({{{-0.3, 0.0}, 0.35}}, AvoidOptions{}), 0);  // ... with the check; without (the default) it backs up
   AvoidOptions bad;
   bad.backup_track_margin_m = -0.1;
   EXPECT_THROW(Avoid{bad}, Error);

@@ -94,20 +94,20 @@ struct MovingBlob {
   float top_m = 0.0f;   ///< the highest point seen above the ground in its cells (0: all inferred)
 };
 
-/// Whether a blob has `min_near_cells` (> 0; 0 = never) cells of something nearer than the floor in
-/// view (MovingTrackerOptions::min_near_cells).
-inline bool hasNearCells(const MovingBlob& b, int min_near_cells) { return min_near_cells > 0 && b.near_cells >= min_near_cells; }
+/// Whether `near_cells` (of a blob, or the most of a track's blobs) reach `min_near_cells` (> 0;
+/// 0 = never) cells of something nearer than the floor in view (MovingTrackerOptions::min_near_cells).
+inline bool hasNearCells(int near_cells, int min_near_cells) { return min_near_cells > 0 && near_cells >= min_near_cells; }
 
 /// Whether a blob shows something standing: a point seen at least `min_top_m` above the floor, or
 /// `min_near_cells` (> 0) cells of something nearer than the floor in view (kNear, no points). A blob
 /// of kHidden holes alone is not: in the static worlds it is a box's shadow.
 inline bool seenStanding(const MovingBlob& b, double min_top_m, int min_near_cells) {
-  return b.top_m >= min_top_m || hasNearCells(b, min_near_cells);
+  return b.top_m >= min_top_m || hasNearCells(b.near_cells, min_near_cells);
 }
 
 /// Whether any sighting of a track showed something standing (seenStanding of its blobs).
 inline bool seenStanding(const MovingTrack& t, double min_top_m, int min_near_cells) {
-  return t.top_m >= min_top_m || (min_near_cells > 0 && t.near_cells >= min_near_cells);
+  return t.top_m >= min_top_m || hasNearCells(t.near_cells, min_near_cells);
 }
 
 class MovingTracker {
