@@ -218,6 +218,7 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
                "camera and wheels", r.pairs_out_of_sync, r.moving_seen, r.moving_tracks, r.moving_tracks == 1 ? "" : "s",
                r.wheel_stalls);
   }
+  if (r.looks_at_lost > 0) fmt::print("{:<22} {} looks where a person stood\n", "people", r.looks_at_lost);
   fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.has_truth ? "" : " (estimated)",
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());

@@ -105,6 +105,9 @@ void AvoidOptions::validate() const {
   requireThat(no_progress_s > 0, "avoid.no_progress_s", no_progress_s, "> 0");
   requireThat(route_change_m > 0, "avoid.route_change_m", route_change_m, "> 0");
   requireThat(blocked_route_s > 0, "avoid.blocked_route_s", blocked_route_s, "> 0");
+  requireThat(blocked_route_people_s >= blocked_route_s, "avoid.blocked_route_people_s", blocked_route_people_s,
+              ">= avoid.blocked_route_s");
+  requireThat(people_about_s >= 0, "avoid.people_about_s", people_about_s, ">= 0");
   requireThat(turn_sweep_radius_m >= 0, "avoid.turn_sweep_radius_m", turn_sweep_radius_m, ">= 0");
   requireThat(yield_backup_m >= 0 && yield_backup_m <= 1, "avoid.yield_backup_m", yield_backup_m, "in [0, 1] m");
   requireThat(max_yield_s >= 0, "avoid.max_yield_s", max_yield_s, ">= 0");
@@ -226,7 +229,8 @@ std::optional<Proposal> Avoid::backUpStep(const Situation& s, const char* reason
 }
 
 std::optional<Proposal> Avoid::propose(const Situation& s) {
-  if (s.seconds_route_blocked > o_.blocked_route_s) {
+  const bool people_about = s.seconds_since_people <= o_.people_about_s;
+  if (s.seconds_route_blocked > (people_about ? o_.blocked_route_people_s : o_.blocked_route_s)) {
     return stop("every route to the goal is blocked by seen obstacles", MissionStatus::kUnreachable);
   }
   const bool routed = std::isfinite(s.route_cost_m);

@@ -50,9 +50,21 @@ void watchForPeople(MissionOptions& o, bool on) {
   o.avoid.max_yield_s = on ? AvoidOptions{}.max_yield_s : 0.0;
 }
 
+namespace {
+/// Tracks that end by age standing are recalled for as long as a back-up or a look needs them.
+void recallWhereNeeded(MissionOptions& o) {
+  o.moving_tracker.recall_s = o.avoid.backup_checks_tracks || o.look_at_lost_m > 0 ? 60.0 : 0.0;
+}
+}  // namespace
+
 void checkBackUpsForTracks(MissionOptions& o, bool on) {
   o.avoid.backup_checks_tracks = on;
-  o.moving_tracker.recall_s = on ? 60.0 : 0.0;
+  recallWhereNeeded(o);
+}
+
+void lookForStandingPeople(MissionOptions& o, bool on) {
+  o.look_at_lost_m = on ? 1.2 : 0.0;
+  recallWhereNeeded(o);
 }
 
 void MissionOptions::validate() const {
@@ -91,6 +103,7 @@ void MissionOptions::validate() const {
   requireThat(watch_confirm_s >= 0 && watch_confirm_s <= 5, "mission.watch_confirm_s", watch_confirm_s, "in [0, 5] s");
   requireThat(watch_min_top_m >= 0 && watch_min_top_m <= 2, "mission.watch_min_top_m", watch_min_top_m, "in [0, 2] m");
   requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
+  requireThat(look_at_lost_m >= 0 && look_at_lost_m <= 5, "mission.look_at_lost_m", look_at_lost_m, "in [0, 5] m (0 = never)");
   visual.validate();
   map_registration.validate();
   moving_tracker.validate();
@@ -220,6 +233,9 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
     ++result.moving_seen;
   }
   rememberBlobs(frame.time_s, moving_.update(frame.time_s, pipeline_.terrain(), pose.planar(), world_grid_));
+  for (const mapping::MovingTrack& t : moving_.tracks())
+    if (mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells))
+      people_seen_s_ = std::max(people_seen_s_, t.last_seen_s);
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there, and so is
@@ -425,30 +441,68 @@ SensorFrame Mission::standCycle(const MotorCommand& c, bool want_stereo, const c
   return f;
 }
 
+bool Mission::slewHead(double pan_rad, double tilt_rad, const char* layer, MissionResult& result) {
+  const MotorCommand c{.pan_target_rad = pan_rad, .tilt_target_rad = tilt_rad};
+  for (int i = 0; i < 40;) {
+    const MissionControl::Pending request = takeRequests(clock_s_);
+    if (request.stop) return false;
+    if (request.hold) {
+      standCycle(MotorCommand{.tilt_target_rad = o_.tilt_rad}, false, "hold", result);
+      continue;
+    }
+    const SensorFrame f = standCycle(c, false, layer, result);
+    ++i;
+    if (std::abs(f.pan_rad - pan_rad) < 0.01 && std::abs(f.tilt_rad - tilt_rad) < 0.01) break;
+  }
+  return true;
+}
+
+bool Mission::lookAt(double pan_rad, double tilt_rad, const char* layer, MissionResult& result) {
+  if (!slewHead(pan_rad, tilt_rad, layer, result)) return false;
+  const SensorFrame f = standCycle(MotorCommand{.pan_target_rad = pan_rad, .tilt_target_rad = tilt_rad}, true, layer, result);
+  if (f.stereo && pairState(f, result) == PairState::kUsable) mapFrame(f, result, f.pan_rad);
+  return true;
+}
+
 bool Mission::lookAround(MissionResult& result) {
   constexpr double kPansDeg[] = {0, 45, 90, 135, 170, -45, -90, -135, -170};
-  for (const double pan_deg : kPansDeg) {
-    const MotorCommand c{.pan_target_rad = degToRad(pan_deg), .tilt_target_rad = o_.look_up_tilt_rad};
-    // The head slews there (at most 4 s), then one pair is mapped; a hold waits, standing.
-    for (int i = 0; i < 40;) {
-      const MissionControl::Pending request = takeRequests(clock_s_);
-      if (request.stop) return false;
-      if (request.hold) {
-        standCycle(MotorCommand{.tilt_target_rad = o_.tilt_rad}, false, "hold", result);
-        continue;
-      }
-      const SensorFrame f = standCycle(c, false, "look around", result);
-      ++i;
-      if (std::abs(f.pan_rad - c.pan_target_rad) < 0.01 && std::abs(f.tilt_rad - c.tilt_target_rad) < 0.01) break;
-    }
-    const SensorFrame f = standCycle(c, true, "look around", result);
-    if (f.stereo && pairState(f, result) == PairState::kUsable) mapFrame(f, result, f.pan_rad);
-  }
+  for (const double pan_deg : kPansDeg)
+    if (!lookAt(degToRad(pan_deg), o_.look_up_tilt_rad, "look around", result)) return false;
   // The visual odometry measures from the next pair on (the head moved, the body did not), and the
   // first cycle that drives maps and plans afresh, looking ahead.
   if (visual_) visual_->reset();
   have_plan_ = false;
   return true;
+}
+
+std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>& lost, const Pose2& body, double pan_rad,
+                                        double within_m, double min_top_m, int min_near_cells,
+                                        const std::vector<int>& looked_at_ids) {
+  // Half the view (33 degrees) less a margin; the head turns at most 170 degrees either way.
+  constexpr double kInViewRad = 0.5, kMaxPanRad = 2.9670597283903604;
+  const PlanarFrame frame(body);
+  std::optional<LookTarget> target;
+  double nearest_m = within_m;
+  for (const mapping::MovingTrack& t : lost) {
+    if (!mapping::seenStanding(t, min_top_m, min_near_cells)) continue;
+    if (std::find(looked_at_ids.begin(), looked_at_ids.end(), t.id) != looked_at_ids.end()) continue;
+    const Eigen::Vector2d at = frame.toLocal(t.position_m);
+    const double gap_m = at.norm() - t.radius_m, bearing = std::atan2(at.y(), at.x());
+    if (gap_m >= nearest_m || std::abs(angleDifference(bearing, pan_rad)) < kInViewRad) continue;
+    nearest_m = gap_m;
+    target = LookTarget{t.id, std::clamp(bearing, -kMaxPanRad, kMaxPanRad)};
+  }
+  return target;
+}
+
+std::optional<LookTarget> Mission::lostToLookAt(const Pose3& pose, double pan_rad) {
+  std::erase_if(looked_at_ids_, [&](int id) {
+    return std::none_of(moving_.lost().begin(), moving_.lost().end(), [&](const mapping::MovingTrack& t) { return t.id == id; });
+  });
+  const std::optional<LookTarget> target = trackToLookAt(moving_.lost(), pose.planar(), pan_rad, o_.look_at_lost_m, o_.watch_min_top_m,
+                                                         o_.moving_tracker.min_near_cells, looked_at_ids_);
+  if (target) looked_at_ids_.push_back(target->track_id);
+  return target;
 }
 
 double Mission::tiltForNextFrame() const {
@@ -511,6 +565,20 @@ MissionResult Mission::run() {
       // robot standing as long as a person walked a loop before it).
       watchFrame(frame, result);
     }
+    if (mapped && o_.look_at_lost_m > 0 && has_goal_ && !request.hold) {
+      if (const std::optional<LookTarget> look = lostToLookAt(pose, frame.pan_rad)) {
+        // Stand, look there and back; the next cycle maps and plans afresh, looking ahead.
+        ++result.looks_at_lost;
+        if (!lookAt(look->pan_rad, o_.tilt_rad, "look where a person stood", result) ||
+            !slewHead(frame.pan_rad, frame.tilt_rad, "look where a person stood", result))
+          break;
+        if (visual_) visual_->reset();
+        have_plan_ = false;
+        command_ = MotorCommand{.pan_target_rad = frame.pan_rad, .tilt_target_rad = frame.tilt_rad};
+        arbiter_.reset();
+        continue;
+      }
+    }
     Situation s;
     s.time_s = frame.time_s;
     s.pose = pose;
@@ -552,6 +620,7 @@ MissionResult Mission::run() {
         s.route_cost_m = route_.cost_m;
         s.route_ahead_m = routeAhead(route_);
         s.seconds_route_blocked = route_blocked_since_s_ ? frame.time_s - *route_blocked_since_s_ : 0.0;
+        s.seconds_since_people = frame.time_s - people_seen_s_;
       }
       if (mapped && !request.hold && has_goal_) avoid_.onNewPlan(s);  // held or waiting, the avoid layer does not drive
     }

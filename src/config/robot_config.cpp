@@ -125,9 +125,11 @@ RobotConfig parseRobotConfig(std::string_view text, const std::string& source, c
     RobotConfig c = defaults;
     if (!root || root.IsNull()) return c;  // an empty file: all defaults
     rd.allowKeys(root, "config",
-                 {"estimator", "matcher", "moving_tracker", "watch_between_paces", "odometry", "complex", "ekf", "field", "robot"});
+                 {"estimator", "matcher", "moving_tracker", "watch_between_paces", "look_where_people_stood", "odometry", "complex",
+                  "ekf", "field", "robot"});
     c.moving_tracker = rd.boolean(root, "config", "moving_tracker", c.moving_tracker);
     c.watch_between_paces = rd.boolean(root, "config", "watch_between_paces", c.watch_between_paces);
+    c.look_where_people_stood = rd.boolean(root, "config", "look_where_people_stood", c.look_where_people_stood);
     if (const YAML::Node r = root["robot"]) {
       rd.allowKeys(r, "robot", {"port", "baud", "camera", "calib"});
       c.robot.port = rd.text(r, "robot", "port", c.robot.port);
@@ -206,6 +208,10 @@ std::string robotConfigYaml(const RobotConfig& config, std::initializer_list<std
   if (want("watch_between_paces")) {
     out += fmt::format("watch_between_paces: {}   # look at the pairs between the paces for what comes into the way (docs/planning.md)\n",
                        c.watch_between_paces ? "true" : "false");
+  }
+  if (want("look_where_people_stood")) {
+    out += fmt::format("look_where_people_stood: {}   # before driving on, look where a person stood beside or behind the robot (docs/planning.md)\n",
+                       c.look_where_people_stood ? "true" : "false");
   }
   for (const Section& s : sections()) {
     if (!want(s.name)) continue;

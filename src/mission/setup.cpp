@@ -56,7 +56,7 @@ namespace {
 config::RobotConfig positioningFlags(const behavior::MissionOptions& options, const std::string& estimator,
                                      const positioning::ComplexOptions& complex) {
   return {parseEstimatorKind(estimator), options.odometry, complex, options.ekf, {}, options.perception.matcher.kind,
-          options.moving_tracker.enabled, options.watch_between_paces};
+          options.moving_tracker.enabled, options.watch_between_paces, options.look_at_lost_m > 0};
 }
 
 void applyPositioning(behavior::MissionOptions& options, const config::RobotConfig& robot) {
@@ -67,6 +67,7 @@ void applyPositioning(behavior::MissionOptions& options, const config::RobotConf
   options.perception.matcher.kind = robot.matcher;
   options.moving_tracker.enabled = robot.moving_tracker;
   behavior::watchForPeople(options, robot.watch_between_paces);
+  behavior::lookForStandingPeople(options, robot.look_where_people_stood);
   options.validate();
 }
 

@@ -356,6 +356,29 @@ TEST(Avoid, WithARouteProgressIsAlongItAndARouteBlockedForTooLongIsUnreachable) 
   EXPECT_NE(p->reason.find("blocked"), std::string::npos);
 }
 
+TEST(Avoid, ARouteBlockedWhilePeopleAreAboutIsWaitedOnLonger) {
+  // Something standing seen move 5 s ago: a person may stand in the way, so the route blocked
+  // ends the mission only after blocked_route_people_s; 40 s after the last, after blocked_route_s.
+  const AvoidOptions o;
+  ASSERT_GT(o.blocked_route_people_s, 1.5 * o.blocked_route_s);
+  const auto ends = [&](double seconds_blocked, double seconds_since_people) {
+    Avoid avoid(o);
+    Situation s = at(0, 0, 0, {5, 0});
+    s.direct_path_clear = true;
+    s.route_cost_m = std::numeric_limits<double>::infinity();
+    s.seconds_route_blocked = seconds_blocked;
+    s.seconds_since_people = seconds_since_people;
+    const auto p = avoid.propose(s);
+    return p && p->ends == MissionStatus::kUnreachable;
+  };
+  EXPECT_FALSE(ends(1.5 * o.blocked_route_s, 5.0));
+  EXPECT_TRUE(ends(1.1 * o.blocked_route_people_s, 5.0));
+  EXPECT_TRUE(ends(1.5 * o.blocked_route_s, o.people_about_s + 10.0));
+  AvoidOptions bad;
+  bad.blocked_route_people_s = 0.5 * bad.blocked_route_s;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(Avoid, ARecoveryTurnsTowardsTheRouteRatherThanTheGoal) {
   const planning::ArcPlanner planner(kGrid);
   mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);

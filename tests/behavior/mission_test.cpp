@@ -189,6 +189,41 @@ TEST(Mission, WithTheClearanceRuleTheHeadLooksRoundBeforeTheRobotDrives) {
   EXPECT_LE(without, 4) << "only ahead, where the turn's last frames looked up close";
 }
 
+TEST(Mission, TheTrackToLookAtIsTheNearestStandingOneOutOfViewNotLookedAtYet) {
+  // The robot at (2, 1) facing +y, the head straight ahead; tracks in the world frame.
+  const Pose2 body{2, 1, std::numbers::pi / 2};
+  const auto track = [](int id, double x, double y, float top_m) {
+    mapping::MovingTrack t;
+    t.id = id;
+    t.position_m = {x, y};
+    t.radius_m = 0.35;
+    t.top_m = top_m;
+    return t;
+  };
+  const auto look = [&](const std::vector<mapping::MovingTrack>& lost, std::vector<int> looked = {}) {
+    return trackToLookAt(lost, body, 0.0, 1.2, 0.1, 2, looked);
+  };
+  // Behind (-y in the world), 0.8 m off the axis: the pan is the head's limit, 170 degrees right.
+  const auto behind = look({track(4, 2, 0.2, 1.0)});
+  ASSERT_TRUE(behind);
+  EXPECT_EQ(behind->track_id, 4);
+  EXPECT_NEAR(std::abs(behind->pan_rad), degToRad(170.0), 1e-9);
+  // To the left (-x in the world): a quarter turn left.
+  const auto left = look({track(5, 1.3, 1.0, 1.0)});
+  ASSERT_TRUE(left);
+  EXPECT_NEAR(left->pan_rad, std::numbers::pi / 2, 1e-9);
+  // In view ahead, too far off, only holes in the disparity (never seen standing), looked at already: none.
+  EXPECT_FALSE(look({track(6, 2, 1.9, 1.0)}));
+  EXPECT_FALSE(look({track(7, 0.2, 1.0, 1.0)}));
+  EXPECT_FALSE(look({track(8, 1.3, 1.0, 0.0f)}));
+  EXPECT_FALSE(look({track(5, 1.3, 1.0, 1.0)}, {5}));
+  // Two to look at: the nearer disc first; the head's pan decides what is in view.
+  const auto nearer = look({track(9, 2.0, 0.0, 1.0), track(10, 2.6, 1.0, 1.0)});
+  ASSERT_TRUE(nearer);
+  EXPECT_EQ(nearer->track_id, 10);
+  EXPECT_FALSE(trackToLookAt({track(10, 2.6, 1.0, 1.0)}, body, -std::numbers::pi / 2, 1.2, 0.1, 2, {}));
+}
+
 TEST(Mission, BadOptionsAreErrorsBeforeAnythingMoves) {
   const sim::World w = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2}\ngoal: {x: 4, y: 2}\n", "t");
   sim::SimulatedRobotIO io(w, sim::SimulationOptions{});

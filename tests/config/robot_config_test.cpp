@@ -129,18 +129,21 @@ TEST(RobotConfig, TheMatcherKeyChoosesTheStereoMatcherAndWritesBack) {
   EXPECT_NE(errorOf("matcher: bm\n").find("line 1: matcher: 'bm': use sad or sgm"), std::string::npos) << errorOf("matcher: bm\n");
 }
 
-TEST(RobotConfig, TheMovingTrackerKeyTurnsItOffAndWritesBack) {
-  EXPECT_TRUE(parseRobotConfig("", "empty.yaml", {}).moving_tracker);  // on by default
-  const RobotConfig c = parseRobotConfig("moving_tracker: false\n", "robot.yaml", {});
-  EXPECT_FALSE(c.moving_tracker);
-  EXPECT_FALSE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).moving_tracker);
-  EXPECT_NE(errorOf("moving_tracker: maybe\n").find("moving_tracker"), std::string::npos) << errorOf("moving_tracker: maybe\n");
-  // The watch between the paces: on by default, off by the key, written back.
-  EXPECT_TRUE(parseRobotConfig("", "empty.yaml", {}).watch_between_paces);
-  const RobotConfig w = parseRobotConfig("watch_between_paces: false\n", "robot.yaml", {});
-  EXPECT_FALSE(w.watch_between_paces);
-  EXPECT_FALSE(parseRobotConfig(robotConfigYaml(w), "written.yaml", {}).watch_between_paces);
-  EXPECT_NE(errorOf("watch_between_paces: 2\n").find("watch_between_paces"), std::string::npos);
+TEST(RobotConfig, TheKeysForPeopleTurnTheirSettingsOffAndWriteBack) {
+  // The tracker, the watch between the paces, the look where people stood: each on by default, off
+  // by its key, written back; a value not a boolean is an error naming the key.
+  struct Key {
+    std::string name;
+    bool RobotConfig::*field;
+  };
+  for (const Key& k : {Key{"moving_tracker", &RobotConfig::moving_tracker}, Key{"watch_between_paces", &RobotConfig::watch_between_paces},
+                       Key{"look_where_people_stood", &RobotConfig::look_where_people_stood}}) {
+    EXPECT_TRUE(parseRobotConfig("", "empty.yaml", {}).*k.field) << k.name;
+    const RobotConfig c = parseRobotConfig(k.name + ": false\n", "robot.yaml", {});
+    EXPECT_FALSE(c.*k.field) << k.name;
+    EXPECT_FALSE(parseRobotConfig(robotConfigYaml(c), "written.yaml", {}).*k.field) << k.name;
+    EXPECT_NE(errorOf(k.name + ": maybe\n").find(k.name), std::string::npos) << errorOf(k.name + ": maybe\n");
+  }
 }
 
 TEST(RobotConfig, AMissingFileIsAnErrorNamingIt) {

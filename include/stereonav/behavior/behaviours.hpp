@@ -65,6 +65,8 @@ struct Situation {
   std::optional<Eigen::Vector2d> route_ahead_m;
   /// Seconds the route has been blocked in a row (0 while one leads to the goal).
   double seconds_route_blocked = 0;
+  /// Seconds since the moving tracker last saw something standing move (infinity: never).
+  double seconds_since_people = std::numeric_limits<double>::infinity();
   double goalDistance() const { return (goal_m - Eigen::Vector2d(pose.x_m, pose.y_m)).norm(); }
   /// The goal in the robot's level frame.
   Eigen::Vector2d goalLevel() const;
@@ -145,8 +147,13 @@ struct AvoidOptions {
   /// way blocked) starts the clock afresh.
   double no_progress_s = 90.0;
   double route_change_m = 1.0;
-  /// 'unreachable' when every route to the goal has been blocked by seen obstacles this long.
+  /// 'unreachable' when every route to the goal has been blocked by seen obstacles this long ...
   double blocked_route_s = 3.0;
+  /// ... or this long while something standing was seen move in the last `people_about_s`: a
+  /// person may stand in the way, or have left the cells they stood on obstacles where the camera
+  /// does not look again (one who walked over the goal and then towards the robot hides them).
+  double blocked_route_people_s = 20.0;
+  double people_about_s = 30.0;
   /// An obstacle cell this near makes a recovery back up before it turns: half the 30 cm body's
   /// diagonal (what its corners sweep turning in place), and half a 10 cm cell.
   double turn_sweep_radius_m = 0.26;

@@ -122,6 +122,12 @@ struct MissionOptions {
   /// What moves, tracked over the frames and kept as an obstacle where it was last seen going
   /// (moving_tracker.hpp): a person who walked into the camera's blind zone is still there.
   mapping::MovingTrackerOptions moving_tracker;
+  /// A track recalled after it ended standing (MovingTrackerOptions::recall_s), seen standing (as
+  /// the watch counts it) and within this distance of the body, outside the view of the frame just
+  /// mapped, is looked at before the robot drives on: it stands, pans the head there, maps one pair
+  /// (a person still there is tracked again, a place seen free ends the recall) and pans back. Each
+  /// recalled track once. 0 m = never (lookForStandingPeople(o, false)).
+  double look_at_lost_m = 1.2;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -143,6 +149,26 @@ void watchForPeople(MissionOptions& o, bool on = true);
 /// recall_s). Off by default (docs/planning.md, "Backing up"); bench-nav's --backup-checks-tracks.
 void checkBackUpsForTracks(MissionOptions& o, bool on = true);
 
+/// Looking, before driving on, where a person who stood near the robot was last seen
+/// (MissionOptions::look_at_lost_m = 1.2 m), tracks that end by age standing recalled for 60 s for it
+/// (MovingTrackerOptions::recall_s). On by default (docs/planning.md, "Looking where people stood");
+/// `on = false`: a robot config's look_where_people_stood: false, bench-nav's --no-look-at-lost.
+void lookForStandingPeople(MissionOptions& o, bool on = true);
+
+/// Where MissionOptions::look_at_lost_m looks: a recalled track and the pan towards it.
+struct LookTarget {
+  int track_id = -1;
+  double pan_rad = 0;  ///< towards its centre, within the head's +-170 degrees
+};
+
+/// Of the recalled tracks `lost` (world frame), the nearest to look at from `body`, whose head is
+/// at `pan_rad`: seen standing (as the watch counts it: `min_top_m`, `min_near_cells`), its disc
+/// within `within_m` of the wheel axis, outside the view (0.5 rad or more off the pan: the
+/// frame just mapped saw what lies within it) and not among `looked_at_ids`.
+std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>& lost, const Pose2& body, double pan_rad,
+                                        double within_m, double min_top_m, int min_near_cells,
+                                        const std::vector<int>& looked_at_ids);
+
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;
   std::string reason;
@@ -162,6 +188,7 @@ struct MissionResult {
   int pairs_out_of_sync = 0;  ///< stereo pairs not used because their images were of two moments
   int moving_seen = 0;   ///< mapped or watched frames that saw something come into the way (MissionOptions::moving_min_cells, watch_between_paces)
   int moving_tracks = 0;  ///< things tracked as moving (MissionOptions::moving_tracker)
+  int looks_at_lost = 0;  ///< looks where a person stood (MissionOptions::look_at_lost_m)
   std::vector<mapping::MovingTrace> moving_traces;  ///< where they were seen (of the last kMaxTraces tracks)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
@@ -190,6 +217,12 @@ class Mission {
   bool calibrationTurn(MissionResult& result);
   /// MissionOptions::look_around; false when stopped.
   bool lookAround(MissionResult& result);
+  /// Stands while the head slews to (pan, tilt) (at most 4 s), a hold waiting; false when stopped.
+  bool slewHead(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
+  /// Slews there and maps one pair as the body turned by the pan; false when stopped.
+  bool lookAt(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
+  /// trackToLookAt for MissionOptions::look_at_lost_m; the track returned counts as looked at from then on.
+  std::optional<LookTarget> lostToLookAt(const Pose3& pose, double pan_rad);
   /// One cycle standing (no mapping, no plan): the command, sensing, positioning, the observers.
   SensorFrame standCycle(const MotorCommand& c, bool want_stereo, const char* layer, MissionResult& result);
   /// Maps one pair and plans on it; view_yaw_rad: mapped as if the body were turned by that much (the
@@ -238,6 +271,8 @@ class Mission {
   /// The blobs of the last pair looked at for what moves (watched or paced), world frame, and its time.
   std::vector<Eigen::Vector2d> last_blobs_m_;
   double last_blobs_time_s_ = -1e9;
+  double people_seen_s_ = -1e300;    ///< the last sighting of a track seen standing
+  std::vector<int> looked_at_ids_;  ///< the recalled tracks looked at (MissionOptions::look_at_lost_m)
   void rememberBlobs(double time_s, const std::vector<mapping::MovingBlob>& blobs);
   mapping::WorldGrid world_grid_;
   mapping::MovingTracker moving_;

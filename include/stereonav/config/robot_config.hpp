@@ -30,6 +30,7 @@ struct RobotConfig {
   stereo::MatcherKind matcher = stereo::MatcherKind::kSad;  ///< the stereo matcher the missions run
   bool moving_tracker = true;  ///< track what moves and plan round it (moving_tracker.hpp; docs/planning.md)
   bool watch_between_paces = true;  ///< behavior::watchForPeople (docs/planning.md)
+  bool look_where_people_stood = true;  ///< behavior::lookForStandingPeople (docs/planning.md)
   void validate() const;
 };
 
@@ -41,12 +42,13 @@ std::string readRobotConfigFile(const std::string& path);
 /// Reads the file at `path` and parses it.
 RobotConfig loadRobotConfig(const std::string& path, const RobotConfig& defaults);
 /// The config as a commented file: every key of the named sections (all: "estimator", "matcher",
-/// "moving_tracker", "watch_between_paces", "odometry", "complex", "ekf", "field", "robot"); it parses back to the same
+/// "moving_tracker", "watch_between_paces", "look_where_people_stood", "odometry", "complex", "ekf", "field",
+/// "robot"); it parses back to the same
 /// config (to 6 significant digits in degrees).
 std::string robotConfigYaml(const RobotConfig& config,
                             std::initializer_list<std::string_view> sections = {"estimator", "matcher", "moving_tracker",
-                                                                                "watch_between_paces", "odometry", "complex",
-                                                                                "ekf", "field", "robot"});
+                                                                                "watch_between_paces", "look_where_people_stood",
+                                                                                "odometry", "complex", "ekf", "field", "robot"});
 
 /// `text` (a config file's contents) with its odometry section set to `odometry`, the other keys kept
 /// (comments are not: yaml-cpp does not keep them). A broken `text` is the Error parseRobotConfig

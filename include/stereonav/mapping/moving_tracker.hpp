@@ -12,8 +12,8 @@
 // (constant velocity) within a gate, or starts a track. A track that is not seen again is kept, not forgotten: a person who came within the
 // camera's near limit (0.46 m at 128 disparities), or walked out of its 66 degree view, is still there.
 // It ends when a frame sees free floor over most of its disc, or some seconds after its last
-// sighting (more when it is near the robot); one that stood may then be recalled, for the back-ups
-// only (recall_s).
+// sighting (more when it is near the robot); one that stood may then be recalled, to be looked at
+// and not backed into, not planned on (recall_s).
 //
 // The planner gets each track as an obstacle: a capsule from the track's last seen place to where
 // its velocity takes it over `horizon_s` (a person walking on, or stopped short of the robot: both
@@ -50,11 +50,12 @@ struct MovingTrackerOptions {
   double near_m = 1.0;
   double cleared_share = 0.6;        ///< a track ends when a frame sees this share of its disc as floor
   /// A track that ends by age, standing (slower than `recall_max_speed_mps`) and not seen gone, is
-  /// recalled for `recall_s` (lost()): not planned on, but a back-up does not reverse into it
-  /// (AvoidOptions::backup_track_margin_m). A person who stopped for the robot waits, where the
-  /// camera no longer looks, for longer than any track is kept. 0 s = not recalled (the default;
-  /// 60 s with AvoidOptions::backup_checks_tracks, behavior::checkBackUpsForTracks).
-  double recall_s = 0.0;
+  /// recalled for `recall_s` (lost()): not planned on, but the mission looks there before it drives
+  /// on (MissionOptions::look_at_lost_m), and a back-up can be kept from reversing into it
+  /// (AvoidOptions::backup_checks_tracks). A person who stopped for the robot waits, where the
+  /// camera no longer looks, for longer than any track is kept. 0 s = not recalled (what
+  /// behavior::lookForStandingPeople(o, false) sets, without the back-up check).
+  double recall_s = 60.0;
   double recall_max_speed_mps = 0.3;
   /// A blob is dropped when, of the frame's standing cells 8-connected to it, more than this share
   /// were known before (an obstacle in the grid, or floor not seen free): it is the edge of a wall or
