@@ -452,6 +452,9 @@ bool Mission::slewHead(double pan_rad, double tilt_rad, const char* layer, Missi
     }
     const SensorFrame f = standCycle(c, false, layer, result);
     ++i;
+    // Encoders silent (a board gone quiet): no more standing here; the survive layer ends the
+    // mission in the next cycle that drives.
+    if (f.time_s - last_encoder_time_ > o_.survive.sensor_timeout_s) break;
     if (std::abs(f.pan_rad - pan_rad) < 0.01 && std::abs(f.tilt_rad - tilt_rad) < 0.01) break;
   }
   return true;

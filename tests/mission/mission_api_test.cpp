@@ -531,16 +531,17 @@ TEST(MissionApi, WhereAPersonStoodOutOfViewIsLookedAtBeforeTheRobotDrivesOn) {
       "bounds: [0, 0, 9, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 8, y: 2}\n"
       "objects:\n  - person: {name: walker, path: [[8.5, 3.25], [0.5, 3.25]], speed: 0.5}\n",
       "oncoming");
+  double first_look_s = 0;
   for (const bool on : {false, true}) {
     behavior::MissionOptions options = defaultMissionOptions();
     options.estimator = positioning::EstimatorKind::kComplexVisual;
     behavior::lookForStandingPeople(options, on);
     int look_cycles = 0, moving_look_cycles = 0;
-    double widest_pan_rad = 0;
+    double widest_pan_rad = 0, first_look_s_seen = 0;
     behavior::CallbackObserver observer;
     observer.cycle = [&](const behavior::CycleRecord& c) {
       if (c.layer != "look where a person stood") return;
-      ++look_cycles;
+      if (look_cycles++ == 0) first_look_s_seen = c.time_s;
       moving_look_cycles += c.command.v_mps != 0 || c.command.omega_radps != 0;
       widest_pan_rad = std::max(widest_pan_rad, std::abs(c.command.pan_target_rad));
     };
@@ -554,8 +555,21 @@ TEST(MissionApi, WhereAPersonStoodOutOfViewIsLookedAtBeforeTheRobotDrivesOn) {
     EXPECT_EQ(moving_look_cycles, 0) << "the robot stands while it looks";
     if (on) {
       EXPECT_GT(widest_pan_rad, 0.5) << "the head turned out of the view it had";
+      first_look_s = first_look_s_seen;
     }
   }
+  // Encoders silent from a look's start on (the same mission to then): it ends as a sensor fault
+  // within the survive layer's timeout, not after the look.
+  ASSERT_GT(first_look_s, 0.0);
+  behavior::MissionOptions options = defaultMissionOptions();
+  options.estimator = positioning::EstimatorKind::kComplexVisual;
+  robot::FaultSpec faults;
+  faults.faults.push_back(robot::parseFaultFlag("encoder_dropout:from_s=" + std::to_string(first_look_s)));
+  const MissionOutcome m = simulateMission(world, world.goal, options,
+                                           {.seed = 2, .keep_track = false, .observers = {}, .control = nullptr,
+                                            .on_truth = {}, .wrap_io = {}, .faults = faults});
+  EXPECT_EQ(m.result.status, behavior::MissionStatus::kSensorFault) << m.result.reason;
+  EXPECT_LE(m.result.time_s, first_look_s + options.survive.sensor_timeout_s + 0.35);
 }
 
 }  // namespace
