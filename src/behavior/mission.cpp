@@ -53,7 +53,8 @@ void watchForPeople(MissionOptions& o, bool on) {
 namespace {
 /// Tracks that end by age standing are recalled for as long as a back-up or a look needs them.
 void recallWhereNeeded(MissionOptions& o) {
-  o.moving_tracker.recall_s = o.avoid.backup_checks_tracks || o.look_at_lost_m > 0 ? 60.0 : 0.0;
+  o.moving_tracker.recall_s =
+      o.avoid.backup_checks_tracks || o.look_at_lost_m > 0 ? mapping::MovingTrackerOptions{}.recall_s : 0.0;
 }
 }  // namespace
 
@@ -63,7 +64,7 @@ void checkBackUpsForTracks(MissionOptions& o, bool on) {
 }
 
 void lookForStandingPeople(MissionOptions& o, bool on) {
-  o.look_at_lost_m = on ? 1.2 : 0.0;
+  o.look_at_lost_m = on ? MissionOptions{}.look_at_lost_m : 0.0;
   recallWhereNeeded(o);
 }
 
@@ -234,8 +235,7 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
   }
   rememberBlobs(frame.time_s, moving_.update(frame.time_s, pipeline_.terrain(), pose.planar(), world_grid_));
   for (const mapping::MovingTrack& t : moving_.tracks())
-    if (mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells))
-      people_seen_s_ = std::max(people_seen_s_, t.last_seen_s);
+    if (seenStanding(t)) people_seen_s_ = std::max(people_seen_s_, t.last_seen_s);
   world_grid_.integrate(pipeline_.terrain(), pose.planar(), level.camera_level_m);
   world_grid_.markFootprintFree(pose.planar(), o_.body_radius_m);
   // Plan on the remembered window around the robot: what left the view is still there, and so is
@@ -293,6 +293,14 @@ void Mission::mapFrame(const SensorFrame& frame, MissionResult& result, double v
   for (MissionObserver* o : observers_) o->onPlan(plan);
 }
 
+bool Mission::seenStanding(const mapping::MovingTrack& t) const {
+  return mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
+}
+
+bool Mission::seenStanding(const mapping::MovingBlob& b) const {
+  return mapping::seenStanding(b, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
+}
+
 void Mission::rememberBlobs(double time_s, const std::vector<mapping::MovingBlob>& blobs) {
   last_blobs_m_.clear();
   for (const mapping::MovingBlob& b : blobs) last_blobs_m_.push_back(b.centre_m);
@@ -315,7 +323,7 @@ void Mission::watchFrame(const SensorFrame& frame, MissionResult& result) {
   };
   const bool seen = std::any_of(blobs.begin(), blobs.end(), [&](const mapping::MovingBlob& b) {
     return inCorridorAhead(body.toLocal(b.centre_m), b.extent_m) && confirmed(b) &&
-           mapping::seenStanding(b, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
+           seenStanding(b);
   });
   rememberBlobs(frame.time_s, blobs);
   if (!seen) return;
@@ -471,11 +479,15 @@ bool Mission::lookAround(MissionResult& result) {
   constexpr double kPansDeg[] = {0, 45, 90, 135, 170, -45, -90, -135, -170};
   for (const double pan_deg : kPansDeg)
     if (!lookAt(degToRad(pan_deg), o_.look_up_tilt_rad, "look around", result)) return false;
+  afterLooking();
+  return true;
+}
+
+void Mission::afterLooking() {
   // The visual odometry measures from the next pair on (the head moved, the body did not), and the
   // first cycle that drives maps and plans afresh, looking ahead.
   if (visual_) visual_->reset();
   have_plan_ = false;
-  return true;
 }
 
 std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>& lost, const Pose2& body, double pan_rad,
@@ -575,8 +587,7 @@ MissionResult Mission::run() {
         if (!lookAt(look->pan_rad, o_.tilt_rad, "look where a person stood", result) ||
             !slewHead(frame.pan_rad, frame.tilt_rad, "look where a person stood", result))
           break;
-        if (visual_) visual_->reset();
-        have_plan_ = false;
+        afterLooking();
         command_ = MotorCommand{.pan_target_rad = frame.pan_rad, .tilt_target_rad = frame.tilt_rad};
         arbiter_.reset();
         continue;
@@ -602,16 +613,13 @@ MissionResult Mission::run() {
       // What was seen standing (as the watch counts it; a track of holes in the disparity alone is,
       // in the static worlds, a box's shadow), for the back-ups.
       const PlanarFrame body(pose.planar());
-      const auto standing = [&](const mapping::MovingTrack& t) {
-        return mapping::seenStanding(t, o_.watch_min_top_m, o_.moving_tracker.min_near_cells);
-      };
       for (const mapping::MovingTrack& t : moving_.tracks()) {
-        if (!standing(t)) continue;
+        if (!seenStanding(t)) continue;
         const Eigen::Vector2d now = t.predicted(frame.time_s - t.last_seen_s, o_.moving_tracker.horizon_s);
         s.tracks.push_back(TrackedDisc{body.toLocal(now), t.radius_m});
       }
       for (const mapping::MovingTrack& t : moving_.lost())
-        if (standing(t)) s.tracks.push_back(TrackedDisc{body.toLocal(t.position_m), t.radius_m});
+        if (seenStanding(t)) s.tracks.push_back(TrackedDisc{body.toLocal(t.position_m), t.radius_m});
     }
     s.wheel_given_up = wheel_watch_.givenUp(frame.time_s);
     if (have_plan_) {

@@ -221,6 +221,11 @@ class Mission {
   bool slewHead(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
   /// Slews there and maps one pair as the body turned by the pan; false when stopped.
   bool lookAt(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
+  /// After the head looked away: the visual odometry starts afresh, the next cycle maps and plans.
+  void afterLooking();
+  /// mapping::seenStanding as the watch counts it (watch_min_top_m, the tracker's min_near_cells).
+  bool seenStanding(const mapping::MovingTrack& t) const;
+  bool seenStanding(const mapping::MovingBlob& b) const;
   /// trackToLookAt for MissionOptions::look_at_lost_m; the track returned counts as looked at from then on.
   std::optional<LookTarget> lostToLookAt(const Pose3& pose, double pan_rad);
   /// One cycle standing (no mapping, no plan): the command, sensing, positioning, the observers.
