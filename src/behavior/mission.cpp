@@ -462,7 +462,7 @@ bool Mission::slewHead(double pan_rad, double tilt_rad, const char* layer, Missi
     ++i;
     // Encoders silent (a board gone quiet): no more standing here; the survive layer ends the
     // mission in the next cycle that drives.
-    if (f.time_s - last_encoder_time_ > o_.survive.sensor_timeout_s) break;
+    if (encodersSilent(f.time_s)) break;
     if (std::abs(f.pan_rad - pan_rad) < 0.01 && std::abs(f.tilt_rad - tilt_rad) < 0.01) break;
   }
   return true;
@@ -580,7 +580,8 @@ MissionResult Mission::run() {
       // robot standing as long as a person walked a loop before it).
       watchFrame(frame, result);
     }
-    if (mapped && o_.look_at_lost_m > 0 && has_goal_ && !request.hold) {
+    // The look does not stand the robot while its encoders are silent: the survive layer ends the mission.
+    if (mapped && o_.look_at_lost_m > 0 && has_goal_ && !request.hold && !encodersSilent(frame.time_s)) {
       if (const std::optional<LookTarget> look = lostToLookAt(pose, frame.pan_rad)) {
         // Stand, look there and back; the next cycle maps and plans afresh, looking ahead.
         ++result.looks_at_lost;

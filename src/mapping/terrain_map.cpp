@@ -60,6 +60,7 @@ void TerrainMap::reset(const GridGeometry& g) {
   cause.assign(n, ObstacleCause::kNone);
   ground_m.assign(n, std::numeric_limits<float>::quiet_NaN());
   top_m.assign(n, 0.0f);
+  low_m.assign(n, 0.0f);
   blocked_by.assign(n, -1);
   free_bands.assign(n, std::uint16_t{0xFFFF});
 }
@@ -203,6 +204,7 @@ void evaluateObstacles(const LocalGrid& grid, const ObstacleOptions& o, TerrainM
       if (r.band_obstacle) {
         cause = r.band_low_m > o.overhang_gap_m + o.step_limit_m ? ObstacleCause::kOverhang : ObstacleCause::kObstacle;
         out.top_m[cell] = r.band_top_m;
+        out.low_m[cell] = r.band_low_m;
       } else {
         // eq. 13, slope = atan(dh / w), against the last drivable cell and the one before it: a
         // single step below the climbable height passes (a sill), a steady rise steeper than the

@@ -28,6 +28,7 @@ WorldGrid::WorldGrid(const WorldGridOptions& options) : options_(options) {
   const auto n = static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_);
   log_odds_.assign(n, 0.0f);
   top_m_.assign(n, 0.0f);
+  low_m_.assign(n, 0.0f);
   ground_m_.assign(n, std::numeric_limits<float>::quiet_NaN());
   cause_.assign(n, ObstacleCause::kNone);
   free_bands_.assign(n, 0);
@@ -76,7 +77,8 @@ Eigen::AlignedBox2d worldBox(const PlanarFrame& frame, const Eigen::Vector2d& lo
   return box;
 }
 
-/// How far below its highest point an overhang (a table top) is taken to reach.
+/// How far below its highest point an overhang (a table top) is taken to reach at most: less where
+/// its lowest point seen is higher (a 4 cm top seen 0.43-0.47 m up).
 constexpr double kOverhangBandM = 0.1;
 
 }  // namespace
@@ -111,6 +113,7 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
       if (!obstacle && seen_obstacle_[cell] != frame_stamp_) free_bands_[cell] |= local.free_bands[*lc];
       if (!obstacle && !ground_seen) continue;
       if (obstacle) {
+        low_m_[cell] = log_odds_[cell] > 0.0f ? std::min(low_m_[cell], local.low_m[*lc]) : local.low_m[*lc];
         log_odds_[cell] = std::min(log_odds_[cell] + options_.hit, options_.clamp);
         top_m_[cell] = std::max(top_m_[cell], local.top_m[*lc]);
         cause_[cell] = local.cause[*lc];
@@ -138,10 +141,15 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
           const double ray_height = camera_level_m.z() + t * (local.ground_m[*lc] - camera_level_m.z());
           const double other_ground = std::isfinite(ground_m_[other]) ? ground_m_[other] : local.ground_m[*lc];
           // A standing obstacle hides everything below its top; an overhang only what passes
-          // through it (its top band: a ray under a table top shows nothing about the top).
+          // through it, its top 10 cm, and once seen in more than one frame only from its lowest
+          // point seen up: a ray under a table top, even 2 cm under it, shows nothing about the top.
+          // (Seen once, it may be a person whose lower part the frame did not see.)
           const double above = ray_height - other_ground;
+          const double overhang_from_m = log_odds_[other] > options_.hit
+                                             ? std::max<double>(low_m_[other], top_m_[other] - kOverhangBandM)
+                                             : top_m_[other] - kOverhangBandM;
           const bool hidden_by_it = cause_[other] == ObstacleCause::kOverhang
-                                        ? above < top_m_[other] && above >= top_m_[other] - kOverhangBandM
+                                        ? above < top_m_[other] && above >= overhang_from_m
                                         : above < top_m_[other];
           if (hidden_by_it) {
             log_odds_[other] = std::max(log_odds_[other] + options_.miss, -options_.clamp);

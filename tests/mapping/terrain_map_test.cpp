@@ -109,6 +109,9 @@ TEST(TerrainMap, TableLowerThanTheRobotIsAnOverhang) {
   const TerrainMap map = evaluate(table(0.45));  // the robot is 0.50 m tall
   EXPECT_EQ(map.cls[cellAt(1.75, 0.0)], CellClass::kObstacle);
   EXPECT_EQ(map.cause[cellAt(1.75, 0.0)], ObstacleCause::kOverhang);
+  // The front edge's cell holds the top's face, 0.40-0.45 m up: its lowest and highest points.
+  EXPECT_NEAR(map.low_m[cellAt(1.55, 0.0)], 0.40, 0.02);
+  EXPECT_NEAR(map.top_m[cellAt(1.55, 0.0)], 0.45, 0.02);
 }
 
 TEST(TerrainMap, TableHigherThanTheRobotIsPassedUnder) {

@@ -108,6 +108,27 @@ TEST(WorldGrid, ATableTopIsNotForgottenForTheFloorSeenUnderIt) {
   EXPECT_EQ(boxes.classAt(1.05, 0.05), CellClass::kPassable);
 }
 
+TEST(WorldGrid, ARayUnderATableTopsLowestPointSeenLeavesItARayThroughItClearsIt) {
+  // A 4 cm table top seen at 0.43-0.47 m in the cell at x = 1.05 m. Rays to the floor 2.9-3 m ahead
+  // pass that cell at 0.65-0.68 of the camera's height: from 0.62 m up at 0.40-0.42 m, just under the
+  // top (they show the floor under it, nothing about the top: random:101:crowd's table was cleared
+  // so and then hit); from 0.675 m up at 0.44-0.46 m, through the top, which has gone then. Seen in
+  // one frame only, the top's lowest point is not trusted (a person half out of the view looks so),
+  // and the rays just under it clear it, as they would clear anything within its top 10 cm.
+  TerrainMap top = frame(Eigen::Vector2d(1.05, 0.05), 0.5, ObstacleCause::kOverhang, 0.47f);
+  top.low_m[*kGrid.cellAt(1.05, 0.05)] = 0.43f;
+  const TerrainMap far_floor = floorSeenFrom(kGrid, 2.9);
+  for (const int frames_seen : {1, 2})
+    for (const double camera_z_m : {0.62, 0.675}) {
+      WorldGrid grid;
+      for (int k = 0; k < frames_seen; ++k) grid.integrate(top, Pose2{}, kCamera);
+      ASSERT_EQ(grid.classAt(1.05, 0.05), CellClass::kObstacle);
+      for (int k = 0; k < 10; ++k) grid.integrate(far_floor, Pose2{}, Eigen::Vector3d(0.1, 0.06, camera_z_m));
+      EXPECT_EQ(grid.classAt(1.05, 0.05) == CellClass::kObstacle, frames_seen == 2 && camera_z_m < 0.65)
+          << "seen in " << frames_seen << " frames, camera " << camera_z_m << " m up";
+    }
+}
+
 TEST(WorldGrid, PoseFarOutsideTheGridChangesNothingAndNaNPoseIsAnError) {
   WorldGrid grid;
   grid.integrate(frame(Eigen::Vector2d(1.25, 0.05)), Pose2{1e9, -1e9, 0.3}, kCamera);

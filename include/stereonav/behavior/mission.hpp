@@ -219,6 +219,8 @@ class Mission {
   bool lookAround(MissionResult& result);
   /// Stands while the head slews to (pan, tilt) (at most 4 s), a hold waiting; false when stopped.
   bool slewHead(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
+  /// No encoder reading for longer than the survive layer's timeout (a board gone quiet).
+  bool encodersSilent(double time_s) const { return time_s - last_encoder_time_ > o_.survive.sensor_timeout_s; }
   /// Slews there and maps one pair as the body turned by the pan; false when stopped.
   bool lookAt(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
   /// After the head looked away: the visual odometry starts afresh, the next cycle maps and plans.

@@ -82,6 +82,7 @@ struct TerrainMap {
   std::vector<ObstacleCause> cause;  ///< why a cell is an obstacle (kNone otherwise)
   std::vector<float> ground_m;       ///< estimated ground height; NaN where unknown
   std::vector<float> top_m;          ///< highest obstacle point above the ground (obstacle cells)
+  std::vector<float> low_m;          ///< lowest point of the obstacle band above the ground (0 where none)
   std::vector<int> blocked_by;       ///< kBlocked cells: the obstacle cell whose mask cleared them
   /// The height bands above each cell seen free (clearance.hpp); all set until observeClearance()
   /// looks (a map of points without rays, as the paper's, knows nothing of them and assumes them free).

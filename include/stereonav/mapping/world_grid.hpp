@@ -91,6 +91,7 @@ class WorldGrid {
   int cols_ = 0, rows_ = 0;
   std::vector<float> log_odds_;
   std::vector<float> top_m_;     ///< highest obstacle point seen in the cell, above its ground
+  std::vector<float> low_m_;     ///< lowest point of its obstacle band seen since it last held none
   std::vector<float> ground_m_;  ///< last ground height seen (level frame of the robot that saw it)
   std::vector<ObstacleCause> cause_;
   std::vector<std::uint16_t> free_bands_;  ///< seen free since the cell last held an obstacle
