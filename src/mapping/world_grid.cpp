@@ -145,12 +145,13 @@ void WorldGrid::integrate(const TerrainMap& local, const Pose2& robot, const Eig
           // point seen up: a ray under a table top, even 2 cm under it, shows nothing about the top.
           // (Seen once, it may be a person whose lower part the frame did not see.)
           const double above = ray_height - other_ground;
-          const double overhang_from_m = log_odds_[other] > options_.hit
-                                             ? std::max<double>(low_m_[other], top_m_[other] - kOverhangBandM)
-                                             : top_m_[other] - kOverhangBandM;
-          const bool hidden_by_it = cause_[other] == ObstacleCause::kOverhang
-                                        ? above < top_m_[other] && above >= overhang_from_m
-                                        : above < top_m_[other];
+          bool hidden_by_it = above < top_m_[other];
+          if (hidden_by_it && cause_[other] == ObstacleCause::kOverhang) {
+            const double overhang_from_m = log_odds_[other] > options_.hit
+                                               ? std::max<double>(low_m_[other], top_m_[other] - kOverhangBandM)
+                                               : top_m_[other] - kOverhangBandM;
+            hidden_by_it = above >= overhang_from_m;
+          }
           if (hidden_by_it) {
             log_odds_[other] = std::max(log_odds_[other] + options_.miss, -options_.clamp);
           }
@@ -208,6 +209,7 @@ void WorldGrid::window(const Pose2& robot, const GridGeometry& g, TerrainMap& ou
     if (out.cls[cell] == CellClass::kObstacle) {
       out.cause[cell] = cause_[w];
       out.top_m[cell] = top_m_[w];
+      out.low_m[cell] = low_m_[w];
     }
     if (out.cls[cell] == CellClass::kPassable) out.ground_m[cell] = ground_m_[w];
   }
