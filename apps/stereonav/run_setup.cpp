@@ -219,6 +219,8 @@ void printOutcome(const mission::MissionOutcome& m, const behavior::MissionOptio
                r.wheel_stalls);
   }
   if (r.looks_at_lost > 0) fmt::print("{:<22} {} looks where a person stood\n", "people", r.looks_at_lost);
+  if (r.looks_after_standing > 0)
+    fmt::print("{:<22} {} looks where the turn after a stand went\n", "people", r.looks_after_standing);
   fmt::print("{:<22} {:.2f} m driven{}, shortest {}; SPL {:.3f}\n", "path", m.path_length_m,
              m.has_truth ? "" : " (estimated)",
              m.shortest_m ? fmt::format("{:.2f} m", *m.shortest_m) : std::string("none"), m.spl());

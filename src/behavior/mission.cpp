@@ -41,6 +41,14 @@ std::optional<Eigen::Vector2d> routeAhead(const planning::Route& r) {
 /// the turn's frames (the rest are carried by the encoders).
 constexpr double kCameraFollowedShare = 0.9;
 
+/// How far along the chosen arc MissionOptions::look_after_standing_s looks: where the body turns in
+/// its first seconds (a 0.3 m radius has turned 2 rad there, and its point lies 1 rad off ahead).
+constexpr double kTurnLookAheadM = 0.6;
+/// Half the camera's view (33 degrees) less a margin: what the frame just mapped saw.
+constexpr double kInViewRad = 0.5;
+/// The head turns at most 170 degrees either way.
+constexpr double kMaxPanRad = 2.9670597283903604;
+
 }  // namespace
 
 void watchForPeople(MissionOptions& o, bool on) {
@@ -65,6 +73,7 @@ void checkBackUpsForTracks(MissionOptions& o, bool on) {
 
 void lookForStandingPeople(MissionOptions& o, bool on) {
   o.look_at_lost_m = on ? MissionOptions{}.look_at_lost_m : 0.0;
+  o.look_after_standing_s = on ? MissionOptions{}.look_after_standing_s : 0.0;
   recallWhereNeeded(o);
 }
 
@@ -105,6 +114,8 @@ void MissionOptions::validate() const {
   requireThat(watch_min_top_m >= 0 && watch_min_top_m <= 2, "mission.watch_min_top_m", watch_min_top_m, "in [0, 2] m");
   requireThat(moving_wait_s >= 0 && moving_wait_s <= 30, "mission.moving_wait_s", moving_wait_s, "in [0, 30] s");
   requireThat(look_at_lost_m >= 0 && look_at_lost_m <= 5, "mission.look_at_lost_m", look_at_lost_m, "in [0, 5] m (0 = never)");
+  requireThat(look_after_standing_s >= 0 && look_after_standing_s <= 600, "mission.look_after_standing_s", look_after_standing_s,
+              "in [0, 600] s (0 = never)");
   visual.validate();
   map_registration.validate();
   moving_tracker.validate();
@@ -483,6 +494,15 @@ bool Mission::lookAround(MissionResult& result) {
   return true;
 }
 
+bool Mission::lookAsideAndBack(double pan_rad, const SensorFrame& frame, const char* layer, MissionResult& result) {
+  // Stand, look there and back; the next cycle maps and plans afresh, looking ahead.
+  if (!lookAt(pan_rad, o_.tilt_rad, layer, result) || !slewHead(frame.pan_rad, frame.tilt_rad, layer, result)) return false;
+  afterLooking();
+  command_ = MotorCommand{.pan_target_rad = frame.pan_rad, .tilt_target_rad = frame.tilt_rad};
+  arbiter_.reset();
+  return true;
+}
+
 void Mission::afterLooking() {
   // The visual odometry measures from the next pair on (the head moved, the body did not), and the
   // first cycle that drives maps and plans afresh, looking ahead.
@@ -493,8 +513,6 @@ void Mission::afterLooking() {
 std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>& lost, const Pose2& body, double pan_rad,
                                         double within_m, double min_top_m, int min_near_cells,
                                         const std::vector<int>& looked_at_ids) {
-  // Half the view (33 degrees) less a margin; the head turns at most 170 degrees either way.
-  constexpr double kInViewRad = 0.5, kMaxPanRad = 2.9670597283903604;
   const PlanarFrame frame(body);
   std::optional<LookTarget> target;
   double nearest_m = within_m;
@@ -508,6 +526,13 @@ std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>&
     target = LookTarget{t.id, std::clamp(bearing, -kMaxPanRad, kMaxPanRad)};
   }
   return target;
+}
+
+std::optional<double> turnToLookAt(const planning::Arc& arc, double pan_rad, double ahead_m, double off_pan_rad) {
+  const Pose2 at = arc.poseAt(std::min(ahead_m, arc.length_m));
+  const double bearing = std::atan2(at.y_m, at.x_m);
+  if (std::abs(angleDifference(bearing, pan_rad)) <= off_pan_rad) return std::nullopt;
+  return std::clamp(bearing, -kMaxPanRad, kMaxPanRad);
 }
 
 std::optional<LookTarget> Mission::lostToLookAt(const Pose3& pose, double pan_rad) {
@@ -583,14 +608,8 @@ MissionResult Mission::run() {
     // The look does not stand the robot while its encoders are silent: the survive layer ends the mission.
     if (mapped && o_.look_at_lost_m > 0 && has_goal_ && !request.hold && !encodersSilent(frame.time_s)) {
       if (const std::optional<LookTarget> look = lostToLookAt(pose, frame.pan_rad)) {
-        // Stand, look there and back; the next cycle maps and plans afresh, looking ahead.
         ++result.looks_at_lost;
-        if (!lookAt(look->pan_rad, o_.tilt_rad, "look where a person stood", result) ||
-            !slewHead(frame.pan_rad, frame.tilt_rad, "look where a person stood", result))
-          break;
-        afterLooking();
-        command_ = MotorCommand{.pan_target_rad = frame.pan_rad, .tilt_target_rad = frame.tilt_rad};
-        arbiter_.reset();
+        if (!lookAsideAndBack(look->pan_rad, frame, "look where a person stood", result)) break;
         continue;
       }
     }
@@ -636,6 +655,21 @@ MissionResult Mission::run() {
       }
       if (mapped && !request.hold && has_goal_) avoid_.onNewPlan(s);  // held or waiting, the avoid layer does not drive
     }
+    if (mapped && have_plan_ && has_goal_ && !request.hold && o_.look_after_standing_s > 0 && !looked_after_standing_ &&
+        standing_since_s_ && frame.time_s - *standing_since_s_ >= o_.look_after_standing_s && !direct_clear_ &&
+        frame.time_s - people_seen_s_ <= o_.avoid.people_about_s && !encodersSilent(frame.time_s)) {
+      const int chosen = avoid_.chosen();
+      const auto& arcs = pipeline_.planner().arcs();
+      const std::optional<double> pan = chosen >= 0 && chosen < static_cast<int>(arcs.size())
+                                            ? turnToLookAt(arcs[static_cast<std::size_t>(chosen)], frame.pan_rad, kTurnLookAheadM, kInViewRad)
+                                            : std::nullopt;
+      if (pan) {
+        looked_after_standing_ = true;
+        ++result.looks_after_standing;
+        if (!lookAsideAndBack(*pan, frame, "look where the turn goes", result)) break;
+        continue;
+      }
+    }
     std::string layer;
     const std::optional<Proposal> survive = survive_.propose(s);
     Proposal p;
@@ -660,6 +694,12 @@ MissionResult Mission::run() {
     // An emergency stop that came during this cycle stops this cycle's command already.
     if (!request.hold && control_ && control_->state() == ControlState::kHeld) standStill("hold");
     command_ = p.command;
+    if (command_.v_mps != 0) {  // a turn in place still stands: the body sweeps its own circle
+      standing_since_s_.reset();
+      looked_after_standing_ = false;
+    } else if (!standing_since_s_) {
+      standing_since_s_ = frame.time_s;
+    }
     command_.tilt_target_rad = tiltForNextFrame();
     io_.command(command_);
     const double ms = msSince(t0);

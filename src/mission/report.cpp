@@ -94,14 +94,14 @@ std::string reportJson(const RunReport& rep) {
       "  \"path_length_m\": {:.4f},\n  \"shortest_path_m\": {},\n  \"spl\": {:.4f},\n  \"time_s\": {:.2f},\n  \"cycles\": {},\n"
       "  \"frames\": {},\n  \"recoveries\": {},\n  \"compass_calibrated\": {},\n  \"compass_used\": {},\n"
       "  \"compass_rejected\": {},\n  \"visual_used\": {},\n  \"visual_rejected\": {},\n  \"slip_corrections\": {},\n  \"slip_corrected_m\": {:.4f},\n  \"map_fixes_used\": {},\n"
-      "  \"map_fixes_rejected\": {},\n  \"clock_resets\": {},\n  \"wheel_stalls\": {},\n  \"pairs_out_of_sync\": {},\n  \"moving_seen\": {},\n  \"moving_tracks\": {},\n  \"looks_at_lost\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
+      "  \"map_fixes_rejected\": {},\n  \"clock_resets\": {},\n  \"wheel_stalls\": {},\n  \"pairs_out_of_sync\": {},\n  \"moving_seen\": {},\n  \"moving_tracks\": {},\n  \"looks_at_lost\": {},\n  \"looks_after_standing\": {},\n  \"mean_cycle_ms\": {:.4f},\n"
       "  \"worst_cycle_ms\": {:.4f},\n  \"mean_frame_stages_ms\": {{\"match\": {:.4f}, \"grid\": {:.4f}, \"evaluate\": {:.4f}, "
       "\"fuse\": {:.4f}, \"route\": {:.4f}, \"plan\": {:.4f}}},\n  \"wall_s\": {:.3f}\n}}\n",
       io::jsonString(rep.title), seed, positioning::toString(o.estimator), io::jsonStringOrNull(config),
       goal.x(), goal.y(), m.success() ? "true" : "false", behavior::toString(r.status), io::jsonString(r.reason),
       truth(m.goal_error_m), truth(m.est_error_m), m.has_truth ? (m.collision ? "1" : "0") : "null", m.path_length_m,
       num(m.shortest_m), m.spl(), r.time_s, r.cycles, r.frames, r.recoveries, r.compass_calibrated ? "true" : "false", r.compass_used, r.compass_rejected, r.visual_used,
-      r.visual_rejected, r.slip_corrections, r.slip_corrected_m, r.map_fixes_used, r.map_fixes_rejected, r.clock_resets, r.wheel_stalls, r.pairs_out_of_sync, r.moving_seen, r.moving_tracks, r.looks_at_lost, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
+      r.visual_rejected, r.slip_corrections, r.slip_corrected_m, r.map_fixes_used, r.map_fixes_rejected, r.clock_resets, r.wheel_stalls, r.pairs_out_of_sync, r.moving_seen, r.moving_tracks, r.looks_at_lost, r.looks_after_standing, r.mean_cycle_ms, r.worst_cycle_ms, r.mean_frame.match_ms,
       r.mean_frame.grid_ms, r.mean_frame.evaluate_ms, r.mean_fuse_ms, r.mean_route_ms, r.mean_frame.plan_ms, m.wall_s);
 }
 

@@ -224,6 +224,32 @@ TEST(Mission, TheTrackToLookAtIsTheNearestStandingOneOutOfViewNotLookedAtYet) {
   EXPECT_FALSE(trackToLookAt({track(10, 2.6, 1.0, 1.0)}, body, -std::numbers::pi / 2, 1.2, 0.1, 2, {}));
 }
 
+TEST(Mission, TheTurnToLookAtIsWhereASharpArcTakesTheBodyOutOfView) {
+  const auto arc = [](double radius_m) {  // right turns: negative curvature
+    planning::Arc a;
+    a.curvature_per_m = -1.0 / radius_m;
+    a.length_m = 1.0;
+    return a;
+  };
+  // A 0.3 m radius has turned 2 rad after 0.6 m: its point there lies 1 rad to the right.
+  const auto sharp = turnToLookAt(arc(0.3), 0.0, 0.6, 0.5);
+  ASSERT_TRUE(sharp);
+  EXPECT_NEAR(*sharp, -1.0, 1e-9);
+  // A 2 m radius bends 0.15 rad there, in view; the head panned right sees the sharp turn too.
+  EXPECT_FALSE(turnToLookAt(arc(2.0), 0.0, 0.6, 0.5));
+  EXPECT_FALSE(turnToLookAt(arc(0.3), -0.7, 0.6, 0.5));
+  // A straight arc never; a short arc's end stands for the point beyond it.
+  planning::Arc straight;
+  straight.length_m = 1.0;
+  EXPECT_FALSE(turnToLookAt(straight, 0.0, 0.6, 0.5));
+  planning::Arc short_sharp = arc(0.3);
+  short_sharp.length_m = 0.3;
+  const auto short_end = turnToLookAt(short_sharp, 0.0, 0.6, 0.45);  // 1 rad turned, 0.5 rad off
+  ASSERT_TRUE(short_end);
+  EXPECT_NEAR(*short_end, -0.5, 1e-9);
+  EXPECT_FALSE(turnToLookAt(short_sharp, 0.0, 0.6, 0.6));
+}
+
 TEST(Mission, BadOptionsAreErrorsBeforeAnythingMoves) {
   const sim::World w = sim::parseWorld("bounds: [0, 0, 6, 4]\nstart: {x: 1, y: 2}\ngoal: {x: 4, y: 2}\n", "t");
   sim::SimulatedRobotIO io(w, sim::SimulationOptions{});

@@ -574,3 +574,69 @@ TEST(MissionApi, WhereAPersonStoodOutOfViewIsLookedAtBeforeTheRobotDrivesOn) {
 
 }  // namespace
 }  // namespace stereonav::mission
+
+namespace stereonav::mission {
+namespace {
+
+// Issue 19: a robot held among people (a person pacing ahead, in view), then sent to a goal behind
+// it to the right. Held for 14 s (MissionOptions::look_after_standing_s = 3 s), it stands and pans
+// the head where its first arc takes the body before it turns there: someone may have walked up
+// beside it while it stood, where the camera does not look (random:29:crowd). Held for 1.5 s, it
+// turns at once.
+TEST(MissionApi, AfterStandingAmongPeopleTheRobotLooksWhereItsTurnGoesBeforeTurning) {
+  const sim::World world = sim::parseWorld(
+      "bounds: [0, 0, 8, 6]\nstart: {x: 1, y: 3, yaw_deg: 0}\ngoal: {x: 6.5, y: 3}\n"
+      "objects:\n  - person: {name: pacer, path: [[5, 1.5], [5, 4.5]], speed: 0.5}\n",
+      "pacer ahead");
+  for (const double held_s : {14.0, 1.5}) {
+    behavior::MissionOptions options = defaultMissionOptions();
+    options.estimator = positioning::EstimatorKind::kComplexVisual;
+    ASSERT_EQ(options.look_after_standing_s, 3.0);  // on by default
+    MissionControl control;
+    constexpr double kHoldAtS = 16.0;  // driving east since 12 s, after the compass's turn
+    bool held = false;
+    std::optional<double> resumed_s, look_s, drove_after_resume_s;
+    int moving_look_cycles = 0;
+    double widest_pan_rad = 0;
+    behavior::CallbackObserver op;
+    op.cycle = [&](const behavior::CycleRecord& c) {
+      if (c.time_s >= kHoldAtS && !held && !resumed_s) {
+        control.emergencyStop();
+        held = true;
+      }
+      if (c.time_s >= kHoldAtS + held_s && held) {
+        control.resume();
+        held = false;
+        resumed_s = c.time_s;
+        EXPECT_TRUE(control.setGoal({1.2, 2.0}).accepted);  // behind the robot, to its right
+      }
+      if (c.layer == "look where the turn goes") {
+        if (!look_s) look_s = c.time_s;
+        moving_look_cycles += c.command.v_mps != 0 || c.command.omega_radps != 0;
+        widest_pan_rad = std::max(widest_pan_rad, std::abs(c.command.pan_target_rad));
+      } else if (resumed_s && !drove_after_resume_s && c.command.v_mps != 0) {
+        drove_after_resume_s = c.time_s;
+      }
+    };
+    const MissionOutcome m = simulateMission(world, world.goal, options,
+                                             {.seed = 2, .keep_track = false, .observers = {&op}, .control = &control,
+                                              .on_truth = {}, .wrap_io = {}, .faults = {}});
+    EXPECT_FALSE(m.collision) << held_s << " s held: " << m.collision->what << " at " << m.collision->time_s << " s";
+    EXPECT_TRUE(m.success()) << held_s << " s held: " << behavior::toString(m.result.status) << ": " << m.result.reason;
+    ASSERT_TRUE(resumed_s && drove_after_resume_s) << held_s << " s held";
+    if (held_s > options.look_after_standing_s) {
+      EXPECT_EQ(m.result.looks_after_standing, 1);
+      ASSERT_TRUE(look_s);
+      EXPECT_GE(*look_s, *resumed_s);
+      EXPECT_LT(*look_s, *drove_after_resume_s) << "the look comes before the turn";
+      EXPECT_EQ(moving_look_cycles, 0) << "the robot stands while it looks";
+      EXPECT_GT(widest_pan_rad, 0.5) << "the head turned out of the view it had";
+    } else {
+      EXPECT_EQ(m.result.looks_after_standing, 0);
+      EXPECT_FALSE(look_s);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace stereonav::mission

@@ -185,6 +185,7 @@ class Avoid {
   void resetForNewGoal();
   bool recovering() const { return recovery_step_ > 0; }
   bool yielding() const { return yield_since_s_.has_value(); }
+  int chosen() const { return chosen_; }  ///< the arc being driven (-1: none)
 
  private:
   /// Whether the next steps back up (`wanted`, room on the map, the strip behind seen free), by how

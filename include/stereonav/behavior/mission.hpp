@@ -128,6 +128,13 @@ struct MissionOptions {
   /// (a person still there is tracked again, a place seen free ends the recall) and pans back. Each
   /// recalled track once. 0 m = never (lookForStandingPeople(o, false)).
   double look_at_lost_m = 1.2;
+  /// Among people (a track seen standing in the last AvoidOptions::people_about_s), a robot that has
+  /// stood still for at least this long, whose new plan's arc takes the body, 0.6 m along it, out of
+  /// the view of the frame just mapped (more than 0.5 rad off the head's pan), looks there first
+  /// (stands, pans the head there, maps one pair, pans back) and plans afresh: a person who walked
+  /// up while it stood and stopped beside the body, where the camera does not look, is seen before
+  /// the body turns into them. Once per stand. 0 s = never (lookForStandingPeople(o, false)).
+  double look_after_standing_s = 3.0;
   bool calibrate_compass = true;
   /// Driven from outside (a viewer): without a goal, and after reaching one, the robot waits,
   /// standing, for the next goal through the MissionControl instead of ending the mission.
@@ -151,7 +158,9 @@ void checkBackUpsForTracks(MissionOptions& o, bool on = true);
 
 /// Looking, before driving on, where a person who stood near the robot was last seen
 /// (MissionOptions::look_at_lost_m = 1.2 m), tracks that end by age standing recalled for 60 s for it
-/// (MovingTrackerOptions::recall_s). On by default (docs/planning.md, "Looking where people stood");
+/// (MovingTrackerOptions::recall_s), and, after a stand among people, where the first turn takes the
+/// body (MissionOptions::look_after_standing_s). On by default (docs/planning.md, "Looking where
+/// people stood");
 /// `on = false`: a robot config's look_where_people_stood: false, bench-nav's --no-look-at-lost.
 void lookForStandingPeople(MissionOptions& o, bool on = true);
 
@@ -168,6 +177,11 @@ struct LookTarget {
 std::optional<LookTarget> trackToLookAt(const std::vector<mapping::MovingTrack>& lost, const Pose2& body, double pan_rad,
                                         double within_m, double min_top_m, int min_near_cells,
                                         const std::vector<int>& looked_at_ids);
+
+/// Where MissionOptions::look_after_standing_s looks: the bearing (level robot frame) of the point
+/// `ahead_m` along `arc` (its end, if it is shorter), when that lies more than `off_pan_rad` off the
+/// head's pan `pan_rad`, within the head's +-170 degrees; nothing when it lies within.
+std::optional<double> turnToLookAt(const planning::Arc& arc, double pan_rad, double ahead_m, double off_pan_rad);
 
 struct MissionResult {
   MissionStatus status = MissionStatus::kRunning;
@@ -189,6 +203,7 @@ struct MissionResult {
   int moving_seen = 0;   ///< mapped or watched frames that saw something come into the way (MissionOptions::moving_min_cells, watch_between_paces)
   int moving_tracks = 0;  ///< things tracked as moving (MissionOptions::moving_tracker)
   int looks_at_lost = 0;  ///< looks where a person stood (MissionOptions::look_at_lost_m)
+  int looks_after_standing = 0;  ///< looks where the turn after a stand went (MissionOptions::look_after_standing_s)
   std::vector<mapping::MovingTrace> moving_traces;  ///< where they were seen (of the last kMaxTraces tracks)
   double mean_cycle_ms = 0, worst_cycle_ms = 0;  ///< the stack's time per control cycle (not the simulator's)
   perception::StageTimes mean_frame;             ///< per mapped frame
@@ -225,6 +240,9 @@ class Mission {
   bool lookAt(double pan_rad, double tilt_rad, const char* layer, MissionResult& result);
   /// After the head looked away: the visual odometry starts afresh, the next cycle maps and plans.
   void afterLooking();
+  /// Stands, looks at `pan_rad` (lookAt), slews back to `frame`'s pan and tilt, and leaves the next
+  /// cycle to map and plan afresh (the looks among people); false when stopped.
+  bool lookAsideAndBack(double pan_rad, const SensorFrame& frame, const char* layer, MissionResult& result);
   /// mapping::seenStanding as the watch counts it (watch_min_top_m, the tracker's min_near_cells).
   bool seenStanding(const mapping::MovingTrack& t) const;
   bool seenStanding(const mapping::MovingBlob& b) const;
@@ -280,6 +298,9 @@ class Mission {
   double last_blobs_time_s_ = -1e9;
   double people_seen_s_ = -1e300;    ///< the last sighting of a track seen standing
   std::vector<int> looked_at_ids_;  ///< the recalled tracks looked at (MissionOptions::look_at_lost_m)
+  /// Since when the robot stands still, and whether it looked where it turns since (look_after_standing_s).
+  std::optional<double> standing_since_s_;
+  bool looked_after_standing_ = false;
   void rememberBlobs(double time_s, const std::vector<mapping::MovingBlob>& blobs);
   mapping::WorldGrid world_grid_;
   mapping::MovingTracker moving_;
