@@ -27,7 +27,7 @@ struct BenchArgs {
   bool no_map_fixes = false;
   bool no_pair_check = false;
   bool no_side_steps = false, require_clearance = false;
-  bool no_moving_tracker = false, no_watch_between_paces = false, backup_checks_tracks = false;
+  bool no_moving_tracker = false, no_watch_between_paces = false, backup_checks_tracks = false, near_cone = false;
   bool no_look_at_lost = false;
   std::string shard;
   FaultFlags faults;
@@ -68,6 +68,7 @@ void runBenchNav(const BenchArgs& a) {
   if (a.no_moving_tracker) options.moving_tracker.enabled = false;
   if (a.no_watch_between_paces) behavior::watchForPeople(options, false);
   if (a.backup_checks_tracks) behavior::checkBackUpsForTracks(options);
+  if (a.near_cone) behavior::nearCone(options);
   if (a.no_look_at_lost) behavior::lookForStandingPeople(options, false);
   const std::filesystem::path dir(a.out);
   io::ensureDirectory(dir);
@@ -122,6 +123,10 @@ void registerBenchNav(CLI::App& app) {
   cmd->add_flag("--backup-checks-tracks", a->backup_checks_tracks,
                 "no back-up into a track seen standing behind the robot, nor into one that ended so in the last 60 s "
                 "(off by default; docs/planning.md, \"Backing up\"; for comparisons)");
+  cmd->add_flag("--near-cone", a->near_cone,
+                "stamp a track last seen nearer than the floor in view as the cone to the robot, and do not count recovery "
+                "steps blocked only by what moves towards giving up (off by default; docs/planning.md, \"The held-out crowd "
+                "worlds\"; for comparisons)");
   cmd->add_flag("--no-look-at-lost", a->no_look_at_lost,
                 "do not look, before driving on, where a person last seen standing within 1.2 m of the robot stood "
                 "(docs/planning.md, \"Looking where people stood\"; for comparisons; a robot config's "

@@ -181,6 +181,7 @@ void Avoid::onNewPlan(const Situation& s) {
                       p.verdicts[chosen_].end_cost_m <= p.verdicts[p.chosen].end_cost_m + o_.keep_margin_m;
     chosen_ = keep ? chosen_ : p.chosen;
     recovery_step_ = 0;
+    still_blocked_steps_ = 0;
     backing_up_ = false;
     yield_since_s_.reset();
     return;
@@ -203,6 +204,7 @@ void Avoid::onNewPlan(const Situation& s) {
   }
   ++recovery_step_;
   ++recoveries_total_;
+  if (o_.count_steps_blocked_by_moving || !s.blocked_by_moving) ++still_blocked_steps_;
   recovery_goal_yaw_ = wrapAngle(s.pose.yaw_rad + recovery_side_ * o_.recovery_turn_rad);
   // Every third step, and whenever an obstacle is within the circle the body's corners sweep (the
   // arcs may end nearer than that to one), it first backs up where the map behind is seen free.
@@ -244,7 +246,7 @@ std::optional<Proposal> Avoid::propose(const Situation& s) {
   } else if (s.time_s - best_time_s_ > o_.no_progress_s) {
     return stop("no progress towards the goal", MissionStatus::kUnreachable);
   }
-  if (recovery_step_ > o_.max_recoveries) return stop("no feasible arc after every recovery", MissionStatus::kUnreachable);
+  if (still_blocked_steps_ > o_.max_recoveries) return stop("no feasible arc after every recovery", MissionStatus::kUnreachable);
   if (yield_since_s_) {
     if (auto back = backUpStep(s, "giving way: backing up")) return back;
     return stop("giving way: waiting for what moves to pass");

@@ -66,6 +66,11 @@ void recallWhereNeeded(MissionOptions& o) {
 }
 }  // namespace
 
+void nearCone(MissionOptions& o, bool on) {
+  o.moving_tracker.near_cone = on;
+  o.avoid.count_steps_blocked_by_moving = !on;
+}
+
 void checkBackUpsForTracks(MissionOptions& o, bool on) {
   o.avoid.backup_checks_tracks = on;
   recallWhereNeeded(o);

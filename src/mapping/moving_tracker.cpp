@@ -221,6 +221,7 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     ++t.sightings;
     t.top_m = std::max(t.top_m, b.top_m);
     t.near_cells = std::max(t.near_cells, b.near_cells);
+    t.last_seen_near = hasNearCells(b.near_cells, options_.min_near_cells);
     trace(t);
   }
   // Tracks not seen: kept while their place is out of sight, ended when it is seen free or they are old.
@@ -255,6 +256,7 @@ const std::vector<MovingBlob>& MovingTracker::update(double time_s, const Terrai
     t.sightings = 1;
     t.top_m = blobs_[b].top_m;
     t.near_cells = blobs_[b].near_cells;
+    t.last_seen_near = hasNearCells(t.near_cells, options_.min_near_cells);
     tracks_.push_back(t);
     trace(t);
   }
@@ -268,7 +270,14 @@ void MovingTracker::stampInto(double time_s, const Pose2& robot, double keep_cle
   for (const MovingTrack& t : tracks_) {
     const Capsule k = capsuleOf(t, time_s, options_.horizon_s);
     const Eigen::Vector2d a = frame.toLocal(k.a), b = frame.toLocal(k.b);
-    const Eigen::Vector2d lo = a.cwiseMin(b).array() - k.radius_m, hi = a.cwiseMax(b).array() + k.radius_m;
+    // Something nearer than the floor in view: anywhere on its bearings between the robot and a.
+    const bool cone = options_.near_cone && t.last_seen_near && a.squaredNorm() > 0;
+    const auto inCone = [&](const Eigen::Vector2d& c) {
+      const double s = std::clamp(c.dot(a) / a.squaredNorm(), 0.0, 1.0);
+      return (c - s * a).norm() <= std::max(options_.radius_m, s * k.radius_m);
+    };
+    Eigen::Vector2d lo = a.cwiseMin(b).array() - k.radius_m, hi = a.cwiseMax(b).array() + k.radius_m;
+    if (cone) lo = lo.cwiseMin(Eigen::Vector2d::Constant(-k.radius_m)), hi = hi.cwiseMax(Eigen::Vector2d::Constant(k.radius_m));
     const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - g.x_min_m) / g.cell_m)));
     const int i1 = std::min(g.cols - 1, static_cast<int>(std::floor((hi.x() - g.x_min_m) / g.cell_m)));
     const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - g.y_min_m) / g.cell_m)));
@@ -276,7 +285,7 @@ void MovingTracker::stampInto(double time_s, const Pose2& robot, double keep_cle
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const Eigen::Vector2d c = g.centre(i, j);
-        if (c.norm() < keep_clear_m || distanceToSegment(c, a, b) > k.radius_m) continue;
+        if (c.norm() < keep_clear_m || (distanceToSegment(c, a, b) > k.radius_m && !(cone && inCone(c)))) continue;
         const int cell = g.index(i, j);
         window.cls[cell] = CellClass::kObstacle;
         window.cause[cell] = ObstacleCause::kObstacle;

@@ -148,6 +148,42 @@ TEST(Avoid, RecoversWhenNoArcIsFeasibleAndGivesUpAfterAll) {
   EXPECT_EQ(done->ends, MissionStatus::kUnreachable);
 }
 
+TEST(Avoid, RecoveryStepsBlockedOnlyByWhatMovesCanBeLeftOutOfTheCountTowardsGivingUp) {
+  // People pacing about the robot after its giving way ran out: without the count of steps blocked
+  // by what moves, it goes on turning and looking, and gives up only after max_recoveries steps
+  // blocked by what stands.
+  const planning::ArcPlanner planner(kGrid);
+  mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);
+  const planning::Plan plan = planOn(planner, map, {2.0, 0.5});
+  AvoidOptions o;
+  o.max_recoveries = 4;
+  o.count_steps_blocked_by_moving = false;
+  Avoid avoid(o);
+  Situation s = planned(plan, planner, map, {2.0, 0.5});
+  s.blocked_by_moving = true;
+  avoid.onNewPlan(s);  // gives way first
+  EXPECT_TRUE(avoid.yielding());
+  s.time_s = o.max_yield_s + 1;
+  for (int k = 0; k < 10; ++k) avoid.onNewPlan(s);
+  EXPECT_TRUE(avoid.recovering());
+  EXPECT_EQ(avoid.recoveries(), 10);
+  EXPECT_EQ(avoid.propose(s)->ends, MissionStatus::kRunning);
+  s.blocked_by_moving = false;
+  for (int k = 0; k < 4; ++k) avoid.onNewPlan(s);
+  EXPECT_EQ(avoid.propose(s)->ends, MissionStatus::kRunning);
+  avoid.onNewPlan(s);
+  EXPECT_EQ(avoid.propose(s)->ends, MissionStatus::kUnreachable);
+  // Counted (the default): the fifth step blocked by what moves gives up.
+  o.count_steps_blocked_by_moving = true;
+  Avoid counting(o);
+  s.blocked_by_moving = true;
+  s.time_s = 0;
+  counting.onNewPlan(s);
+  s.time_s = o.max_yield_s + 1;
+  for (int k = 0; k < 5; ++k) counting.onNewPlan(s);
+  EXPECT_EQ(counting.propose(s)->ends, MissionStatus::kUnreachable);
+}
+
 TEST(Avoid, APlanBlockedOnlyByWhatMovesGivesWayAndWaitsInsteadOfRecovering) {
   const planning::ArcPlanner planner(kGrid);
   mapping::TerrainMap map = mapOf(mapping::CellClass::kBlocked);  // what the tracker keeps, grown by the body

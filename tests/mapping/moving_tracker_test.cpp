@@ -56,6 +56,19 @@ WorldGrid seenFree() {
   return grid;
 }
 
+/// Two obstacle cells of `cause` on the nearest floor row in view, at (0.85, 0.35) and (0.85, 0.45):
+/// with kNear, a person at the view's left edge nearer than that floor, the columns it hides voting
+/// for that floor's cells.
+TerrainMap twoCells(ObstacleCause cause) {
+  TerrainMap m = frame(std::nullopt);
+  for (const Eigen::Vector2d& at : {Eigen::Vector2d(0.85, 0.35), Eigen::Vector2d(0.85, 0.45)}) {
+    const int cell = *kGrid.cellAt(at.x(), at.y());
+    m.cls[cell] = CellClass::kObstacle;
+    m.cause[cell] = cause;
+  }
+  return m;
+}
+
 TEST(MovingTracker, SomethingOnFloorSeenFreeStartsATrackAndAFirstSeenWallDoesNot) {
   const WorldGrid grid = seenFree();
   MovingTracker tracker(on());
@@ -77,30 +90,55 @@ TEST(MovingTracker, SomethingNearerThanTheFloorInViewStartsATrackFromTwoCells) {
   // A person at the view's left edge, nearer than the nearest ground in view: the columns it hides
   // vote for two cells of that ground (cause kNear), too few for anything else to be a blob.
   const WorldGrid grid = seenFree();
-  const auto two_cells = [](ObstacleCause cause) {
-    TerrainMap m = frame(std::nullopt);
-    for (const Eigen::Vector2d& at : {Eigen::Vector2d(0.85, 0.35), Eigen::Vector2d(0.85, 0.45)}) {
-      const int cell = *kGrid.cellAt(at.x(), at.y());
-      m.cls[cell] = CellClass::kObstacle;
-      m.cause[cell] = cause;
-    }
-    return m;
-  };
   MovingTrackerOptions near = on();
   near.min_near_cells = 2;  // the default
   MovingTracker tracker(near);
-  const auto& blobs = tracker.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid);
+  const auto& blobs = tracker.update(1.0, twoCells(ObstacleCause::kNear), kRobot, grid);
   ASSERT_EQ(blobs.size(), 1u);
   EXPECT_EQ(blobs[0].near_cells, 2);
   EXPECT_NEAR(blobs[0].centre_m.y(), 0.40, 0.06);
   EXPECT_EQ(tracker.tracks().size(), 1u);
   // The same two cells behind an ordinary hole, or with the exception turned off: noise.
   MovingTracker hidden(near);
-  EXPECT_TRUE(hidden.update(1.0, two_cells(ObstacleCause::kHidden), kRobot, grid).empty());
+  EXPECT_TRUE(hidden.update(1.0, twoCells(ObstacleCause::kHidden), kRobot, grid).empty());
   MovingTrackerOptions no_exception = on();
   no_exception.min_near_cells = 0;  // as behavior::watchForPeople(o, false) has it
   MovingTracker off(no_exception);
-  EXPECT_TRUE(off.update(1.0, two_cells(ObstacleCause::kNear), kRobot, grid).empty());
+  EXPECT_TRUE(off.update(1.0, twoCells(ObstacleCause::kNear), kRobot, grid).empty());
+}
+
+TEST(MovingTracker, SomethingLastSeenNearerThanTheFloorInViewCanBeStampedAllTheWayToTheRobot) {
+  // Tracked on the nearest floor in view (0.85, 0.40), it stands somewhere on those bearings nearer
+  // the camera: with near_cone, the stamp covers the cone to the robot, as far in as keep_clear_m
+  // (0.35 m).
+  const WorldGrid grid = seenFree();
+  const auto stamped = [&](const MovingTracker& tracker, double x, double y) {
+    TerrainMap window;
+    window.reset(kGrid);
+    tracker.stampInto(1.0, kRobot, 0.35, window);
+    return window.cls[*kGrid.cellAt(x, y)];
+  };
+  MovingTrackerOptions cone = on();
+  cone.near_cone = true;
+  MovingTracker tracker(cone);
+  tracker.update(1.0, twoCells(ObstacleCause::kNear), kRobot, grid);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_TRUE(tracker.tracks()[0].last_seen_near);
+  MovingTracker plain(on());  // off by default: its disc alone
+  plain.update(1.0, twoCells(ObstacleCause::kNear), kRobot, grid);
+  EXPECT_EQ(stamped(plain, 0.85, 0.40), CellClass::kObstacle);
+  EXPECT_EQ(stamped(plain, 0.45, 0.25), CellClass::kUnknown);
+  EXPECT_EQ(stamped(tracker, 0.85, 0.40), CellClass::kObstacle);
+  EXPECT_EQ(stamped(tracker, 0.45, 0.25), CellClass::kObstacle);   // on its bearing, 0.43 m nearer
+  EXPECT_EQ(stamped(tracker, 0.45, -0.35), CellClass::kUnknown);   // off it
+  EXPECT_EQ(stamped(tracker, 0.15, 0.05), CellClass::kUnknown);    // the body's own place
+  EXPECT_EQ(stamped(tracker, 1.45, 0.65), CellClass::kUnknown);    // not beyond where it is tracked
+  // Seen again there, in range (standing cells with points): only its disc is stamped.
+  tracker.update(1.0, frame(Eigen::Vector2d(0.85, 0.40)), kRobot, grid);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_FALSE(tracker.tracks()[0].last_seen_near);
+  EXPECT_EQ(stamped(tracker, 0.85, 0.40), CellClass::kObstacle);
+  EXPECT_EQ(stamped(tracker, 0.45, 0.25), CellClass::kUnknown);
 }
 
 TEST(MovingTracker, ABlobOfHolesInTheDisparityHasNoHeight) {

@@ -140,7 +140,13 @@ struct AvoidOptions {
   double recovery_omega_radps = 0.6;
   double backup_m = 0.2;
   double backup_speed_mps = 0.1;
-  int max_recoveries = 24;          ///< consecutive steps without a feasible arc before 'unreachable'
+  /// Consecutive steps without a feasible arc before 'unreachable'. Without
+  /// `count_steps_blocked_by_moving`, a step whose plan would have had one without what moves
+  /// (Situation::blocked_by_moving) does not count: people pacing about the robot are not a dead
+  /// end (no_progress_s still bounds the wait). Counted by default (docs/planning.md, "The
+  /// held-out crowd worlds"); behavior::nearCone turns the count off.
+  int max_recoveries = 24;
+  bool count_steps_blocked_by_moving = true;
   double keep_margin_m = 0.05;
   /// 'unreachable' when the goal distance (the route's cost, with a global planner) has not improved
   /// by 0.2 m for this long; a route that grows by more than `route_change_m` (the map showed the
@@ -196,6 +202,7 @@ class Avoid {
   AvoidOptions o_;
   int chosen_ = -1;            ///< the arc being driven
   int recovery_step_ = 0;      ///< consecutive plans without a feasible arc
+  int still_blocked_steps_ = 0;  ///< of them, those blocked by what stands (not Situation::blocked_by_moving)
   int recoveries_total_ = 0;
   double recovery_side_ = 1, recovery_goal_yaw_ = 0, backup_from_ = 0, backup_distance_ = 0;
   bool backing_up_ = false;

@@ -156,6 +156,13 @@ void watchForPeople(MissionOptions& o, bool on = true);
 /// recall_s). Off by default (docs/planning.md, "Backing up"); bench-nav's --backup-checks-tracks.
 void checkBackUpsForTracks(MissionOptions& o, bool on = true);
 
+/// A track last seen nearer than the floor in view stamped as the cone from it to the robot
+/// (MovingTrackerOptions::near_cone), and recovery steps blocked only by what moves not counted
+/// towards giving up (AvoidOptions::count_steps_blocked_by_moving off). Off by default: measured
+/// together, they mend the missions they were made for but cost the hard worlds' SPL its bar
+/// (docs/planning.md, "The held-out crowd worlds"); bench-nav's --near-cone.
+void nearCone(MissionOptions& o, bool on = true);
+
 /// Looking, before driving on, where a person who stood near the robot was last seen
 /// (MissionOptions::look_at_lost_m = 1.2 m), tracks that end by age standing recalled for 60 s for it
 /// (MovingTrackerOptions::recall_s), and, after a stand among people, where the first turn takes the

@@ -61,6 +61,10 @@ struct MovingTrackerOptions {
   /// were known before (an obstacle in the grid, or floor not seen free): it is the edge of a wall or
   /// a box seen a little off, where the floor beside it had been seen free. 1: never dropped.
   double max_known_share = 0.5;
+  /// Stamp a track last seen nearer than the floor in view (MovingTrack::last_seen_near) as the
+  /// cone from it to the robot too (stampInto). Off by default (docs/planning.md, "The held-out
+  /// crowd worlds"); behavior::nearCone turns it on.
+  bool near_cone = false;
   void validate() const;
 };
 
@@ -73,6 +77,9 @@ struct MovingTrack {
   int sightings = 0;
   float top_m = 0.0f;  ///< the highest MovingBlob::top_m of its sightings
   int near_cells = 0;  ///< the most MovingBlob::near_cells of its sightings
+  /// Whether its last sighting was of something nearer than the floor in view (hasNearCells): it
+  /// stands somewhere between the camera and where it is tracked, which is that floor's row.
+  bool last_seen_near = false;
   /// Where the track is predicted `dt_s` after its last sighting (its velocity followed at most horizon_s).
   Eigen::Vector2d predicted(double dt_s, double horizon_s) const;
 };
@@ -120,7 +127,10 @@ class MovingTracker {
   const std::vector<MovingBlob>& update(double time_s, const TerrainMap& local, const Pose2& robot, const WorldGrid& grid);
 
   /// Stamps every track, as predicted at `time_s`, into `window` (the level frame of `robot`) as
-  /// obstacle cells. Cells within `keep_clear_m` of the robot are left as they are: the body and the
+  /// obstacle cells; with `options.near_cone`, one last seen nearer than the floor in view
+  /// (MovingTrack::last_seen_near) also as the cone from it to the robot, narrowing to
+  /// `options.radius_m`: only its bearing is known.
+  /// Cells within `keep_clear_m` of the robot are left as they are: the body and the
   /// mask's reach about it (a stamp there, grown by the mask, would block every arc where it starts).
   void stampInto(double time_s, const Pose2& robot, double keep_clear_m, TerrainMap& window) const;
 
